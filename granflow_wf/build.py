@@ -1,0 +1,137 @@
+"""Initial configurations, written as LAMMPS data files (atom_style sphere).
+
+Atom types are species of the model: 1 is a free grain, 2 a fixed wall grain (the bottom wall,
+or a wall target), 3 a grain of the moving top wall. Masses are not taken from the data file:
+LAMMPS turns its density column into the mass of a *sphere*, also in 2D, so the deck sets the
+mass of each type explicitly from :func:`species`.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from . import model
+from .params import Collision, Couette, Params
+
+GRAIN, FIXED_WALL, TOP_WALL = 1, 2, 3
+N_TYPES = 3
+#: the name of the data file in every run directory
+DATA_FILE = "initial.data"
+
+
+@dataclass
+class Configuration:
+    """Positions and velocities of every atom, and the box (2D, z from -0.5 to 0.5)."""
+
+    box: tuple[float, float, float, float]  # xlo, xhi, ylo, yhi
+    type: np.ndarray
+    diameter: np.ndarray
+    x: np.ndarray  # (n, 2)
+    v: np.ndarray  # (n, 2)
+    omega: np.ndarray  # (n,)
+    info: dict  # numbers the template needs about the layout (wall heights, ...)
+
+    def write(self, path: Path, title: str) -> None:
+        def f(value) -> str:  # shortest text that reads back as the same double
+            return repr(float(value))
+
+        xlo, xhi, ylo, yhi = self.box
+        n = len(self.type)
+        ids = np.arange(1, n + 1)
+        lines = [
+            f"LAMMPS data file, granflow: {title}",
+            "",
+            f"{n} atoms",
+            f"{N_TYPES} atom types",
+            "",
+            f"{f(xlo)} {f(xhi)} xlo xhi",
+            f"{f(ylo)} {f(yhi)} ylo yhi",
+            "-0.5 0.5 zlo zhi",
+            "",
+            "Atoms # sphere",
+            "",
+        ]
+        # density 1: the deck overrides the mass (see the module docstring)
+        lines += [f"{i} {t} {f(d)} 1.0 {f(x)} {f(y)} 0.0" for i, t, d, (x, y) in zip(ids, self.type, self.diameter, self.x)]
+        lines += ["", "Velocities", ""]
+        lines += [f"{i} {f(vx)} {f(vy)} 0.0 0.0 0.0 {f(w)}" for i, (vx, vy), w in zip(ids, self.v, self.omega)]
+        path.write_text("\n".join(lines) + "\n")
+
+
+def species(p: Params) -> dict[int, dict]:
+    """Diameter and mass of each atom type, and how it moves."""
+    grain = dict(name="grain", d=model.D, m=model.M, motion="free")
+    if isinstance(p, Couette):
+        return {
+            GRAIN: grain,
+            # a fixed wall grain never moves, so its mass only enters LAMMPS's m_eff (compensated)
+            FIXED_WALL: dict(name="bottom wall", d=p.d_w, m=model.M, motion="fixed"),
+            TOP_WALL: dict(name="top wall", d=p.d_w, m=p.m_wall_grain, motion="wall"),
+        }
+    if isinstance(p, Collision):
+        return {
+            GRAIN: grain,
+            FIXED_WALL: dict(name="wall target", d=p.d_w, m=p.m_w, motion="fixed"),
+            TOP_WALL: dict(name="unused", d=model.D, m=model.M, motion="fixed"),
+        }
+    raise TypeError(f"no species for {type(p).__name__}")
+
+
+def collision(p: Collision) -> Configuration:
+    t2 = GRAIN if p.target == "grain" else FIXED_WALL
+    d2 = model.D if p.target == "grain" else p.d_w
+    v2 = (p.vx2, p.vy2) if p.target == "grain" else (0.0, 0.0)
+    w2 = p.w2 if p.target == "grain" else 0.0
+    span = max(abs(p.x1), abs(p.x2), abs(p.y1), abs(p.y2)) + 2 * max(d2, model.D) + 2.0
+    return Configuration(
+        box=(-span, span, -span, span),
+        type=np.array([GRAIN, t2]),
+        diameter=np.array([model.D, d2]),
+        x=np.array([[p.x1, p.y1], [p.x2, p.y2]]),
+        v=np.array([[p.vx1, p.vy1], v2]),
+        omega=np.array([p.w1, w2]),
+        info={},
+    )
+
+
+def couette(p: Couette) -> Configuration:
+    """Bottom wall centres on y = 0 (as in Fig. 4); grains on a loose, jittered lattice above it,
+    the top wall resting just above the grains. The deck lets it all settle under the load."""
+    rng = np.random.default_rng(p.seed)
+    n_w, spacing = p.n_wall, p.L / p.n_wall
+    wall_x = (np.arange(n_w) + 0.5) * spacing
+
+    per_row = int(np.floor(p.L / (1.05 * model.D)))  # 5% apart along a row, so jitter cannot overlap
+    dx = p.L / per_row
+    row_gap = 1.1 * model.D  # loose: the packing compacts while it settles
+    y0 = p.d_w / 2 + model.D / 2 + 0.05
+    k = np.arange(p.N)
+    gx = (k % per_row + 0.5 * ((k // per_row) % 2)) * dx
+    gy = y0 + (k // per_row) * row_gap
+    # jitter breaks the symmetry of the lattice without creating overlaps
+    gx = (gx + rng.uniform(-0.02, 0.02, p.N)) % p.L
+    gy = gy + rng.uniform(-0.04, 0.04, p.N)
+    y_top = gy.max() + model.D / 2 + p.d_w / 2 + 0.05
+
+    x = np.concatenate([np.column_stack([wall_x, np.zeros(n_w)]),
+                        np.column_stack([gx, gy]),
+                        np.column_stack([wall_x, np.full(n_w, y_top)])])
+    typ = np.concatenate([np.full(n_w, FIXED_WALL), np.full(p.N, GRAIN), np.full(n_w, TOP_WALL)])
+    diam = np.concatenate([np.full(n_w, p.d_w), np.full(p.N, model.D), np.full(n_w, p.d_w)])
+    v = np.zeros((len(typ), 2))
+    v[n_w:n_w + p.N] = rng.normal(0.0, 0.1, (p.N, 2))  # a little agitation helps it find a dense packing
+    # room for dilation: the cell may open by as much again as it is tall
+    return Configuration(
+        box=(0.0, p.L, -p.d_w, 2.0 * y_top + p.d_w),
+        type=typ, diameter=diam, x=x, v=v, omega=np.zeros(len(typ)),
+        info=dict(y_bottom=0.0, y_top0=float(y_top), x_top0=float(wall_x.mean())),
+    )
+
+
+BUILDERS = {"collision": collision, "couette": couette}
+
+
+def build(p: Params) -> Configuration:
+    return BUILDERS[p.geometry](p)

@@ -1,0 +1,75 @@
+"""granflow: render LAMMPS decks for the Thompson & Grest geometries, and run them.
+
+    granflow render couette --set U=33.5 --set P_ext=24 --set e=0.92 --out results/runs/x
+    granflow run results/runs/x
+    granflow keys couette
+"""
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from . import engine, params, render
+
+
+def _render(args) -> int:
+    cls = params.geometry_class(args.geometry)
+    p = cls.parse(params.parse_sets(args.set))
+    out = render.render(p, Path(args.out) if args.out else Path("results/runs") / p.geometry / p.name())
+    print(f"rendered {p.geometry} {p.name()} -> {out}")
+    return 0
+
+
+def _run(args) -> int:
+    result = engine.run(Path(args.run_dir), screen=not args.quiet)
+    print(f"finished {args.run_dir}: {result['steps']} steps, {result['steps_per_second']:.0f} steps/s")
+    return 0
+
+
+def _keys(args) -> int:
+    import dataclasses
+
+    cls = params.geometry_class(args.geometry)
+    for f in dataclasses.fields(cls):
+        unit = f" [{f.metadata['unit']}]" if f.metadata["unit"] else ""
+        print(f"{f.name:14s} = {f.default!r:10}  {f.metadata['doc']}{unit}; allowed: {params._allowed(f.metadata)}")
+    return 0
+
+
+def parser() -> argparse.ArgumentParser:
+    ap = argparse.ArgumentParser(prog="granflow", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    sub = ap.add_subparsers(dest="command", required=True)
+
+    r = sub.add_parser("render", help="write a run directory: in.lammps, the data file, params.json",
+                       description="Render a geometry's template with validated parameters into a run directory.")
+    r.add_argument("geometry", help=f"one of: {', '.join(params.GEOMETRIES)}")
+    r.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                   help="override a parameter (repeatable); `granflow keys GEOMETRY` lists them")
+    r.add_argument("--out", help="run directory (default results/runs/GEOMETRY/NAME)")
+    r.set_defaults(func=_render)
+
+    x = sub.add_parser("run", help="run a rendered directory with LAMMPS, in-process",
+                       description="Run DIR/in.lammps through the lammps Python module. Progress lines show "
+                                   "simulated time, steps/s and the time left (CPULeft); run.json marks a finished run.")
+    x.add_argument("run_dir")
+    x.add_argument("--quiet", action="store_true", help="keep LAMMPS's screen output in log.lammps only")
+    x.set_defaults(func=_run)
+
+    k = sub.add_parser("keys", help="list a geometry's parameters, defaults and allowed values")
+    k.add_argument("geometry")
+    k.set_defaults(func=_keys)
+    return ap
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = parser().parse_args(argv)
+    try:
+        return args.func(args)
+    except (params.ParamError, render.RenderError, engine.RunError) as err:
+        print(f"granflow {args.command}: {err}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,114 @@
+"""The contact model of Thompson & Grest, PRL 67, 1751 (1991), Eq. (1), and nothing else.
+
+Units: grain diameter d, grain mass m and gravity g are 1 (LAMMPS ``units lj``); time is
+(d/g)^1/2, force mg, a 2D stress mg/d.
+
+Eq. (1) for two disks i, j that overlap by delta = (d_i + d_j)/2 - r_ij:
+
+    F_ij = {k_n delta - gamma_n (m/2) (rdot_ij . n)} n + {min(-gamma_s (m/2) v_rel, mu |F . n|)} s
+
+The normal part is a damped spring of reduced mass m/2, so a collision lasts half a period of
+
+    omega = (2 k_n / m - gamma_n^2 / 4)^1/2,   t_col = pi / omega,
+
+and the normal velocity comes out scaled by e_n = exp(-gamma_n t_col / 2). (The scanned text of
+the paper prints the exponent of t_col as +1/2; dimensions and the paper's own pairs of numbers
+require -1/2.) The tangential part uses gamma_s = gamma_n / 2, which makes e_s = e_n.
+
+This module is the one place where a physical constant of the model is written down.
+"""
+from __future__ import annotations
+
+import math
+
+#: grain diameter, mass and gravity: the units of the study
+D = 1.0
+M = 1.0
+G = 1.0
+
+#: normal stiffness k_n, mg/d (paper)
+K_N = 2.0e5
+#: Coulomb friction coefficient mu (paper)
+MU = 0.5
+#: time step of the paper's Gear integrator, (d/g)^1/2
+DT_PAPER = 1.12e-4
+#: the paper's damping constants gamma_n, (g/d)^1/2, and the restitution it quotes for each
+PAPER_GAMMA_N = {0.92: 33.5, 0.82: 80.5}
+#: a time step that leaves fewer steps than this per collision is refused
+MIN_STEPS_PER_COLLISION = 10
+
+
+def reduced_mass(m: float = M) -> float:
+    """Eq. (1) writes m/2 in the damping of every contact, grain-wall contacts included."""
+    return m / 2.0
+
+
+def omega(gamma_n: float, k_n: float = K_N, m: float = M) -> float:
+    """Angular frequency of the damped normal oscillation, (2 k_n/m - gamma_n^2/4)^1/2."""
+    arg = 2.0 * k_n / m - gamma_n**2 / 4.0
+    if arg <= 0.0:
+        raise ValueError(
+            f"gamma_n = {gamma_n} overdamps the contact (needs gamma_n < {math.sqrt(8 * k_n / m):.6g})"
+        )
+    return math.sqrt(arg)
+
+
+def t_col(gamma_n: float, k_n: float = K_N, m: float = M) -> float:
+    """Duration of a binary collision, t_col = pi (2 k_n/m - gamma_n^2/4)^-1/2."""
+    return math.pi / omega(gamma_n, k_n, m)
+
+
+def e_n(gamma_n: float, k_n: float = K_N, m: float = M) -> float:
+    """Normal coefficient of restitution, e_n = exp(-gamma_n t_col / 2)."""
+    return math.exp(-gamma_n * t_col(gamma_n, k_n, m) / 2.0)
+
+
+def gamma_n(e: float, k_n: float = K_N, m: float = M) -> float:
+    """Invert e_n(gamma_n) = e exactly.
+
+    With a = -2 ln(e)/pi and omega_0^2 = 2 k_n/m, e = exp(-gamma pi / (2 omega)) gives
+    gamma = a omega, omega^2 = omega_0^2 - gamma^2/4, so gamma = a omega_0 / (1 + a^2/4)^1/2.
+    """
+    if not 0.0 < e < 1.0:
+        raise ValueError(f"e = {e} is outside (0, 1)")
+    a = -2.0 * math.log(e) / math.pi
+    return a * math.sqrt(2.0 * k_n / m) / math.sqrt(1.0 + a * a / 4.0)
+
+
+def gamma_s(gamma_n_value: float) -> float:
+    """Tangential damping: the paper sets gamma_n = 2 gamma_s so that e_s = e_n."""
+    return gamma_n_value / 2.0
+
+
+def e_s(gamma_s_value: float, t_col_value: float) -> float:
+    """Tangential coefficient of restitution, e_s = exp(-gamma_s t_col)."""
+    return math.exp(-gamma_s_value * t_col_value)
+
+
+def max_time_step(gamma_n_value: float, k_n: float = K_N, m: float = M) -> float:
+    """The largest time step accepted: t_col / MIN_STEPS_PER_COLLISION."""
+    return t_col(gamma_n_value, k_n, m) / MIN_STEPS_PER_COLLISION
+
+
+def disk_inertia(m: float = M, d: float = D) -> float:
+    """Moment of inertia of a uniform disk, m d^2 / 8."""
+    return m * d * d / 8.0
+
+
+def contact(e: float, k_n: float = K_N, mu: float = MU, m: float = M, dt: float = DT_PAPER) -> dict:
+    """Every coefficient of Eq. (1) for restitution e, and the collision it implies."""
+    g_n = gamma_n(e, k_n, m)
+    tc = t_col(g_n, k_n, m)
+    g_s = gamma_s(g_n)
+    return {
+        "e": e,
+        "k_n": k_n,
+        "mu": mu,
+        "gamma_n": g_n,
+        "gamma_s": g_s,
+        "t_col": tc,
+        "e_n": e_n(g_n, k_n, m),
+        "e_s": e_s(g_s, tc),
+        "dt": dt,
+        "steps_per_collision": tc / dt,
+    }

@@ -1,0 +1,324 @@
+"""One typed, validated parameter set per geometry.
+
+Every value that reaches a deck passes through here: it is parsed from text (config or
+``--set KEY=VALUE``), checked against the range or the fixed set of choices that its field
+declares, and only then turned into numbers for the templates. A bad value raises
+:class:`ParamError`, which names the key, the value given and what is allowed.
+
+A geometry is a dataclass that lists its fields; ``GEOMETRIES`` maps its name to the class.
+Adding a geometry means adding a class here, a template, and a builder in ``build``.
+"""
+from __future__ import annotations
+
+import dataclasses
+import difflib
+import math
+import re
+from dataclasses import dataclass, field
+from typing import Any, ClassVar
+
+from . import model
+
+
+class ParamError(ValueError):
+    """A parameter that is unknown, malformed or out of range."""
+
+
+def _f(default, doc, *, lo=None, hi=None, lo_open=False, hi_open=False, choices=None, unit=""):
+    """A parameter field: its default, its meaning and what values it allows."""
+    return field(
+        default=default,
+        metadata=dict(doc=doc, lo=lo, hi=hi, lo_open=lo_open, hi_open=hi_open, choices=choices, unit=unit),
+    )
+
+
+def _allowed(meta) -> str:
+    if meta["choices"] is not None:
+        return "one of " + ", ".join(repr(c) for c in meta["choices"])
+    parts = []
+    if meta["lo"] is not None:
+        parts.append(f"{'>' if meta['lo_open'] else '≥'} {meta['lo']:g}")
+    if meta["hi"] is not None:
+        parts.append(f"{'<' if meta['hi_open'] else '≤'} {meta['hi']:g}")
+    return " and ".join(parts) if parts else "any finite number"
+
+
+_TOKEN = re.compile(r"^[A-Za-z0-9_]+$")
+
+
+@dataclass(frozen=True)
+class Params:
+    """Fields every geometry shares: the contact model of Eq. (1) and the run control."""
+
+    geometry: ClassVar[str] = ""
+    #: the fields whose values name a run directory, in order
+    name_keys: ClassVar[tuple[str, ...]] = ()
+
+    e: float = _f(0.92, "coefficient of restitution e = e_n = e_s", lo=0.0, hi=1.0, lo_open=True, hi_open=True)
+    k_n: float = _f(model.K_N, "normal stiffness k_n", lo=0.0, lo_open=True, unit="mg/d")
+    mu: float = _f(model.MU, "Coulomb friction coefficient mu", lo=0.0)
+    tangential: str = _f(
+        "eq1",
+        "tangential force: 'eq1' is Eq. (1) (viscous, capped at mu|F_n|, no history); "
+        "'history' adds a tangential spring k_t (LAMMPS gran/hooke/history), not the paper's model",
+        choices=("eq1", "history"),
+    )
+    k_t_over_k_n: float = _f(2.0 / 7.0, "tangential spring k_t / k_n, used only with tangential=history",
+                             lo=0.0, lo_open=True)
+    dt: float = _f(model.DT_PAPER, "time step", lo=0.0, lo_open=True, unit="(d/g)^1/2")
+    seed: int = _f(12345, "random seed of the initial configuration", lo=1, hi=2**31 - 1)
+    t_thermo: float = _f(1.0, "interval of the progress lines (simulated time, steps/s, ETA)",
+                         lo=0.0, lo_open=True, unit="(d/g)^1/2")
+
+    # ---- construction -------------------------------------------------------------------
+    def __post_init__(self):
+        for f in dataclasses.fields(self):
+            self._check(f, getattr(self, f.name))
+        if self.dt > (limit := model.max_time_step(self.gamma_n, self.k_n)):
+            raise ParamError(
+                f"dt = {self.dt:g} does not resolve a collision: t_col = {self.t_col:.4g}, and dt must be "
+                f"≤ t_col/{model.MIN_STEPS_PER_COLLISION} = {limit:.4g}"
+            )
+
+    @classmethod
+    def _check(cls, f, value):
+        meta = f.metadata
+        if meta["choices"] is not None:
+            if value not in meta["choices"]:
+                raise ParamError(f"{f.name} = {value!r} is not allowed: {f.name} must be {_allowed(meta)}")
+            return
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+            raise ParamError(f"{f.name} = {value!r} is not a finite number: {f.name} must be {_allowed(meta)}")
+        lo, hi = meta["lo"], meta["hi"]
+        bad = (lo is not None and (value < lo or (meta["lo_open"] and value == lo))) or (
+            hi is not None and (value > hi or (meta["hi_open"] and value == hi))
+        )
+        if bad:
+            unit = f" ({meta['unit']})" if meta["unit"] else ""
+            raise ParamError(f"{f.name} = {value!r} is not allowed: {f.name}{unit} must be {_allowed(meta)}")
+
+    @classmethod
+    def keys(cls) -> list[str]:
+        return [f.name for f in dataclasses.fields(cls)]
+
+    @classmethod
+    def parse(cls, settings: dict[str, Any]) -> "Params":
+        """Build from text or YAML values, refusing unknown keys and malformed values."""
+        fields = {f.name: f for f in dataclasses.fields(cls)}
+        kwargs = {}
+        for key, raw in settings.items():
+            if key not in fields:
+                near = difflib.get_close_matches(str(key), fields, n=1)
+                hint = f" Did you mean {near[0]!r}?" if near else ""
+                raise ParamError(
+                    f"unknown key {key!r} for geometry {cls.geometry!r}.{hint} "
+                    f"Allowed keys: {', '.join(fields)}"
+                )
+            kwargs[key] = _convert(fields[key], raw)
+        try:
+            return cls(**kwargs)
+        except TypeError as err:  # a field without default left out
+            raise ParamError(f"{cls.geometry}: {err}") from None
+
+    def replace(self, **changes) -> "Params":
+        return dataclasses.replace(self, **changes)
+
+    # ---- derived quantities -------------------------------------------------------------
+    @property
+    def gamma_n(self) -> float:
+        return model.gamma_n(self.e, self.k_n)
+
+    @property
+    def gamma_s(self) -> float:
+        return model.gamma_s(self.gamma_n)
+
+    @property
+    def t_col(self) -> float:
+        return model.t_col(self.gamma_n, self.k_n)
+
+    def steps(self, duration: float) -> int:
+        """A duration in (d/g)^1/2 as a whole number of time steps (at least one)."""
+        return max(1, round(duration / self.dt))
+
+    def derived(self) -> dict[str, Any]:
+        """Values computed from the fields, written to params.json beside them."""
+        c = model.contact(self.e, self.k_n, self.mu, model.M, self.dt)
+        c.pop("e"), c.pop("k_n"), c.pop("mu"), c.pop("dt")
+        c["k_t"] = self.k_t_over_k_n * self.k_n if self.tangential == "history" else 0.0
+        c["thermo_steps"] = self.steps(self.t_thermo)
+        return c
+
+    def name(self) -> str:
+        """A run directory name built from the parameters, e.g. e0.92_P24_U33.5."""
+        short = {"P_ext": "P", "theta": "th"}
+        return "_".join(f"{short.get(k, k)}{getattr(self, k):g}" for k in self.name_keys)
+
+    def as_dict(self) -> dict[str, Any]:
+        return dataclasses.asdict(self)
+
+
+def _convert(f, raw):
+    """Text from the command line or a YAML scalar to the field's type."""
+    typ = f.type if isinstance(f.type, type) else {"float": float, "int": int, "str": str, "bool": bool}[f.type]
+    if typ is str:
+        if not isinstance(raw, str) or not _TOKEN.match(raw):
+            raise ParamError(f"{f.name} = {raw!r} is not allowed: {f.name} must be {_allowed(f.metadata)}")
+        return raw
+    if isinstance(raw, bool):
+        raise ParamError(f"{f.name} = {raw!r} is not a number: {f.name} must be {_allowed(f.metadata)}")
+    try:
+        if typ is int:
+            value = float(raw)
+            if not value.is_integer():
+                raise ValueError
+            return int(value)
+        return float(raw)
+    except (TypeError, ValueError):
+        kind = "an integer" if typ is int else "a number"
+        raise ParamError(f"{f.name} = {raw!r} is not {kind}: {f.name} must be {_allowed(f.metadata)}") from None
+
+
+@dataclass(frozen=True)
+class Collision(Params):
+    """Two bodies that meet once: a grain and a grain, or a grain and a fixed wall grain.
+
+    Grain 1 starts at (x1, y1) with velocity (vx1, vy1) and spin w1; the target, grain 2,
+    at (x2, y2) with (vx2, vy2) and w2. A wall target is a wall grain of diameter d_w and mass
+    m_w that is not integrated: it cannot move, as in the Couette walls. The verification
+    geometry of Eq. (1).
+    """
+
+    geometry: ClassVar[str] = "collision"
+    name_keys: ClassVar[tuple[str, ...]] = ("e",)
+
+    target: str = _f("grain", "what grain 1 hits: another grain, or a fixed wall grain", choices=("grain", "wall"))
+    d_w: float = _f(2.0, "diameter of a wall target", lo=0.0, lo_open=True, unit="d")
+    m_w: float = _f(1.0, "mass of a wall target; a wall does not move, whatever its mass",
+                    lo=0.0, lo_open=True, unit="m")
+    x1: float = _f(-0.52, "grain 1, x", unit="d")
+    y1: float = _f(0.0, "grain 1, y", unit="d")
+    vx1: float = _f(1.0, "grain 1, x velocity", unit="(gd)^1/2")
+    vy1: float = _f(0.0, "grain 1, y velocity", unit="(gd)^1/2")
+    w1: float = _f(0.0, "grain 1, spin", unit="(g/d)^1/2")
+    x2: float = _f(0.52, "target, x", unit="d")
+    y2: float = _f(0.0, "target, y", unit="d")
+    vx2: float = _f(0.0, "target grain, x velocity", unit="(gd)^1/2")
+    vy2: float = _f(0.0, "target grain, y velocity", unit="(gd)^1/2")
+    w2: float = _f(0.0, "target grain, spin", unit="(g/d)^1/2")
+    g: float = _f(0.0, "gravity along -y during the collision", lo=0.0, unit="g")
+    t_run: float = _f(0.06, "duration of the run", lo=0.0, lo_open=True, unit="(d/g)^1/2")
+    t_sample: float = _f(model.DT_PAPER, "interval between samples of the two bodies", lo=0.0, lo_open=True,
+                         unit="(d/g)^1/2")
+
+    def __post_init__(self):
+        super().__post_init__()
+        d2 = self.d_w if self.target == "wall" else model.D
+        gap = math.hypot(self.x2 - self.x1, self.y2 - self.y1) - (model.D + d2) / 2
+        if gap < 0:
+            raise ParamError(f"x1, y1, x2, y2: the two bodies start overlapping by {-gap:g} d; they must start apart")
+
+    def derived(self) -> dict[str, Any]:
+        out = super().derived()
+        out["run_steps"] = self.steps(self.t_run)
+        out["sample_steps"] = self.steps(self.t_sample)
+        return out
+
+
+@dataclass(frozen=True)
+class Couette(Params):
+    """The Couette cell of Fig. 1(a,b): grains sheared between two rigid rows of wall grains.
+
+    Periodic along x with length L. The bottom wall is fixed; the top wall, of mass M_w,
+    moves at U x-hat exactly and is free in y under the load P_ext per unit length plus its
+    own weight. The packing first settles under the load for t_settle with U = 0, then is
+    sheared for t_shear.
+    """
+
+    geometry: ClassVar[str] = "couette"
+    name_keys: ClassVar[tuple[str, ...]] = ("e", "P_ext", "U")
+
+    N: int = _f(750, "number of grains", lo=1)
+    L: float = _f(30.0, "cell length along x (periodic)", lo=1.0, unit="d")
+    d_w: float = _f(2.0, "diameter of the wall grains", choices=(1.0, 2.0))
+    wall_gap: float = _f(-1.0, "gap between neighbouring wall grains; -1 chooses the measured default "
+                               "(0.5 d for d_w = 2, touching for d_w = 1)", lo=-1.0, unit="d")
+    M_w: float = _f(30.0, "mass of the top wall", lo=0.0, lo_open=True, unit="m")
+    U: float = _f(10.0, "velocity of the top wall along x", lo=0.0, unit="(gd)^1/2")
+    P_ext: float = _f(24.0, "load per unit length on the top wall", lo=0.0, lo_open=True, unit="mg/d")
+    t_settle: float = _f(20.0, "settling time under the load before shearing", lo=0.0, unit="(d/g)^1/2")
+    t_shear: float = _f(100.0, "shearing time", lo=0.0, unit="(d/g)^1/2")
+    t_sample: float = _f(0.1, "averaging window of each line of the wall time series", lo=0.0, lo_open=True,
+                         unit="(d/g)^1/2")
+    t_dump: float = _f(1.0, "interval between dumps of the grains", lo=0.0, lo_open=True, unit="(d/g)^1/2")
+    t_restart: float = _f(20.0, "interval between restart files", lo=0.0, lo_open=True, unit="(d/g)^1/2")
+
+    #: measured (SPEC.md): d_w = 2 walls need gaps to hold the crystal; touching d_w = 1 walls hold
+    DEFAULT_WALL_GAP: ClassVar[dict[float, float]] = {2.0: 0.5, 1.0: 0.0}
+
+    def __post_init__(self):
+        super().__post_init__()
+        if self.wall_gap not in (-1.0,) and self.wall_gap < 0:
+            raise ParamError(f"wall_gap = {self.wall_gap!r} is not allowed: wall_gap must be ≥ 0, or -1 for the default")
+        if self.wall_gap >= model.D:
+            raise ParamError(f"wall_gap = {self.wall_gap!r} is not allowed: grains would fall through; "
+                             f"wall_gap must be < {model.D:g} d")
+        per_row = math.floor(self.L / model.D)
+        if self.N < per_row:
+            raise ParamError(f"N = {self.N} is too small for a cell of L = {self.L:g}: N must be ≥ {per_row} "
+                             f"(one full layer)")
+        if self.N > 100 * per_row * 100:
+            raise ParamError(f"N = {self.N} is too large for a cell of L = {self.L:g}: N must be ≤ {100 * per_row * 100}")
+        if self.n_wall < 2:
+            raise ParamError(f"L = {self.L:g} holds fewer than two wall grains of d_w = {self.d_w:g}")
+
+    @property
+    def gap(self) -> float:
+        return self.DEFAULT_WALL_GAP[self.d_w] if self.wall_gap == -1.0 else self.wall_gap
+
+    @property
+    def n_wall(self) -> int:
+        """Wall grains per wall: as many as fit at the requested gap, spaced evenly over L."""
+        return math.floor(self.L / (self.d_w + self.gap) + 1e-9)
+
+    @property
+    def m_wall_grain(self) -> float:
+        """Each top-wall grain carries an equal share of M_w, so the wall accelerates as one body."""
+        return self.M_w / self.n_wall
+
+    def derived(self) -> dict[str, Any]:
+        out = super().derived()
+        out.update(
+            wall_gap=self.gap,
+            n_wall=self.n_wall,
+            wall_spacing=self.L / self.n_wall,
+            m_wall_grain=self.m_wall_grain,
+            load_per_wall_grain=self.P_ext * self.L / self.n_wall,
+            settle_steps=self.steps(self.t_settle) if self.t_settle > 0 else 0,
+            shear_steps=self.steps(self.t_shear) if self.t_shear > 0 else 0,
+            sample_steps=self.steps(self.t_sample),
+            dump_steps=self.steps(self.t_dump),
+            restart_steps=self.steps(self.t_restart),
+        )
+        return out
+
+
+GEOMETRIES: dict[str, type[Params]] = {cls.geometry: cls for cls in (Collision, Couette)}
+
+
+def geometry_class(name: str) -> type[Params]:
+    if name not in GEOMETRIES:
+        near = difflib.get_close_matches(str(name), GEOMETRIES, n=1)
+        hint = f" Did you mean {near[0]!r}?" if near else ""
+        raise ParamError(f"unknown geometry {name!r}.{hint} Allowed: {', '.join(GEOMETRIES)}")
+    return GEOMETRIES[name]
+
+
+def parse_sets(pairs: list[str]) -> dict[str, str]:
+    """``["U=10", "e=0.92"]`` to a dict, refusing anything that is not KEY=VALUE."""
+    out = {}
+    for pair in pairs:
+        key, sep, value = pair.partition("=")
+        if not sep or not key.strip():
+            raise ParamError(f"--set {pair!r} is not KEY=VALUE")
+        out[key.strip()] = value.strip()
+    return out

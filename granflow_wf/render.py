@@ -1,0 +1,153 @@
+"""The Jinja environment, and template -> run directory.
+
+Only typed numbers and tokens from fixed sets can reach a deck: the environment's ``finalize``
+refuses anything else, so no config or command-line string is ever pasted into LAMMPS input
+(which has a ``shell`` command and expands ``${...}`` and ``$(...)``).
+"""
+from __future__ import annotations
+
+import json
+import math
+import platform
+import re
+from importlib import metadata
+from pathlib import Path
+
+import jinja2
+import numpy as np
+
+from . import __version__, build, model
+from .params import Params
+
+TEMPLATES = Path(__file__).resolve().parent.parent / "templates"
+DECK = "in.lammps"
+PARAMS_FILE = "params.json"
+
+
+class RenderError(RuntimeError):
+    """A template asked for a value that may not be written into a deck."""
+
+
+class Token(str):
+    """A string that may be written into a deck: a choice from a fixed set, or a name that
+    granflow itself wrote. Nothing else is a Token, and even a Token cannot carry a newline,
+    a quote, ``$``, ``&`` or ``#``: the characters with which LAMMPS input could be extended."""
+
+    _SAFE = re.compile(r"^[A-Za-z0-9_ ./:=+*-]*$")
+
+    def __new__(cls, value: str):
+        if not cls._SAFE.match(value):
+            raise RenderError(f"refusing to write {value!r} into a deck")
+        return super().__new__(cls, value)
+
+
+def _finalize(value):
+    if isinstance(value, Token):
+        return value
+    if isinstance(value, (bool, np.bool_)):
+        return "1" if value else "0"
+    if isinstance(value, (int, np.integer)):
+        return str(int(value))
+    if isinstance(value, (float, np.floating)):
+        if not math.isfinite(value):
+            raise RenderError(f"refusing to write the non-finite number {value!r} into a deck")
+        return repr(float(value))
+    raise RenderError(f"refusing to write {value!r} ({type(value).__name__}) into a deck: "
+                      "only numbers and fixed tokens are allowed")
+
+
+def environment() -> jinja2.Environment:
+    return jinja2.Environment(
+        loader=jinja2.FileSystemLoader(TEMPLATES),
+        undefined=jinja2.StrictUndefined,
+        finalize=_finalize,
+        autoescape=False,
+        trim_blocks=True,
+        lstrip_blocks=True,
+        keep_trailing_newline=True,
+    )
+
+
+def lammps_meff(m_i: float, m_j: float) -> float:
+    """The effective mass with which LAMMPS's gran/hooke damps a contact of masses m_i, m_j."""
+    return m_i * m_j / (m_i + m_j)
+
+
+def pair_table(p: Params, species: dict[int, dict]) -> dict:
+    """Eq. (1) for every pair of atom types, as LAMMPS gran/hooke sub-styles.
+
+    Eq. (1) damps every contact with m/2. LAMMPS damps with m_i m_j/(m_i + m_j), which is m/2
+    only between two grains of mass m: a wall grain (which LAMMPS integrates or not, but whose
+    mass it uses) gets its damping constants scaled by (m/2) / m_eff. Pairs of wall grains
+    never interact (they belong to rigid walls) and are excluded from the neighbour lists.
+    """
+    style = "gran/hooke" if p.tangential == "eq1" else "gran/hooke/history"
+    k_t = p.k_t_over_k_n * p.k_n if p.tangential == "history" else 0.0  # eq1: no tangential spring
+    subs, coeffs, excluded = [], [], []
+    types = sorted(species)
+    for a in types:
+        for b in types:
+            if b < a:
+                continue
+            sa, sb = species[a], species[b]
+            if sa["motion"] != "free" and sb["motion"] != "free":
+                excluded.append((a, b))
+                coeffs.append(dict(i=a, j=b, sub=Token("none"), why=Token(f"{sa['name']} - {sb['name']}: rigid walls")))
+                continue
+            scale = model.reduced_mass() / lammps_meff(sa["m"], sb["m"])
+            coef = (p.k_n, k_t, p.gamma_n * scale, p.gamma_s * scale, p.mu)
+            if coef not in subs:
+                subs.append(coef)
+            coeffs.append(dict(i=a, j=b, index=subs.index(coef) + 1, scale=scale,
+                               why=Token(f"{sa['name']} - {sb['name']}")))
+    hybrid = len(subs) > 1
+    if not hybrid:  # one set of coefficients for all; wall-wall pairs are excluded anyway
+        coeffs = [dict(i=Token("*"), j=Token("*"), sub=Token(""), why=Token("every pair of types"))]
+    for c in coeffs:
+        if "index" in c:
+            c["sub"] = Token(f"{style} {c['index']}")
+    return dict(style=Token(style), hybrid=hybrid, excluded=excluded, coeffs=coeffs,
+                subs=[dict(k_n=s[0], k_t=s[1], gamma_n=s[2], gamma_t=s[3], mu=s[4]) for s in subs])
+
+
+def versions() -> dict[str, str]:
+    out = {"granflow_wf": __version__, "python": platform.python_version()}
+    for pkg in ("lammps", "numpy", "jinja2", "MDAnalysis", "snakemake"):
+        try:
+            out[pkg] = metadata.version(pkg)
+        except metadata.PackageNotFoundError:
+            out[pkg] = "not installed"
+    return out
+
+
+def render(p: Params, out: Path) -> Path:
+    """Write in.lammps, the data file and params.json for ``p`` into ``out``."""
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    config = build.build(p)
+    species = build.species(p)
+    derived = p.derived()
+    context = dict(
+        p=p,
+        d=derived,
+        name=Token(p.name()),
+        geometry=Token(p.geometry),
+        version=Token(__version__),
+        species=species,
+        pair=pair_table(p, species),
+        layout=config.info,
+        data_file=Token(build.DATA_FILE),
+        g=model.G,
+        skin=0.1 * model.D,
+    )
+    deck = environment().get_template(f"{p.geometry}.lmp.j2").render(**context)
+    config.write(out / build.DATA_FILE, f"{p.geometry} {p.name()}")
+    (out / DECK).write_text(deck)
+    record = dict(geometry=p.geometry, name=p.name(), params=p.as_dict(), derived=derived,
+                  layout=config.info, species={str(k): v for k, v in species.items()}, versions=versions())
+    (out / PARAMS_FILE).write_text(json.dumps(record, indent=2) + "\n")
+    return out
+
+
+def load_params(run_dir: Path) -> dict:
+    return json.loads((Path(run_dir) / PARAMS_FILE).read_text())
