@@ -43,24 +43,30 @@ def reduced_mass(m: float = M) -> float:
     return m / 2.0
 
 
-def omega(gamma_n: float, k_n: float = K_N, m: float = M) -> float:
-    """Angular frequency of the damped normal oscillation, (2 k_n/m - gamma_n^2/4)^1/2."""
-    arg = 2.0 * k_n / m - gamma_n**2 / 4.0
+def normal_collision(gamma_n: float, mu_r: float, k_n: float = K_N, m: float = M) -> tuple[float, float]:
+    """Duration and normal restitution of a head-on contact of reduced mass mu_r under Eq. (1).
+
+    The overlap obeys mu_r delta'' = -k_n delta - gamma_n (m/2) delta': the damping of Eq. (1)
+    is gamma_n m/2 whatever the bodies are. Two grains have mu_r = m/2, which gives the paper's
+    t_col and e_n. A grain against an immovable wall has mu_r = m: it rebounds with a larger e
+    (0.943 for gamma_n = 33.56), because the same damping acts on twice the reduced mass.
+    """
+    c = gamma_n * reduced_mass(m) / mu_r
+    arg = k_n / mu_r - c * c / 4.0
     if arg <= 0.0:
-        raise ValueError(
-            f"gamma_n = {gamma_n} overdamps the contact (needs gamma_n < {math.sqrt(8 * k_n / m):.6g})"
-        )
-    return math.sqrt(arg)
+        raise ValueError(f"gamma_n = {gamma_n} overdamps a contact of reduced mass {mu_r}")
+    duration = math.pi / math.sqrt(arg)
+    return duration, math.exp(-c * duration / 2.0)
 
 
 def t_col(gamma_n: float, k_n: float = K_N, m: float = M) -> float:
     """Duration of a binary collision, t_col = pi (2 k_n/m - gamma_n^2/4)^-1/2."""
-    return math.pi / omega(gamma_n, k_n, m)
+    return normal_collision(gamma_n, reduced_mass(m), k_n, m)[0]
 
 
 def e_n(gamma_n: float, k_n: float = K_N, m: float = M) -> float:
     """Normal coefficient of restitution, e_n = exp(-gamma_n t_col / 2)."""
-    return math.exp(-gamma_n * t_col(gamma_n, k_n, m) / 2.0)
+    return normal_collision(gamma_n, reduced_mass(m), k_n, m)[1]
 
 
 def gamma_n(e: float, k_n: float = K_N, m: float = M) -> float:

@@ -148,13 +148,19 @@ class Params:
         c["thermo_steps"] = self.steps(self.t_thermo)
         return c
 
-    def name(self) -> str:
-        """A run directory name built from the parameters, e.g. e0.92_P24_U33.5."""
+    def name(self, extra: tuple[str, ...] = ()) -> str:
+        """A run directory name built from the parameters, e.g. e0.92_P24_U33.5; ``extra``
+        adds keys that a sweep varies beyond the geometry's usual ones."""
         short = {"P_ext": "P", "theta": "th"}
-        return "_".join(f"{short.get(k, k)}{getattr(self, k):g}" for k in self.name_keys)
+        keys = list(self.name_keys) + [k for k in extra if k not in self.name_keys]
+        return "_".join(f"{short.get(k, k)}{_fmt(getattr(self, k))}" for k in keys)
 
     def as_dict(self) -> dict[str, Any]:
         return dataclasses.asdict(self)
+
+
+def _fmt(value) -> str:
+    return f"{value:g}" if isinstance(value, (int, float)) else str(value)
 
 
 def _convert(f, raw):
@@ -257,19 +263,19 @@ class Couette(Params):
 
     def __post_init__(self):
         super().__post_init__()
-        if self.wall_gap not in (-1.0,) and self.wall_gap < 0:
+        if self.wall_gap != -1.0 and self.wall_gap < 0:
             raise ParamError(f"wall_gap = {self.wall_gap!r} is not allowed: wall_gap must be ≥ 0, or -1 for the default")
-        if self.wall_gap >= model.D:
-            raise ParamError(f"wall_gap = {self.wall_gap!r} is not allowed: grains would fall through; "
-                             f"wall_gap must be < {model.D:g} d")
         per_row = math.floor(self.L / model.D)
         if self.N < per_row:
             raise ParamError(f"N = {self.N} is too small for a cell of L = {self.L:g}: N must be ≥ {per_row} "
                              f"(one full layer)")
-        if self.N > 100 * per_row * 100:
-            raise ParamError(f"N = {self.N} is too large for a cell of L = {self.L:g}: N must be ≤ {100 * per_row * 100}")
         if self.n_wall < 2:
             raise ParamError(f"L = {self.L:g} holds fewer than two wall grains of d_w = {self.d_w:g}")
+        actual = self.L / self.n_wall - self.d_w
+        if not 0.0 <= actual < model.D:
+            raise ParamError(f"L = {self.L:g}, d_w = {self.d_w:g}, wall_gap = {self.wall_gap:g}: evenly spaced wall "
+                             f"grains would leave gaps of {actual:.3g} d; the gap must be ≥ 0 and < {model.D:g} d "
+                             "or grains fall through the wall")
 
     @property
     def gap(self) -> float:
@@ -278,7 +284,11 @@ class Couette(Params):
     @property
     def n_wall(self) -> int:
         """Wall grains per wall: as many as fit at the requested gap, spaced evenly over L."""
-        return math.floor(self.L / (self.d_w + self.gap) + 1e-9)
+        return max(1, round(self.L / (self.d_w + self.gap)))
+
+    @property
+    def wall_spacing(self) -> float:
+        return self.L / self.n_wall
 
     @property
     def m_wall_grain(self) -> float:
@@ -288,9 +298,9 @@ class Couette(Params):
     def derived(self) -> dict[str, Any]:
         out = super().derived()
         out.update(
-            wall_gap=self.gap,
+            wall_gap=self.wall_spacing - self.d_w,
             n_wall=self.n_wall,
-            wall_spacing=self.L / self.n_wall,
+            wall_spacing=self.wall_spacing,
             m_wall_grain=self.m_wall_grain,
             load_per_wall_grain=self.P_ext * self.L / self.n_wall,
             settle_steps=self.steps(self.t_settle) if self.t_settle > 0 else 0,

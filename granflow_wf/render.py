@@ -42,6 +42,8 @@ class Token(str):
 
 
 def _finalize(value):
+    if isinstance(value, jinja2.Undefined):
+        str(value)  # StrictUndefined raises here, naming the missing value
     if isinstance(value, Token):
         return value
     if isinstance(value, (bool, np.bool_)):

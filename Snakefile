@@ -1,0 +1,12 @@
+# granflow: the Thompson & Grest (1991) study. `snakemake -j2`, or `--config profile=smoke`.
+configfile: "config/config.yaml"
+
+
+include: "workflow/rules/common.smk"
+include: "workflow/rules/simulate.smk"
+
+
+rule all:
+    input:
+        all_runs(),
+    default_target: True

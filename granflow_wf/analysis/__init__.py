@@ -1,0 +1,1 @@
+"""Reductions of raw run outputs to the paper's quantities."""

@@ -1,0 +1,55 @@
+"""A short Couette run through LAMMPS: the walls behave as the paper's rigid walls."""
+import numpy as np
+import pandas as pd
+import pytest
+
+from granflow_wf import build, engine, params, render
+
+
+def _frames(path):
+    """Frames of a LAMMPS text dump as DataFrames (only what this test needs)."""
+    lines = path.read_text().splitlines()
+    frames, i = [], 0
+    while i < len(lines):
+        n = int(lines[i + 3])
+        cols = lines[i + 8].split()[2:]
+        rows = [l.split() for l in lines[i + 9:i + 9 + n]]
+        frames.append(pd.DataFrame(rows, columns=cols).astype(float))
+        i += 9 + n
+    return frames
+
+
+@pytest.fixture(scope="module")
+def couette_run(tmp_path_factory):
+    p = params.Couette.parse({"N": 150, "L": 15, "U": 7.5, "t_settle": 1.0, "t_shear": 1.0, "t_dump": 0.1})
+    out = render.render(p, tmp_path_factory.mktemp("couette"))
+    engine.run(out, screen=False)
+    return p, out
+
+
+def test_top_wall_is_rigid_and_moves_at_exactly_U(couette_run):
+    p, out = couette_run
+    frames = _frames(out / "dump.lammpstrj")
+    assert len(frames) >= 10
+    ref = None
+    for f in frames:
+        top = f[f.type == build.TOP_WALL].sort_values("id")
+        assert (top.vx == p.U).all()  # exactly, not approximately
+        assert np.ptp(top.vy) == 0.0  # the wall moves as one body in y too
+        rel = np.column_stack([(top.x - top.x.iloc[0]) % p.L, top.y - top.y.iloc[0]])
+        if ref is None:
+            ref = rel
+        np.testing.assert_allclose(rel, ref, atol=1e-9)
+        bottom = f[f.type == build.FIXED_WALL]
+        assert (bottom.vx == 0).all() and (bottom.vy == 0).all()
+
+
+def test_wall_series_shows_the_prescribed_motion(couette_run):
+    p, out = couette_run
+    a = np.loadtxt(out / "wall.dat")
+    t, x_w = a[:, 1], a[:, 6]
+    shear = t > p.t_settle + p.t_sample
+    # X_w grows at U during shear (each line a window mean, so compare slopes)
+    slope = np.polyfit(t[shear], x_w[shear], 1)[0]
+    assert slope == pytest.approx(p.U, rel=1e-6)
+    assert (engine.is_done(out))

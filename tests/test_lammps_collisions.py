@@ -1,0 +1,81 @@
+"""Eq. (1) through the real LAMMPS engine: binary collisions against the model's analytic numbers."""
+import numpy as np
+import pytest
+
+from granflow_wf import model
+
+# velocity Verlet at dt = t_col/44 resolves a collision to a few parts in 1e3: the issue asks
+# for e within 1% and the contact time within 2% of the analytic values
+E_TOL, T_TOL = 0.01, 0.02
+
+
+@pytest.mark.parametrize("e", [0.92, 0.82])
+def test_head_on_grains_restitution_and_duration(run_collision, e):
+    p, c = run_collision(e=e)
+    assert c["e"] == pytest.approx(e, rel=E_TOL)
+    assert c["duration"] == pytest.approx(model.t_col(p.gamma_n), rel=T_TOL)
+    # momentum is exchanged between equal masses: the total is kept
+    np.testing.assert_allclose(c["v1_out"] + c["v2_out"], c["v1_in"] + c["v2_in"], atol=1e-12)
+
+
+@pytest.mark.parametrize("e", [0.92, 0.82])
+@pytest.mark.parametrize("m_w", [1.0, 2.5, 1000.0])
+def test_grain_falling_on_wall_rebounds_with_eq1_restitution(run_collision, e, m_w):
+    # the grain drops from rest 0.5 d above a fixed wall grain; whatever mass LAMMPS sees for the
+    # wall grain (its m_eff), the deck compensates, so Eq. (1)'s m/2 damping acts on a reduced
+    # mass m: e_wall = 0.943 / 0.869, not the 0.889 / 0.753 of an uncompensated frozen wall
+    p, c = run_collision(e=e, target="wall", d_w=2.0, m_w=m_w, g=1.0, x1=0.0, y1=2.0, x2=0.0, y2=0.0,
+                         vx1=0.0, t_run=1.1)
+    duration, e_wall = model.normal_collision(p.gamma_n, mu_r=model.M)
+    assert c["e"] == pytest.approx(e_wall, rel=E_TOL)
+    assert c["duration"] == pytest.approx(duration, rel=T_TOL)
+    assert c["v2_out"] == pytest.approx([0.0, 0.0])  # the wall did not move
+
+
+def _force_decomposition(c):
+    """Normal and tangential parts of the force on grain 1, step by step, in the frame of the
+    line of centres that LAMMPS used for that step."""
+    s = c["during"]
+    n = np.column_stack([s.x1 - s.x2, s.y1 - s.y2])
+    n /= np.linalg.norm(n, axis=1)[:, None]
+    f = np.column_stack([s.fx1, s.fy1])
+    f_n = np.einsum("ij,ij->i", f, n)
+    f_t = n[:, 0] * f[:, 1] - n[:, 1] * f[:, 0]  # n x F, the torque arm's cross product
+    return f_n, f_t
+
+
+def test_oblique_sliding_collision_is_capped_at_mu_fn(run_collision):
+    # a grazing grain with a fast spin: the relative surface velocity is far above what the
+    # viscous force can carry, so the tangential force sits on the Coulomb cap mu|F.n|
+    p, c = run_collision(vx1=0.2, vy1=0.3, w1=40.0, t_run=0.3)
+    f_n, f_t = _force_decomposition(c)
+    assert np.abs(f_t) == pytest.approx(p.mu * np.abs(f_n), rel=1e-9)
+
+
+def test_oblique_slow_collision_stays_below_the_cap(run_collision):
+    # a fast, nearly head-on grain: at peak compression the viscous force is well below mu|F.n|
+    p, c = run_collision(vx1=2.0, vy1=0.1, w1=0.0)
+    f_n, f_t = _force_decomposition(c)
+    peak = np.argmax(np.abs(f_n))
+    assert np.abs(f_t[peak]) < 0.5 * p.mu * np.abs(f_n[peak])
+    assert np.all(np.abs(f_t) <= p.mu * np.abs(f_n) * (1 + 1e-9))
+
+
+def test_grain_mass_is_m_and_inertia_is_m_d2_over_8(run_collision):
+    # velocity Verlet: v and omega change by the trapezoid sum of force and torque over the
+    # steps, so Delta v = sum F dt / m and Delta omega = sum tau dt / I hold to rounding
+    p, c = run_collision(target="wall", d_w=2.0, x1=-1.52, y1=0.1, x2=0.0, vx1=1.0, vy1=0.5, w1=5.0)
+    s = c["during"]
+    dt = p.dt
+    # include the free-flight samples on both sides, where the force is zero
+    fx = np.concatenate([[0.0], s.fx1.to_numpy(), [0.0]])
+    fy = np.concatenate([[0.0], s.fy1.to_numpy(), [0.0]])
+    impulse = np.array([np.sum(fx[1:] + fx[:-1]), np.sum(fy[1:] + fy[:-1])]) * dt / 2
+    mass = impulse / (c["v1_out"] - c["v1_in"])
+    np.testing.assert_allclose(mass, model.M, rtol=1e-9)
+
+    f_n, f_t = _force_decomposition(c)
+    torque = np.concatenate([[0.0], -model.D / 2 * f_t, [0.0]])  # LAMMPS: arm = the grain's radius
+    angular_impulse = np.sum(torque[1:] + torque[:-1]) * dt / 2
+    inertia = angular_impulse / (c["w1_out"] - c["w1_in"])
+    assert inertia == pytest.approx(model.disk_inertia(), rel=1e-9)
