@@ -97,23 +97,26 @@ def collision(p: Collision) -> Configuration:
 
 
 def couette(p: Couette) -> Configuration:
-    """Bottom wall centres on y = 0 (as in Fig. 4); grains on a loose, jittered lattice above it,
-    the top wall resting just above the grains. The deck lets it all settle under the load."""
+    """Bottom wall centres on y = 0 (as in Fig. 4); the grains as a perfect triangular array
+    commensurate with L (the static assembly of monodisperse disks), the top wall just above.
+
+    The array matters: a jittered, polycrystalline start let the whole crystal slide over the
+    d_w = 2 bottom wall (V_x = 0.8 at U = 10, measured), while this one stays static. The
+    deck settles it under the load before shearing; random velocities seed the chaos.
+    """
     rng = np.random.default_rng(p.seed)
     n_w, spacing = p.n_wall, p.L / p.n_wall
     wall_x = (np.arange(n_w) + 0.5) * spacing
 
-    per_row = int(np.floor(p.L / (1.05 * model.D)))  # 5% apart along a row, so jitter cannot overlap
+    per_row = int(np.floor(p.L / model.D))
     dx = p.L / per_row
-    row_gap = 1.1 * model.D  # loose: the packing compacts while it settles
-    y0 = p.d_w / 2 + model.D / 2 + 0.05
+    row_gap = np.sqrt(3.0) / 2 * dx * 1.002  # just apart: the load closes the gaps while it settles
+    y0 = p.d_w / 2 + model.D / 2 + 0.1
     k = np.arange(p.N)
-    gx = (k % per_row + 0.5 * ((k // per_row) % 2)) * dx
-    gy = y0 + (k // per_row) * row_gap
-    # jitter breaks the symmetry of the lattice without creating overlaps
-    gx = (gx + rng.uniform(-0.02, 0.02, p.N)) % p.L
-    gy = gy + rng.uniform(-0.04, 0.04, p.N)
-    y_top = gy.max() + model.D / 2 + p.d_w / 2 + 0.05
+    row = k // per_row
+    gx = ((k % per_row) + 0.5 * (row % 2) + 0.25) * dx
+    gy = y0 + row * row_gap
+    y_top = gy.max() + model.D / 2 + p.d_w / 2 + 0.1
 
     x = np.concatenate([np.column_stack([wall_x, np.zeros(n_w)]),
                         np.column_stack([gx, gy]),
@@ -121,12 +124,12 @@ def couette(p: Couette) -> Configuration:
     typ = np.concatenate([np.full(n_w, FIXED_WALL), np.full(p.N, GRAIN), np.full(n_w, TOP_WALL)])
     diam = np.concatenate([np.full(n_w, p.d_w), np.full(p.N, model.D), np.full(n_w, p.d_w)])
     v = np.zeros((len(typ), 2))
-    v[n_w:n_w + p.N] = rng.normal(0.0, 0.1, (p.N, 2))  # a little agitation helps it find a dense packing
+    v[n_w:n_w + p.N] = rng.normal(0.0, 0.1, (p.N, 2))
     # room for dilation: the cell may open by as much again as it is tall
     return Configuration(
         box=(0.0, p.L, -p.d_w, 2.0 * y_top + p.d_w),
         type=typ, diameter=diam, x=x, v=v, omega=np.zeros(len(typ)),
-        info=dict(y_bottom=0.0, y_top0=float(y_top), x_top0=float(wall_x.mean())),
+        info=dict(y_bottom=0.0, y_top0=float(y_top), x_top0=float(wall_x.mean()), xlo=0.0, ylo=-p.d_w),
     )
 
 

@@ -22,7 +22,7 @@ def _render(args) -> int:
 
 
 def _run(args) -> int:
-    result = engine.run(Path(args.run_dir), screen=not args.quiet)
+    result = engine.run(Path(args.run_dir), screen=not args.quiet, engine=args.engine)
     print(f"finished {args.run_dir}: {result['steps']} steps, {result['steps_per_second']:.0f} steps/s")
     return 0
 
@@ -54,6 +54,9 @@ def parser() -> argparse.ArgumentParser:
                                    "simulated time, steps/s and the time left (CPULeft); run.json marks a finished run.")
     x.add_argument("run_dir")
     x.add_argument("--quiet", action="store_true", help="keep LAMMPS's screen output in log.lammps only")
+    x.add_argument("--engine", choices=engine.ENGINES, default="lammps",
+                   help="lammps (default), or reference: the pure-Python DEM with the paper's Gear "
+                        "integrator, on the same run directory (progress in reference.log)")
     x.set_defaults(func=_run)
 
     k = sub.add_parser("keys", help="list a geometry's parameters, defaults and allowed values")

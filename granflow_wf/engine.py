@@ -86,14 +86,27 @@ def is_done(run_dir: Path) -> bool:
     return (Path(run_dir) / DONE).exists()
 
 
-def run(run_dir: Path, screen: bool = True) -> dict:
-    """Run ``run_dir/in.lammps``; write ``run.json`` (timings) when it finishes."""
+ENGINES = ("lammps", "reference")
+
+
+def run(run_dir: Path, screen: bool = True, engine: str = "lammps") -> dict:
+    """Run ``run_dir/in.lammps`` with LAMMPS, or the same run directory on the reference DEM;
+    write ``run.json`` (timings) when it finishes."""
+    if engine not in ENGINES:
+        raise RunError(run_dir, f"unknown engine {engine!r}: choose one of {', '.join(ENGINES)}")
     run_dir = Path(run_dir).resolve()
+    if engine == "reference":
+        from . import reference
+
+        try:
+            return reference.run(run_dir)
+        except (OSError, ValueError, KeyError, NotImplementedError) as err:
+            raise RunError(run_dir, f"reference engine: {err}", load_params(run_dir).get("params")) from err
     if not (run_dir / DECK).exists():
         raise RunError(run_dir, f"no {DECK} here: render the run first (granflow render ...)")
     record = load_params(run_dir)
     (run_dir / DONE).unlink(missing_ok=True)
-    args = ["-log", LOG, "-nocite"] + ([] if screen else ["-screen", "none"])
+    args = ["-log", str(run_dir / LOG), "-nocite"] + ([] if screen else ["-screen", "none"])
     lmp = lammps_module().lammps(cmdargs=args)
     start = time.perf_counter()
     try:

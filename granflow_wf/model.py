@@ -118,3 +118,31 @@ def contact(e: float, k_n: float = K_N, mu: float = MU, m: float = M, dt: float 
         "dt": dt,
         "steps_per_collision": tc / dt,
     }
+
+
+def sliding_impulse_ratio(gamma_n: float, mu_r: float, k_n: float = K_N, m: float = M) -> float:
+    """int |F.n| dt / int F.n dt over a head-on contact of reduced mass mu_r.
+
+    A collision that slides throughout takes the tangential impulse mu int |F.n| dt. Near the end
+    of the contact the damping term makes F.n attractive, so int |F.n| exceeds the normal
+    impulse int F.n = mu_r (1 + e) v_n. The overlap is delta(t) = (v/w) e^(-b t) sin(w t), with
+    b = gamma_n (m/2) / (2 mu_r); the ratio does not depend on v.
+    """
+    from scipy.integrate import quad
+    from scipy.optimize import brentq
+
+    duration, e = normal_collision(gamma_n, mu_r, k_n, m)
+    w = math.pi / duration
+    b = gamma_n * reduced_mass(m) / (2 * mu_r)
+
+    def force(t):  # per unit incoming normal speed
+        delta = math.exp(-b * t) * math.sin(w * t) / w
+        rate = math.exp(-b * t) * (math.cos(w * t) - b / w * math.sin(w * t))
+        return k_n * delta + gamma_n * reduced_mass(m) * rate
+
+    # F.n is repulsive from the start and turns attractive once, late in the contact
+    t_zero = brentq(force, duration / 2, duration)
+    total = mu_r * (1 + e)
+    pos, _ = quad(force, 0.0, t_zero)
+    neg, _ = quad(force, t_zero, duration)
+    return (pos - neg) / total

@@ -32,3 +32,4 @@ def test_lammps_failure_names_the_run_and_its_parameters(tmp_path):
     text = str(err.value)
     assert str(out) in text and "run_typo" in text and "vx1=1.0" in text
     assert not engine.is_done(out)
+    assert (out / "log.lammps").exists()  # LAMMPS's own text is where the error points

@@ -1,0 +1,42 @@
+"""Means with error bars from block averages (Flyvbjerg & Petersen, J. Chem. Phys. 91, 461 (1989)).
+
+A time series of correlated samples is cut into contiguous blocks; when the blocks are longer
+than the correlation time their means are independent, and the standard error of the mean is
+the spread of the block means over the square root of their number.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+#: blocks per series unless told otherwise: enough for a spread, few enough to be long
+N_BLOCKS = 10
+
+
+def block_means(x: np.ndarray, n_blocks: int = N_BLOCKS) -> np.ndarray:
+    """Means of ``n_blocks`` equal contiguous blocks along axis 0 (a remainder is dropped)."""
+    x = np.asarray(x, float)
+    size = len(x) // n_blocks
+    if size < 1:
+        raise ValueError(f"{len(x)} samples cannot fill {n_blocks} blocks")
+    return x[: size * n_blocks].reshape((n_blocks, size) + x.shape[1:]).mean(axis=1)
+
+
+def mean_sem(x: np.ndarray, n_blocks: int = N_BLOCKS) -> tuple[np.ndarray, np.ndarray]:
+    """Mean along axis 0 and its standard error from block means."""
+    b = block_means(x, n_blocks)
+    return b.mean(axis=0), b.std(axis=0, ddof=1) / np.sqrt(n_blocks)
+
+
+def ratio_mean_sem(num: np.ndarray, den: np.ndarray, n_blocks: int = N_BLOCKS):
+    """sum(num)/sum(den) along axis 0 (e.g. a mass-weighted mean per bin), with the error from
+    the spread of the blocks' ratios."""
+    bn, bd = block_means(num, n_blocks), block_means(den, n_blocks)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        blocks = bn / bd
+        value = bn.sum(axis=0) / bd.sum(axis=0)
+    return value, blocks.std(axis=0, ddof=1) / np.sqrt(n_blocks)
+
+
+def agree(a: float, sa: float, b: float, sb: float, k: float = 3.0) -> bool:
+    """|a - b| within k combined standard errors."""
+    return bool(abs(a - b) <= k * np.hypot(sa, sb))

@@ -1,0 +1,34 @@
+"""Cross-check (c): a small Couette cell on both engines. The dynamics is chaotic, so the
+engines are compared statistically: steady-state wall stresses, wall spacing and the V_x
+profile must agree within 3 combined standard errors. The errors come from six independent
+seeds an engine: the blocks of a single run of this small cell underestimate them (slow modes
+of the flowing layer; one seed gave 3.4 sigma at one bin while six seeds agree to 1.1 sigma)."""
+import pytest
+
+from granflow_wf import validation
+from granflow_wf.params import Couette
+
+SMALL = dict(N=60, L=10, M_w=10, U=5, P_ext=24, t_settle=5, t_shear=15, t_dump=0.2)
+SEEDS = [1, 2, 3, 4, 5, 6]
+T_STEADY = 3.0  # shear time discarded before averaging
+
+
+@pytest.fixture(scope="module")
+def comparison(tmp_path_factory):
+    p = Couette.parse(SMALL)
+    dirs = validation.run_ensemble(p, SEEDS, tmp_path_factory.mktemp("small_couette"))
+    table = validation.compare_couette(p, dirs, T_STEADY)
+    print("\n" + validation.markdown(table, "Small Couette cell, LAMMPS against the reference"))
+    return table
+
+
+def test_wall_stresses_and_height_agree(comparison):
+    walls = comparison[comparison.quantity.isin(validation.WALL_QUANTITIES)]
+    assert len(walls) == 4
+    assert walls.agree.all(), walls.to_string()
+
+
+def test_velocity_profile_agrees(comparison):
+    prof = comparison[comparison.quantity.str.startswith("V_x")]
+    assert len(prof) >= 4
+    assert prof.agree.all(), prof.to_string()
