@@ -4,9 +4,16 @@ configfile: "config/config.yaml"
 
 include: "workflow/rules/common.smk"
 include: "workflow/rules/simulate.smk"
+include: "workflow/rules/validation.smk"
 
 
 rule all:
     input:
         all_runs(),
+        all_validation(),
     default_target: True
+
+
+rule validation:
+    input:
+        all_validation(),

@@ -1,20 +1,36 @@
 # The study. `snakemake -j2` runs the `paper` profile; `snakemake -j2 --config profile=smoke`
-# runs the same DAG on tiny cells. Each geometry has `fixed` settings and a `sweep` whose
-# product gives the runs; `granflow keys GEOMETRY` lists every key with what it allows.
+# runs the same DAG on tiny cells. A profile has `runs` (for each geometry, `fixed` settings and
+# a `sweep` whose product gives the runs) and `validation` (state points run on both engines,
+# LAMMPS and the reference DEM, once a seed). `granflow keys GEOMETRY` lists every key with what
+# it allows.
 profile: paper
 
 profiles:
   paper:
-    couette:
-      fixed: {N: 750, L: 30, d_w: 2, t_settle: 20, t_shear: 100}
-      sweep:
-        e: [0.92]
-        P_ext: [24]
-        U: [5, 10, 33.5]
+    runs:
+      couette:
+        fixed: {N: 750, L: 30, d_w: 2, t_settle: 20, t_shear: 100}
+        sweep:
+          e: [0.92]
+          P_ext: [24]
+          U: [5, 10, 33.5]
+    validation:
+      couette:
+        fixed: {N: 750, L: 30, d_w: 2, e: 0.92, P_ext: 24, U: 10, t_settle: 20, t_shear: 60}
+        seeds: [1, 2]
+        t_steady: 10
+        errors: blocks
   smoke:
-    couette:
-      fixed: {N: 150, L: 15, d_w: 2, t_settle: 2, t_shear: 2, t_dump: 0.5, t_restart: 1}
-      sweep:
-        e: [0.92]
-        P_ext: [24]
-        U: [5, 10]
+    runs:
+      couette:
+        fixed: {N: 150, L: 15, d_w: 2, t_settle: 2, t_shear: 2, t_dump: 0.5, t_restart: 1}
+        sweep:
+          e: [0.92]
+          P_ext: [24]
+          U: [5, 10]
+    validation:
+      couette:
+        fixed: {N: 60, L: 10, M_w: 10, e: 0.92, P_ext: 24, U: 5, t_settle: 2, t_shear: 4, t_dump: 0.2}
+        seeds: [1, 2]
+        t_steady: 1
+        errors: blocks

@@ -27,6 +27,29 @@ def _run(args) -> int:
     return 0
 
 
+def _analyze(args) -> int:
+    from .analysis import couette
+
+    record = render.load_params(Path(args.run_dir))
+    if record["geometry"] != "couette":
+        raise params.ParamError(f"granflow analyze knows the couette geometry only, not {record['geometry']!r}")
+    if not engine.is_done(Path(args.run_dir)):
+        raise engine.RunError(Path(args.run_dir), "the run has not finished (no run.json): its outputs are partial")
+    s = couette.write(Path(args.run_dir))
+
+    def show(key):
+        v = s.get(key)
+        if not v or v["value"] is None or v["value"] != v["value"]:
+            return f"{key} = none"
+        err = "" if v["error"] is None or v["error"] != v["error"] else f" ± {v['error']:.2g}"
+        return f"{key} = {v['value']:.4g}{err}"
+
+    print(f"steady from t = {s['t_steady']:.1f}; " + "; ".join(
+        show(k) for k in ("gamma_c", "y_b", "flowing_layers", "h", "dilatancy", "Pxy_top", "P_xy_b", "P_yy_b")))
+    print(f"wrote {args.run_dir}/profiles.csv, profiles_paper.csv, summary.json")
+    return 0
+
+
 def _keys(args) -> int:
     import dataclasses
 
@@ -58,6 +81,13 @@ def parser() -> argparse.ArgumentParser:
                    help="lammps (default), or reference: the pure-Python DEM with the paper's Gear "
                         "integrator, on the same run directory (progress in reference.log)")
     x.set_defaults(func=_run)
+
+    a = sub.add_parser("analyze", help="reduce a finished Couette run to profiles.csv and summary.json",
+                       description="Profiles of nu, V_x and the stresses (exact and the paper's smoothed bins) "
+                                   "after the automatically detected steady state, and the boundary numbers "
+                                   "(gamma_c, flowing layers, stresses at the boundary, dilatancy) with errors.")
+    a.add_argument("run_dir")
+    a.set_defaults(func=_analyze)
 
     k = sub.add_parser("keys", help="list a geometry's parameters, defaults and allowed values")
     k.add_argument("geometry")

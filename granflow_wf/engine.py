@@ -29,10 +29,10 @@ _MPI_LIBRARY = "libmpi.so.12"
 class RunError(RuntimeError):
     """A run that failed: carries LAMMPS's own message, the run directory and the parameters."""
 
-    def __init__(self, run_dir: Path, message: str, params: dict | None = None):
+    def __init__(self, run_dir: Path, message: str, params: dict | None = None, log: str = LOG):
         self.run_dir, self.lammps_message, self.params = Path(run_dir), message, params or {}
         shown = ", ".join(f"{k}={v}" for k, v in self.params.items())
-        super().__init__(f"run {self.run_dir} failed: {message}\n  parameters: {shown}\n  see {self.run_dir / LOG}")
+        super().__init__(f"run {self.run_dir} failed: {message}\n  parameters: {shown}\n  see {self.run_dir / log}")
 
 
 def _mpi_library() -> Path | None:
@@ -101,7 +101,8 @@ def run(run_dir: Path, screen: bool = True, engine: str = "lammps") -> dict:
         try:
             return reference.run(run_dir)
         except (OSError, ValueError, KeyError, NotImplementedError) as err:
-            raise RunError(run_dir, f"reference engine: {err}", load_params(run_dir).get("params")) from err
+            raise RunError(run_dir, f"reference engine: {err}", load_params(run_dir).get("params"),
+                           log=reference.LOG) from err
     if not (run_dir / DECK).exists():
         raise RunError(run_dir, f"no {DECK} here: render the run first (granflow render ...)")
     record = load_params(run_dir)

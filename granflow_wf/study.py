@@ -1,9 +1,10 @@
 """The study as the config defines it: every run of the chosen profile, as validated params.
 
-``config/config.yaml`` names a profile (``paper`` or ``smoke``); each profile lists geometries,
-each with ``fixed`` settings and a ``sweep`` of lists whose product gives the runs. Every run is
-parsed by its params class here, before Snakemake starts any job, so a bad value stops the
-study with a message that names the profile, the geometry and the key.
+``config/config.yaml`` names a profile (``paper`` or ``smoke``). A profile has ``runs``: for each
+geometry, ``fixed`` settings and a ``sweep`` of lists whose product gives the runs; and
+``validation``: state points to run on both engines, once a seed. Every run is parsed by its
+params class here, before Snakemake starts any job, so a bad value stops the study with a
+message that names the profile, the geometry and the key.
 """
 from __future__ import annotations
 
@@ -12,24 +13,46 @@ import itertools
 from .params import ParamError, Params, geometry_class
 
 
+def _profile(config: dict) -> tuple[str, dict]:
+    name = config["profile"]
+    if name not in config["profiles"]:
+        raise ParamError(f"profile = {name!r} is not defined: choose one of {', '.join(config['profiles'])}")
+    return name, config["profiles"][name]
+
+
+def _parse(cls, settings: dict, where: str) -> Params:
+    try:
+        return cls.parse(settings)
+    except ParamError as err:
+        raise ParamError(f"config {where}: {err}") from None
+
+
 def runs(config: dict) -> dict[str, Params]:
     """``{"couette/e0.92_P24_U10": Couette(...), ...}`` for the config's profile."""
-    profile = config["profile"]
-    if profile not in config["profiles"]:
-        raise ParamError(f"profile = {profile!r} is not defined: choose one of {', '.join(config['profiles'])}")
+    profile, spec = _profile(config)
     out: dict[str, Params] = {}
-    for geometry, spec in config["profiles"][profile].items():
+    for geometry, g in (spec.get("runs") or {}).items():
         cls = geometry_class(geometry)
-        fixed, sweep = spec.get("fixed", {}) or {}, spec.get("sweep", {}) or {}
+        fixed, sweep = g.get("fixed") or {}, g.get("sweep") or {}
         keys = tuple(sweep)
         for combo in itertools.product(*(sweep[k] for k in keys)):
-            settings = {**fixed, **dict(zip(keys, combo))}
-            try:
-                p = cls.parse(settings)
-            except ParamError as err:
-                raise ParamError(f"config profile {profile!r}, {geometry}: {err}") from None
+            p = _parse(cls, {**fixed, **dict(zip(keys, combo))}, f"profile {profile!r}, {geometry}")
             key = f"{geometry}/{p.name(extra=keys)}"
             if key in out:
                 raise ParamError(f"config profile {profile!r}, {geometry}: two runs are both named {key}")
             out[key] = p
+    return out
+
+
+def validation(config: dict) -> dict[str, dict]:
+    """``{"couette": {"runs": {"seed1": Couette(...), ...}, "t_steady": 10.0}}``."""
+    profile, spec = _profile(config)
+    out = {}
+    for geometry, v in (spec.get("validation") or {}).items():
+        cls = geometry_class(geometry)
+        where = f"profile {profile!r}, validation {geometry}"
+        base = _parse(cls, v.get("fixed") or {}, where)
+        out[geometry] = dict(runs={f"seed{s}": _parse(cls, {**(v.get("fixed") or {}), "seed": s}, where)
+                                   for s in v["seeds"]},
+                             t_steady=float(v["t_steady"]), errors=v["errors"], base=base)
     return out

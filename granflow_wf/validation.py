@@ -50,37 +50,59 @@ def run_ensemble(p: Couette, seeds: list[int], out: Path, workers: int = 2) -> d
     return dirs
 
 
-def run_means(p: Couette, d: Path, t_steady: float, bin_width: float) -> dict[str, np.ndarray]:
-    """Steady-state means of one run: the wall quantities and the V_x and nu profiles."""
+def run_means(p: Couette, d: Path, t_steady: float, bin_width: float) -> dict[str, tuple]:
+    """Steady-state (mean, block standard error) of one run: the wall quantities, and the V_x
+    and nu profiles."""
     t0 = p.t_settle + t_steady
-    series = wall.read(d)
-    steady = series[series.t > t0]
-    out = {q: np.array(steady[q].mean()) for q in WALL_QUANTITIES}
+    out = dict(wall.summary(wall.read(d), t0))
     u = universe(d)
     steps = np.array([ts.data["step"] for ts in u.trajectory])
     start = int(np.searchsorted(steps * p.dt, t0))
-    prof = CouetteProfiles(u, bin_width=bin_width, n_blocks=2).run(start=start).results
-    out.update(y=prof.y, V_x=prof.V_x, nu=prof.nu)
+    prof = CouetteProfiles(u, bin_width=bin_width, stress=False).run(start=start).results
+    out.update(y=(prof.y, 0 * prof.y), V_x=(prof.V_x, prof.V_x_err), nu=(prof.nu, prof.nu_err))
     return out
 
 
-def compare_couette(p: Couette, dirs: dict[str, list[Path]], t_steady: float, bin_width: float = 1.0) -> pd.DataFrame:
-    """One row per quantity: each engine's mean over its runs with the standard error from their
-    spread, and the difference in combined errors."""
-    means = {k: [run_means(p, d, t_steady, bin_width) for d in ds] for k, ds in dirs.items()}
-
-    def ens(k, q):
-        x = np.array([m[q] for m in means[k]], float)
+def _combine(per_run: list[tuple], errors: str):
+    """Mean over runs; its error from the spread of the runs ("seeds") or from their block
+    errors ("blocks", for a few long runs)."""
+    x = np.array([m for m, _ in per_run], float)
+    if errors == "seeds":
         return x.mean(axis=0), x.std(axis=0, ddof=1) / np.sqrt(len(x))
+    e = np.array([s for _, s in per_run], float)
+    return x.mean(axis=0), np.sqrt((e**2).sum(axis=0)) / len(x)
 
-    rows = [_row(q, ens("lammps", q), ens("reference", q)) for q in WALL_QUANTITIES]
-    (va, ea), (vb, eb) = ens("lammps", "V_x"), ens("reference", "V_x")
-    nu_a, nu_b = ens("lammps", "nu")[0], ens("reference", "nu")[0]
-    y = means["lammps"][0]["y"]
+
+def compare_couette(p: Couette, dirs: dict[str, list[Path]], t_steady: float, bin_width: float = 1.0,
+                    errors: str = "seeds") -> tuple[pd.DataFrame, dict]:
+    """One row per quantity: each engine's mean over its runs with its standard error, and the
+    difference in combined errors. Also returns each engine's combined profiles."""
+    means = {k: [run_means(p, d, t_steady, bin_width) for d in ds] for k, ds in dirs.items()}
+    comb = {k: {q: _combine([m[q] for m in ms], errors) for q in ms[0]} for k, ms in means.items()}
+    a, b = comb["lammps"], comb["reference"]
+    rows = [_row(q, a[q], b[q]) for q in WALL_QUANTITIES]
+    y = a["y"][0]
     # bins that hold grains in both engines
-    for i in np.nonzero(np.isfinite(va) & np.isfinite(vb) & (nu_a > 0.3) & (nu_b > 0.3))[0]:
-        rows.append(_row(f"V_x(y={y[i]:.2f})", (va[i], ea[i]), (vb[i], eb[i])))
-    return pd.DataFrame(rows)
+    ok = np.isfinite(a["V_x"][0]) & np.isfinite(b["V_x"][0]) & (a["nu"][0] > 0.3) & (b["nu"][0] > 0.3)
+    for i in np.nonzero(ok)[0]:
+        rows.append(_row(f"V_x(y={y[i]:.2f})", (a["V_x"][0][i], a["V_x"][1][i]), (b["V_x"][0][i], b["V_x"][1][i])))
+    return pd.DataFrame(rows), comb
+
+
+def report(spec: dict, run_dirs: list[str], table_path: str) -> None:
+    """The validation table (markdown and csv) and the overlaid profiles, from the runs."""
+    dirs = {name: sorted(Path(d) for d in run_dirs if Path(d).parent.name == name) for name in engine.ENGINES}
+    table, comb = compare_couette(spec["base"], dirs, spec["t_steady"], errors=spec["errors"])
+    table_path = Path(table_path)
+    p = spec["base"]
+    title = (f"Couette cell, LAMMPS against the reference DEM: N = {p.N}, L = {p.L:g}, U = {p.U:g}, "
+             f"P_ext = {p.P_ext:g}, e = {p.e:g}; {len(dirs['lammps'])} seeds an engine, "
+             f"{p.t_shear - spec['t_steady']:g} (d/g)^1/2 of steady shear each, errors from {spec['errors']}")
+    table_path.write_text(markdown(table, title))
+    table.to_csv(table_path.with_suffix(".csv"), index=False)
+    from . import figures
+
+    figures.validation_profiles(comb, table_path.with_name(table_path.stem + "_profiles.png"), title)
 
 
 def _row(name, a, b):

@@ -79,3 +79,13 @@ def test_grain_mass_is_m_and_inertia_is_m_d2_over_8(run_collision):
     angular_impulse = np.sum(torque[1:] + torque[:-1]) * dt / 2
     inertia = angular_impulse / (c["w1_out"] - c["w1_in"])
     assert inertia == pytest.approx(model.disk_inertia(), rel=1e-9)
+
+
+@pytest.mark.parametrize("e", [0.92, 0.82])
+def test_normal_force_turns_attractive_at_the_end_as_eq1_says(run_collision, e):
+    # Eq. (1) has no clip: once the overlap shrinks fast enough the damping term makes F.n
+    # negative. Some LAMMPS sources clip it at zero ("if (ccel < 0.0) ccel = 0.0"), which would
+    # raise e; the pinned wheel does not. Grain 1 comes from the left, so attraction is +x.
+    p, c = run_collision(e=e)
+    f_n = -c["during"].fx1.to_numpy()
+    assert f_n[len(f_n) // 2] > 0 and f_n[-1] < 0

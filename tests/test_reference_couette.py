@@ -17,7 +17,7 @@ T_STEADY = 3.0  # shear time discarded before averaging
 def comparison(tmp_path_factory):
     p = Couette.parse(SMALL)
     dirs = validation.run_ensemble(p, SEEDS, tmp_path_factory.mktemp("small_couette"))
-    table = validation.compare_couette(p, dirs, T_STEADY)
+    table, _ = validation.compare_couette(p, dirs, T_STEADY)
     print("\n" + validation.markdown(table, "Small Couette cell, LAMMPS against the reference"))
     return table
 

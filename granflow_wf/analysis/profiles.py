@@ -1,11 +1,31 @@
 """Profiles normal to the walls, averaged along x and over time, from the dumps via MDAnalysis.
 
-Usage, on any run directory of ours (LAMMPS or reference engine)::
+Usage, on any Couette run directory of ours (LAMMPS or reference engine)::
 
     from granflow_wf.analysis.profiles import CouetteProfiles, universe
     u = universe("results/runs/couette/e0.92_P24_U10")
-    prof = CouetteProfiles(u, bin_width=0.5).run(start=20)
-    prof.results.y, prof.results.V_x, prof.results.V_x_err
+    prof = CouetteProfiles(u).run(start=20)
+    r = prof.results
+    r.y, r.nu, r.V_x, r.V_x_err, r.P_xy, r.P_xy_err, r.P_yy_kinetic, r.paper.P_xx
+
+The stress is the pressure tensor P_ab = (1/A) [sum m dv_a dv_b + sum r_ij,a f_ij,b] (positive in
+compression), with dv the velocity about the local mean flow and f_ij the force on i from j,
+r_ij = r_i - r_j. The shear stress is quoted as the paper does, positive in the direction of
+the shear: P_xy = -P_yx, the flux of x momentum across a horizontal plane, which in a steady
+state equals the traction on the walls.
+
+Two ways of binning, side by side:
+
+* exact (``results``): each contact's f r is spread along its branch vector, so that a bin gets
+  the part of the segment r_j -> r_i that lies inside it (the line integral of Irving-Kirkwood
+  and Goldhirsch's coarse-graining, with a flat kernel). Forces crossing a plane are counted
+  exactly, so the profile holds momentum balance bin by bin. nu counts the part of each disk
+  inside the bin. The kinetic part counts each grain in the bin of its centre.
+* the paper's protocol (``results.paper``): each grain gets its own velocity term and half of
+  each of its contacts' f r (the per-atom stress LAMMPS would give), in fine bins by centre,
+  and then nu and P are smoothed by a Gaussian of sigma = 0.5 d.
+
+Errors are standard errors of block averages over the frames.
 """
 from __future__ import annotations
 
@@ -14,74 +34,195 @@ from pathlib import Path
 
 import MDAnalysis as mda
 import numpy as np
-from MDAnalysis.analysis.base import AnalysisBase
+from MDAnalysis.analysis.base import AnalysisBase, Results
+from scipy.ndimage import gaussian_filter1d
 
 from .. import build
+from . import contacts as contact_dump
 from . import stats
 
 #: per-atom columns of our dumps beyond id, type, x, y, z, vx, vy, vz
 EXTRA_COLUMNS = ["omegaz", "radius", "mass", "fx", "fy"]
 DUMP = "dump.lammpstrj"
+#: the paper's smoothing of nu and P (Fig. 4): a Gaussian of this standard deviation, in d
+PAPER_SIGMA = 0.5
+#: the fine bins that the paper's protocol smooths, in d
+PAPER_BIN = 0.05
+# the components of the stress accumulated, in the order of the arrays below
+COMPONENTS = ("xx", "yy", "xy")
 
 
 def universe(run_dir: Path) -> mda.Universe:
     """The run's dump as an MDAnalysis Universe (topology from the data file).
 
     MDAnalysis stores positions as float32 and shifted by the box's lower corner; the layout in
-    params.json gives that corner back (``CouetteProfiles`` uses it)."""
+    params.json gives that corner back (``CouetteProfiles`` uses it). The run's params.json
+    record is attached as ``u.granflow``."""
     run_dir = Path(run_dir)
     record = json.loads((run_dir / "params.json").read_text())
     u = mda.Universe(str(run_dir / build.DATA_FILE), str(run_dir / DUMP), format="LAMMPSDUMP",
                      atom_style="id type diameter density x y z", additional_columns=EXTRA_COLUMNS,
                      dt=record["params"]["dt"], to_guess=())
     u.granflow = record
+    u.granflow_dir = run_dir
     return u
 
 
-class CouetteProfiles(AnalysisBase):
-    """Area fraction nu(y) and velocity V_x(y) of the grains, in bins spanning the cell's length.
+def frame_steps(u: mda.Universe) -> np.ndarray:
+    """The LAMMPS time step of every frame."""
+    return np.array([ts.data["step"] for ts in u.trajectory])
 
-    nu in a bin is the area of the disks inside the bin (each disk cut exactly by the bin's
-    edges) over the bin's area; V_x is the mass-weighted mean of the grains whose centres lie in
-    the bin. Errors are standard errors from block averages over the frames.
+
+class CouetteProfiles(AnalysisBase):
+    """nu(y), V_x(y) and the stress profiles of a Couette run; see the module docstring.
+
+    Parameters: ``bin_width`` of the exact profiles (d); ``n_blocks`` for the errors. The
+    contact forces come from the run's ``contacts.dump``, written at the same steps; without that
+    file (``stress=False``) only nu and V_x are computed.
     """
 
-    def __init__(self, u: mda.Universe, bin_width: float = 0.5, n_blocks: int = stats.N_BLOCKS, **kwargs):
+    def __init__(self, u: mda.Universe, bin_width: float = 0.25, n_blocks: int = stats.N_BLOCKS,
+                 stress: bool = True, **kwargs):
         super().__init__(u.trajectory, **kwargs)
         self.u, self.bin_width, self.n_blocks = u, bin_width, n_blocks
-        layout = u.granflow["layout"]
-        self.y0 = layout["ylo"]
-        self.L = u.granflow["params"]["L"]
+        layout, p = u.granflow["layout"], u.granflow["params"]
+        self.y0, self.L = layout["ylo"], p["L"]
         self.grains = u.select_atoms(f"type {build.GRAIN}")
+        self.id_index = np.full(u.atoms.ids.max() + 1, -1)
+        self.id_index[u.atoms.ids] = np.arange(u.atoms.n_atoms)
+        self.contacts = contact_dump.read(u.granflow_dir / contact_dump.FILE) if stress else None
 
     def _prepare(self):
-        top = self.u.granflow["layout"]["y_top0"]
-        # up to well above the top wall's starting height: the cell dilates under shear
-        self.edges = np.arange(0.0, 2 * top + self.bin_width, self.bin_width)
-        nb = len(self.edges) - 1
-        self._mass = np.zeros((self.n_frames, nb))
-        self._px = np.zeros((self.n_frames, nb))
-        self._area = np.zeros((self.n_frames, nb))
+        # from the box's bottom (below the wall centres, so that the paper's smoothing keeps all
+        # of the wall grains' halves) to well above the top wall's start: the cell dilates
+        top = 2 * self.u.granflow["layout"]["y_top0"]
+        self.edges = np.arange(self.y0, top + self.bin_width, self.bin_width)
+        self.fine = np.arange(self.y0 - 3 * PAPER_SIGMA, top + PAPER_BIN, PAPER_BIN)
+        nb, nf, n = len(self.edges) - 1, len(self.fine) - 1, self.n_frames
+        # grain sums by bin: mass, momentum (x, y), second moments (xx, yy, xy), disk area
+        self._kin = np.zeros((n, 6, nb))
+        self._kin_fine = np.zeros((n, 6, nf))
+        self._area = np.zeros((n, nb))
+        self._area_fine = np.zeros((n, nf))
+        self._contact = np.zeros((n, 3, nb))
+        self._contact_fine = np.zeros((n, 3, nf))
 
     def _single_frame(self):
-        y = self.grains.positions[:, 1].astype(float) + self.y0
-        r = self._ts.data["radius"][self.grains.ix].astype(float)
-        m = self._ts.data["mass"][self.grains.ix].astype(float)
-        vx = self.grains.velocities[:, 0].astype(float)
-        b = np.digitize(y, self.edges) - 1
-        ok = (b >= 0) & (b < len(self.edges) - 1)
-        nb = len(self.edges) - 1
-        self._mass[self._frame_index] = np.bincount(b[ok], m[ok], nb)
-        self._px[self._frame_index] = np.bincount(b[ok], m[ok] * vx[ok], nb)
-        self._area[self._frame_index] = disk_area_in_bins(y, r, self.edges)
+        i = self._frame_index
+        step = int(self._ts.data["step"])
+        pos = self.u.atoms.positions[:, :2].astype(float)
+        pos[:, 1] += self.y0
+        r = self._ts.data["radius"].astype(float)
+        m = self._ts.data["mass"].astype(float)
+        g = self.grains.ix
+        v = self.grains.velocities[:, :2].astype(float)
+        y = pos[g, 1]
+        self._kin[i] = _kinetic_sums(y, m[g], v, self.edges)
+        self._kin_fine[i] = _kinetic_sums(y, m[g], v, self.fine)
+        self._area[i] = disk_area_in_bins(y, r[g], self.edges)
+        self._area_fine[i] = np.histogram(y, self.fine, weights=np.pi * r[g] ** 2)[0]
+
+        if self.contacts is None:
+            return
+        if step not in self.contacts:
+            raise ValueError(f"step {step} is in the dump but not in {contact_dump.FILE}")
+        c = self.contacts[step]
+        a, b = self.id_index[c[:, 0].astype(int)], self.id_index[c[:, 1].astype(int)]
+        branch = pos[a] - pos[b]
+        branch[:, 0] -= self.L * np.round(branch[:, 0] / self.L)
+        f = c[:, 2:4] + c[:, 4:6]
+        rf = np.stack([branch[:, 0] * f[:, 0], branch[:, 1] * f[:, 1], branch[:, 1] * f[:, 0]])
+        self._contact[i] = rf @ _segment_fractions(pos[b, 1], pos[a, 1], self.edges)
+        # the paper's protocol: half of each contact to each grain, in the bin of its centre
+        for end in (a, b):
+            k = np.digitize(pos[end, 1], self.fine) - 1
+            ok = (k >= 0) & (k < len(self.fine) - 1)
+            for comp in range(3):
+                self._contact_fine[i, comp] += np.bincount(k[ok], 0.5 * rf[comp, ok], len(self.fine) - 1)
 
     def _conclude(self):
         res = self.results
         res.y = (self.edges[:-1] + self.edges[1:]) / 2
-        res.V_x, res.V_x_err = stats.ratio_mean_sem(self._px, self._mass, self.n_blocks)
-        nu = self._area / (self.bin_width * self.L)
-        res.nu, res.nu_err = stats.mean_sem(nu, self.n_blocks)
         res.n_frames = self.n_frames
+        res.steps = frame_steps(self.u)[self.start:self.stop:self.step]
+        area = self.bin_width * self.L
+        _fill(res, self._kin, self._contact, self._area, area, self.n_blocks, smooth=None)
+        paper = Results()
+        paper.y = (self.fine[:-1] + self.fine[1:]) / 2
+        _fill(paper, self._kin_fine, self._contact_fine, self._area_fine, PAPER_BIN * self.L, self.n_blocks,
+              smooth=PAPER_SIGMA / PAPER_BIN)
+        res.paper = paper
+
+
+def _kinetic_sums(y, m, v, edges) -> np.ndarray:
+    """Per bin: sum m, sum m v_x, sum m v_y, sum m v_x^2, sum m v_y^2, sum m v_x v_y."""
+    w = [m, m * v[:, 0], m * v[:, 1], m * v[:, 0] ** 2, m * v[:, 1] ** 2, m * v[:, 0] * v[:, 1]]
+    k = np.digitize(y, edges) - 1
+    ok = (k >= 0) & (k < len(edges) - 1)
+    return np.stack([np.bincount(k[ok], x[ok], len(edges) - 1) for x in w])
+
+
+def _segment_fractions(y_from: np.ndarray, y_to: np.ndarray, edges: np.ndarray) -> np.ndarray:
+    """(n_contacts, n_bins): the fraction of each segment's height span inside each bin; a
+    horizontal segment goes whole to the bin that holds it."""
+    lo, hi = np.minimum(y_from, y_to), np.maximum(y_from, y_to)
+    span = hi - lo
+    overlap = np.clip(np.minimum(hi[:, None], edges[None, 1:]) - np.maximum(lo[:, None], edges[None, :-1]), 0, None)
+    flat = span < 1e-9
+    frac = np.divide(overlap, span[:, None], out=np.zeros_like(overlap), where=~flat[:, None])
+    if flat.any():
+        k = np.clip(np.digitize(lo[flat], edges) - 1, 0, len(edges) - 2)
+        frac[np.nonzero(flat)[0], k] = 1.0
+    return frac
+
+
+def _profiles_of(kin, contact, area_sum, bin_area, smooth):
+    """nu, V_x and P (kinetic, contact, total) from sums over a set of frames."""
+    n = kin.shape[0]
+    k = kin.sum(axis=0)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        mass = k[0]
+        vx, vy = k[1] / mass, k[2] / mass
+        # fluctuations about the mean flow of these frames, bin by bin
+        kinetic = np.stack([k[3] - mass * vx * vx, k[4] - mass * vy * vy, k[5] - mass * vx * vy])
+    kinetic = np.nan_to_num(kinetic) / (n * bin_area)
+    contact_p = contact.sum(axis=0) / (n * bin_area)
+    nu = area_sum.sum(axis=0) / (n * bin_area)
+    # shear stress positive along the shear: P_xy = -P_yx
+    sign = np.array([1.0, 1.0, -1.0])[:, None]
+    kinetic, contact_p = kinetic * sign, contact_p * sign
+    if smooth is not None:
+        nu = gaussian_filter1d(nu, smooth, mode="constant")
+        kinetic = gaussian_filter1d(kinetic, smooth, axis=1, mode="constant")
+        contact_p = gaussian_filter1d(contact_p, smooth, axis=1, mode="constant")
+    return dict(nu=nu, V_x=vx, kinetic=kinetic, contact=contact_p, total=kinetic + contact_p)
+
+
+def _fill(res, kin, contact, area_sum, bin_area, n_blocks, smooth):
+    """Profiles over all frames in ``res``, with errors from the spread over blocks of frames."""
+    whole = _profiles_of(kin, contact, area_sum, bin_area, smooth)
+    size = kin.shape[0] // n_blocks
+    if size < 1:
+        raise ValueError(f"{kin.shape[0]} frames cannot fill {n_blocks} blocks")
+    blocks = [_profiles_of(kin[b * size:(b + 1) * size], contact[b * size:(b + 1) * size],
+                           area_sum[b * size:(b + 1) * size], bin_area, smooth) for b in range(n_blocks)]
+
+    def err(key):
+        return np.stack([bl[key] for bl in blocks]).std(axis=0, ddof=1) / np.sqrt(n_blocks)
+
+    res.nu, res.nu_err = whole["nu"], err("nu")
+    res.V_x, res.V_x_err = whole["V_x"], err("V_x")
+    # each block's profiles, so that numbers derived from them get errors the same way
+    res.blocks = [dict(nu=bl["nu"], V_x=bl["V_x"], **{f"P_{c}": bl["total"][k] for k, c in enumerate(COMPONENTS)})
+                  for bl in blocks]
+    if not contact.any():  # no contact forces were read
+        return
+    for part in ("kinetic", "contact", "total"):
+        e = err(part)
+        for c, comp in enumerate(COMPONENTS):
+            suffix = "" if part == "total" else f"_{part}"
+            res[f"P_{comp}{suffix}"] = whole[part][c]
+            res[f"P_{comp}{suffix}_err"] = e[c]
 
 
 def disk_area_in_bins(y: np.ndarray, r: np.ndarray, edges: np.ndarray) -> np.ndarray:

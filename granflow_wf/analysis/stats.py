@@ -40,3 +40,17 @@ def ratio_mean_sem(num: np.ndarray, den: np.ndarray, n_blocks: int = N_BLOCKS):
 def agree(a: float, sa: float, b: float, sb: float, k: float = 3.0) -> bool:
     """|a - b| within k combined standard errors."""
     return bool(abs(a - b) <= k * np.hypot(sa, sb))
+
+
+def mser_start(x: np.ndarray, batch: int = 5) -> int:
+    """Index at which the initial transient of ``x`` ends, by MSER-5 (White, Simulation 69, 323
+    (1997)): in batches of ``batch`` samples, the truncation d that minimises the squared
+    standard error of the remaining mean, sum (x_i - mean)^2 / (n - d)^2, searched over the
+    first half of the series so that enough is left to average."""
+    x = np.asarray(x, float)
+    n_b = len(x) // batch
+    if n_b < 4:
+        raise ValueError(f"{len(x)} samples are too few to find the end of a transient")
+    b = x[: n_b * batch].reshape(n_b, batch).mean(axis=1)
+    scores = [np.sum((b[d:] - b[d:].mean()) ** 2) / (n_b - d) ** 2 for d in range(n_b // 2)]
+    return int(np.argmin(scores)) * batch

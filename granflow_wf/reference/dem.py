@@ -68,7 +68,8 @@ class Contacts:
     torque: np.ndarray  # (n,)
     i: np.ndarray = field(default_factory=lambda: np.zeros(0, int))
     j: np.ndarray = field(default_factory=lambda: np.zeros(0, int))
-    f_ij: np.ndarray = field(default_factory=lambda: np.zeros((0, 2)))  # force on i from j
+    f_n: np.ndarray = field(default_factory=lambda: np.zeros((0, 2)))  # normal force on i from j
+    f_t: np.ndarray = field(default_factory=lambda: np.zeros((0, 2)))  # tangential force on i from j
 
 
 class ContactModel:
@@ -97,6 +98,7 @@ class ContactModel:
         pts = x.copy()
         if self.L is not None:
             pts[:, 0] %= self.L
+            pts[pts[:, 0] >= self.L, 0] = 0.0  # -1e-17 % L rounds to L, outside the k-d tree's box
             span = pts[:, 1].max() - pts[:, 1].min() + 10 * self.cutoff
             pts[:, 1] -= pts[:, 1].min()
             tree = cKDTree(pts, boxsize=[self.L, span])  # y is never wrapped: span is ample
@@ -133,4 +135,5 @@ class ContactModel:
         force[:, 0] = np.bincount(i, fx, n) - np.bincount(j, fx, n)
         force[:, 1] = np.bincount(i, fy, n) - np.bincount(j, fy, n)
         torque = np.bincount(i, self.d[i] / 2 * f_s, n) + np.bincount(j, self.d[j] / 2 * f_s, n)
-        return Contacts(force, torque, i, j, np.column_stack([fx, fy]))
+        return Contacts(force, torque, i, j, np.column_stack([f_n * nx, f_n * ny]),
+                        np.column_stack([f_s * sx, f_s * sy]))

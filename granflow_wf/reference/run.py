@@ -160,6 +160,15 @@ def _write_dump(f, step: int, sim: Slab, atoms: dict, box: np.ndarray) -> None:
     np.savetxt(f, cols, fmt=["%d", "%d"] + ["%.12g"] * 11)
 
 
+def _write_contacts(f, step: int, sim: Slab, atoms: dict, box: np.ndarray) -> None:
+    """The same local dump as the deck's: IDs, then the normal and tangential force on the first."""
+    c = sim.last
+    f.write(f"ITEM: TIMESTEP\n{step}\nITEM: NUMBER OF ENTRIES\n{len(c.i)}\nITEM: BOX BOUNDS pp ff pp\n"
+            f"{box[0, 0]:.16g} {box[0, 1]:.16g}\n{box[1, 0]:.16g} {box[1, 1]:.16g}\n-0.5 0.5\n"
+            "ITEM: ENTRIES c_contact_ids[1] c_contact_ids[2] c_contact_f[1] c_contact_f[2] c_contact_f[3] c_contact_f[4]\n")
+    np.savetxt(f, np.column_stack([atoms["id"][c.i], atoms["id"][c.j], c.f_n, c.f_t]), fmt=["%d", "%d"] + ["%.12g"] * 4)
+
+
 def _couette(p: params.Couette, atoms: dict, run_dir: Path, progress: Progress, layout: dict) -> int:
     sim = Slab(p, atoms, np.array([0.0, -model.G]), p.L, M_w=p.M_w, load=p.P_ext * p.L)
     d = p.derived()
@@ -168,7 +177,8 @@ def _couette(p: params.Couette, atoms: dict, run_dir: Path, progress: Progress, 
     bottom = ~(sim.free | sim.top)
     y_bottom = sim.x[bottom, 1].mean()
     acc, n_acc = np.zeros(7), 0
-    with open(run_dir / "wall.dat", "w") as series, open(run_dir / "dump.lammpstrj", "w") as dump:
+    with open(run_dir / "wall.dat", "w") as series, open(run_dir / "dump.lammpstrj", "w") as dump, \
+            open(run_dir / "contacts.dump", "w") as contacts:
         series.write("# reference engine: wall time series, window means\n"
                      "# TimeStep v_t v_Pxy_top v_Pxy_bottom v_Pyy_top v_h v_Xw v_Vw\n")
         for step in range(1, total + 1):
@@ -183,8 +193,10 @@ def _couette(p: params.Couette, atoms: dict, run_dir: Path, progress: Progress, 
             if step % window == 0:
                 series.write(f"{step} " + " ".join(f"{x:.10g}" for x in acc / n_acc) + "\n")
                 acc[:], n_acc = 0.0, 0
-            if step >= settle and (step == settle or step % dump_every == 0):
+            # as LAMMPS: dumps at multiples of the interval, once the shear has started
+            if step >= settle and step % dump_every == 0:
                 _write_dump(dump, step, sim, atoms, atoms["box"])
+                _write_contacts(contacts, step, sim, atoms, atoms["box"])
             progress(step)
     return total
 

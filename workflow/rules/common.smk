@@ -8,16 +8,37 @@ from granflow_wf import study
 
 validate(config, "../schemas/config.schema.yaml")
 RUNS = study.runs(config)
+VALIDATION = study.validation(config)
+# the paper profile writes to results/, any other beside it, so that profiles never share a run
+ROOT = "results" if config["profile"] == "paper" else f"results/{config['profile']}"
 
 
 wildcard_constraints:
     geometry="[a-z]+",
     name="[A-Za-z0-9_.+-]+",
+    engine="lammps|reference",
 
 
 def run_params(wildcards):
     return RUNS[f"{wildcards.geometry}/{wildcards.name}"]
 
 
+def validation_params(wildcards):
+    return VALIDATION[wildcards.geometry]["runs"][wildcards.name]
+
+
+def validation_runs(wildcards):
+    runs = VALIDATION[wildcards.geometry]["runs"]
+    return [
+        f"{ROOT}/validation/runs/{wildcards.geometry}/{engine}/{name}/run.json"
+        for engine in ("lammps", "reference")
+        for name in runs
+    ]
+
+
 def all_runs():
-    return [f"results/runs/{key}/run.json" for key in RUNS]
+    return [f"{ROOT}/runs/{key}/run.json" for key in RUNS]
+
+
+def all_validation():
+    return [f"{ROOT}/validation/{geometry}.md" for geometry in VALIDATION]

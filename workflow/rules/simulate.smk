@@ -3,12 +3,12 @@
 
 rule render:
     output:
-        deck="results/runs/{geometry}/{name}/in.lammps",
-        params="results/runs/{geometry}/{name}/params.json",
+        deck=f"{ROOT}/runs/{{geometry}}/{{name}}/in.lammps",
+        params=f"{ROOT}/runs/{{geometry}}/{{name}}/params.json",
     params:
         run=run_params,
     log:
-        "results/logs/render/{geometry}/{name}.log",
+        f"{ROOT}/logs/render/{{geometry}}/{{name}}.log",
     run:
         from granflow_wf import render
 
@@ -17,14 +17,14 @@ rule render:
 
 rule simulate:
     input:
-        deck="results/runs/{geometry}/{name}/in.lammps",
+        deck=f"{ROOT}/runs/{{geometry}}/{{name}}/in.lammps",
     output:
-        done="results/runs/{geometry}/{name}/run.json",
+        done=f"{ROOT}/runs/{{geometry}}/{{name}}/run.json",
     params:
         # the interpreter that runs Snakemake has granflow installed: no PATH needed
         python=sys.executable,
     log:
-        "results/logs/simulate/{geometry}/{name}.log",
+        f"{ROOT}/logs/simulate/{{geometry}}/{{name}}.log",
     threads: 1
     conda:
         "../envs/granflow.yaml"

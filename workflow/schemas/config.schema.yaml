@@ -5,6 +5,11 @@ description: >
 type: object
 required: [profile, profiles]
 additionalProperties: false
+$defs:
+  settings:
+    type: object
+    propertyNames: {pattern: "^[A-Za-z_][A-Za-z0-9_]*$"}
+    additionalProperties: {type: [number, string]}
 properties:
   profile:
     type: string
@@ -14,20 +19,39 @@ properties:
     type: object
     additionalProperties:
       type: object
-      propertyNames:
-        enum: [couette, collision]
-      additionalProperties:
-        type: object
-        additionalProperties: false
-        properties:
-          fixed:
+      additionalProperties: false
+      properties:
+        runs:
+          type: object
+          propertyNames: {enum: [couette, collision]}
+          additionalProperties:
             type: object
-            propertyNames: {pattern: "^[A-Za-z_][A-Za-z0-9_]*$"}
-            additionalProperties: {type: [number, string]}
-          sweep:
+            additionalProperties: false
+            properties:
+              fixed: {$ref: "#/$defs/settings"}
+              sweep:
+                type: object
+                propertyNames: {pattern: "^[A-Za-z_][A-Za-z0-9_]*$"}
+                additionalProperties:
+                  type: array
+                  minItems: 1
+                  items: {type: [number, string]}
+        validation:
+          type: object
+          propertyNames: {enum: [couette]}
+          additionalProperties:
             type: object
-            propertyNames: {pattern: "^[A-Za-z_][A-Za-z0-9_]*$"}
-            additionalProperties:
-              type: array
-              minItems: 1
-              items: {type: [number, string]}
+            additionalProperties: false
+            required: [fixed, seeds, t_steady, errors]
+            properties:
+              fixed: {$ref: "#/$defs/settings"}
+              seeds:
+                type: array
+                minItems: 2
+                items: {type: integer, minimum: 1}
+              t_steady: {type: number, minimum: 0}
+              errors:
+                enum: [seeds, blocks]
+                description: >
+                  error bars from the spread of the seeds (many short runs), or from the block
+                  averages of each run combined (a few long runs)

@@ -1,0 +1,149 @@
+"""Numbers derived from a Couette run's profiles (Fig. 4): the local shear rate, the phase
+boundary between the flowing and the static region, the critical shear rate gamma_c at which
+the shear rate jumps to zero, the number of flowing layers, the stresses at the boundary, the
+dilatancy, and the inertial number I and friction mu = P_xy/P_yy across the cell.
+
+Every number is computed on the whole steady state and on each block of frames; its error is
+the standard error of the block values.
+"""
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+from scipy.signal import find_peaks
+
+from .. import model
+from . import stats, wall
+from .profiles import CouetteProfiles, frame_steps, universe
+
+#: a bin flows when its V_x exceeds this, in (gd)^1/2: well above the static crystal's noise
+#: (|V_x| <= 0.05 measured) and well below the first flowing bin's (gamma_c x bin width)
+FLOW_THRESHOLD = 0.1
+#: gamma_c is the slope of V_x over this height just above the boundary, in d
+BOUNDARY_FIT = 1.5
+#: a static region must be at least this tall for there to be a boundary, in d
+MIN_STATIC = 1.0
+#: grain material density, for the inertial number: m over the disk's area
+RHO_GRAIN = model.M / (math.pi * model.D**2 / 4)
+
+
+def shear_rate(y: np.ndarray, v_x: np.ndarray) -> np.ndarray:
+    """The local shear rate dV_x/dy (central differences)."""
+    return np.gradient(v_x, y)
+
+
+def boundary(y: np.ndarray, v_x: np.ndarray, nu: np.ndarray) -> tuple[float, float]:
+    """(y_b, gamma_c): where the flowing region ends, and its shear rate there.
+
+    The flowing region is the run of bins at the top of the packing whose V_x exceeds
+    FLOW_THRESHOLD; gamma_c is the slope of a straight line through its V_x over the first
+    BOUNDARY_FIT above its lowest bin, and y_b is where that line reaches V_x = 0."""
+    inside = np.nonzero((nu > 0.3) & np.isfinite(v_x))[0]
+    flowing = v_x[inside] > FLOW_THRESHOLD
+    static = np.nonzero(~flowing)[0]
+    if len(inside) == 0 or not flowing[-1] or len(static) * (y[1] - y[0]) < MIN_STATIC:
+        return math.nan, math.nan  # nothing flows at the top, or nothing is static below
+    first = inside[static[-1] + 1]
+    fit = (y >= y[first]) & (y <= y[first] + BOUNDARY_FIT) & np.isfinite(v_x)
+    slope, intercept = np.polyfit(y[fit], v_x[fit], 1)
+    return float(-intercept / slope), float(slope)
+
+
+def flowing_layers(y_centres: np.ndarray, y_b: float, y_top: float) -> int:
+    """Layers between the boundary and the top wall: maxima of the grain-centre density."""
+    hist, edges = np.histogram(y_centres, bins=np.arange(y_b, y_top, 0.05))
+    smooth = np.convolve(hist, np.ones(3) / 3, mode="same")
+    peaks, _ = find_peaks(smooth, distance=int(0.6 / 0.05), prominence=0.2 * smooth.max())
+    return int(len(peaks))
+
+
+def _at(y, f, y0):
+    return float(np.interp(y0, y, f))
+
+
+def derived(y: np.ndarray, prof: dict) -> dict[str, float]:
+    """The boundary numbers of one set of profiles (all frames, or one block)."""
+    y_b, gamma_c = boundary(y, prof["V_x"], prof["nu"])
+    out = dict(y_b=y_b, gamma_c=gamma_c)
+    if "P_xy" in prof and math.isfinite(y_b):
+        for c in ("xx", "yy", "xy"):
+            out[f"P_{c}_b"] = _at(y, prof[f"P_{c}"], y_b)
+        out["mu_b"] = out["P_xy_b"] / out["P_yy_b"] if out["P_yy_b"] > 0 else math.nan
+        out["theta_r_b_deg"] = math.degrees(math.atan(out["mu_b"]))
+    return out
+
+
+def analyze(run_dir: Path, bin_width: float = 0.25) -> tuple[pd.DataFrame, dict, pd.DataFrame]:
+    """Profiles and summary of a Couette run after its automatically detected steady start."""
+    run_dir = Path(run_dir)
+    u = universe(run_dir)
+    p = u.granflow["params"]
+    series = wall.read(run_dir)
+    shear = series[series.t > p["t_settle"]]
+    # the transient ends when both the wall height and the shear stress are stationary
+    start_i = max(stats.mser_start(shear[c].to_numpy()) for c in ("h", "Pxy_top"))
+    t_steady = float(shear.t.iloc[start_i])
+    first = int(np.searchsorted(frame_steps(u) * p["dt"], t_steady))
+    prof = CouetteProfiles(u, bin_width=bin_width).run(start=first).results
+    y = prof.y
+
+    whole = derived(y, prof)
+    blocks = [derived(y, b) for b in prof.blocks]
+    summary = {"t_steady": t_steady, "n_frames": int(prof.n_frames),
+               "averaged_time": float(p["t_settle"] + p["t_shear"] - t_steady)}
+    for key, value in whole.items():
+        vals = np.array([b[key] for b in blocks], float)
+        vals = vals[np.isfinite(vals)]
+        err = float(vals.std(ddof=1) / np.sqrt(len(vals))) if len(vals) > 1 else math.nan
+        summary[key] = {"value": value, "error": err}
+
+    wall_steady = wall.summary(series, t_steady)
+    settle = series[(series.t > 0.8 * p["t_settle"]) & (series.t <= p["t_settle"])]
+    summary["h"] = dict(zip(("value", "error"), wall_steady["h"]))
+    summary["h_static"] = {"value": float(settle.h.mean()), "error": float(settle.h.std(ddof=1) / np.sqrt(len(settle)))}
+    summary["dilatancy"] = {"value": summary["h"]["value"] - summary["h_static"]["value"],
+                            "error": float(np.hypot(summary["h"]["error"], summary["h_static"]["error"]))}
+    for key in ("Pxy_top", "Pxy_bottom", "Pyy_top"):
+        summary[key] = dict(zip(("value", "error"), wall_steady[key]))
+    if math.isfinite(whole["y_b"]):
+        grains = u.select_atoms("type 1")
+        centres = np.concatenate([grains.positions[:, 1] + u.granflow["layout"]["ylo"]
+                                  for _ in u.trajectory[first:]])
+        y_top = summary["h"]["value"] - p["d_w"] / 2  # the top wall's lowest grain surfaces
+        summary["flowing_layers"] = {"value": flowing_layers(centres, whole["y_b"], y_top), "error": math.nan}
+
+    gd = shear_rate(y, prof.V_x)
+    table = pd.DataFrame(dict(y=y, nu=prof.nu, nu_err=prof.nu_err, V_x=prof.V_x, V_x_err=prof.V_x_err,
+                              gamma_dot=gd))
+    for c in ("xx", "yy", "xy"):
+        for part in ("", "_kinetic", "_contact"):
+            table[f"P_{c}{part}"] = prof[f"P_{c}{part}"]
+            table[f"P_{c}{part}_err"] = prof[f"P_{c}{part}_err"]
+    with np.errstate(invalid="ignore", divide="ignore"):
+        table["mu"] = prof.P_xy / prof.P_yy
+        table["I"] = np.abs(gd) * model.D / np.sqrt(prof.P_yy / RHO_GRAIN)
+    paper = pd.DataFrame(dict(y=prof.paper.y, nu=prof.paper.nu, P_xx=prof.paper.P_xx, P_yy=prof.paper.P_yy,
+                              P_xy=prof.paper.P_xy, P_xx_err=prof.paper.P_xx_err, P_yy_err=prof.paper.P_yy_err,
+                              P_xy_err=prof.paper.P_xy_err, nu_err=prof.paper.nu_err))
+    return table, summary, paper
+
+
+def write(run_dir: Path) -> dict:
+    """``granflow analyze``: profiles.csv, profiles_paper.csv and summary.json in the run dir."""
+    run_dir = Path(run_dir)
+    table, summary, paper = analyze(run_dir)
+    table.to_csv(run_dir / "profiles.csv", index=False)
+    paper.to_csv(run_dir / "profiles_paper.csv", index=False)
+    (run_dir / "summary.json").write_text(json.dumps(_finite(summary), indent=2) + "\n")
+    return summary
+
+
+def _finite(x):
+    """NaN (no boundary, no error) as JSON null."""
+    if isinstance(x, dict):
+        return {k: _finite(v) for k, v in x.items()}
+    return None if isinstance(x, float) and not math.isfinite(x) else x

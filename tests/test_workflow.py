@@ -1,0 +1,50 @@
+"""The Snakemake DAG: lint-clean, a real DAG for both profiles, bad config stopped up front."""
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+import yaml
+
+from granflow_wf import study
+from granflow_wf.params import ParamError
+
+ROOT = Path(__file__).resolve().parent.parent
+SNAKEMAKE = [sys.executable, "-m", "snakemake", "--directory", str(ROOT), "--snakefile", str(ROOT / "Snakefile")]
+
+
+def _config():
+    return yaml.safe_load((ROOT / "config" / "config.yaml").read_text())
+
+
+def test_lint_is_clean():
+    out = subprocess.run(SNAKEMAKE + ["--lint"], capture_output=True, text=True)
+    assert out.returncode == 0 and "Congratulations" in out.stdout + out.stderr, out.stdout + out.stderr
+
+
+@pytest.mark.parametrize("profile", ["paper", "smoke"])
+def test_dry_run_shows_render_simulate_chains(profile):
+    out = subprocess.run(SNAKEMAKE + ["-n", "--forceall", "--config", f"profile={profile}"],
+                         capture_output=True, text=True)
+    assert out.returncode == 0, out.stderr
+    n_runs = len(study.runs(dict(_config(), profile=profile)))
+    for rule in ("render", "simulate", "simulate_validation", "validation_report"):
+        assert f"rule {rule}:" in out.stdout
+    assert out.stdout.count("rule simulate:") == n_runs
+
+
+def test_bad_value_in_config_names_the_key():
+    config = _config()
+    config["profiles"]["paper"]["runs"]["couette"]["sweep"]["U"] = [5, -2]
+    with pytest.raises(ParamError, match=r"profile 'paper', couette: U = -2.0 is not allowed"):
+        study.runs(config)
+
+
+def test_bad_value_stops_snakemake_before_any_job(tmp_path):
+    config = _config()
+    config["profiles"]["paper"]["runs"]["couette"]["fixed"]["P_exxt"] = 24
+    bad = tmp_path / "bad.yaml"
+    bad.write_text(yaml.safe_dump(config))
+    out = subprocess.run(SNAKEMAKE + ["-n", "--configfile", str(bad)], capture_output=True, text=True)
+    assert out.returncode != 0
+    assert "unknown key 'P_exxt'" in out.stderr + out.stdout and "P_ext" in out.stderr + out.stdout

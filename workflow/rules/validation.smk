@@ -1,0 +1,48 @@
+# The LAMMPS decks against the reference DEM: the same run directory on both engines, once a
+# seed, then a table and a figure in results/validation/.
+
+
+rule render_validation:
+    output:
+        deck=f"{ROOT}/validation/runs/{{geometry}}/{{engine}}/{{name}}/in.lammps",
+    params:
+        run=validation_params,
+    log:
+        f"{ROOT}/logs/render_validation/{{geometry}}/{{engine}}/{{name}}.log",
+    run:
+        from granflow_wf import render
+
+        render.render(params.run, os.path.dirname(output.deck))
+
+
+rule simulate_validation:
+    input:
+        deck=f"{ROOT}/validation/runs/{{geometry}}/{{engine}}/{{name}}/in.lammps",
+    output:
+        done=f"{ROOT}/validation/runs/{{geometry}}/{{engine}}/{{name}}/run.json",
+    params:
+        python=sys.executable,
+    log:
+        f"{ROOT}/logs/simulate_validation/{{geometry}}/{{engine}}/{{name}}.log",
+    threads: 1
+    conda:
+        "../envs/granflow.yaml"
+    shell:
+        "'{params.python}' -m granflow_wf.cli run $(dirname {input.deck}) --engine {wildcards.engine} > {log} 2>&1"
+
+
+rule validation_report:
+    input:
+        validation_runs,
+    output:
+        table=f"{ROOT}/validation/{{geometry}}.md",
+        csv=f"{ROOT}/validation/{{geometry}}.csv",
+        figure=f"{ROOT}/validation/{{geometry}}_profiles.png",
+    params:
+        spec=lambda wc: VALIDATION[wc.geometry],
+    log:
+        f"{ROOT}/logs/validation/{{geometry}}.log",
+    run:
+        from granflow_wf import validation
+
+        validation.report(params.spec, [os.path.dirname(f) for f in input], output.table)
