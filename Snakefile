@@ -4,12 +4,14 @@ configfile: "config/config.yaml"
 
 include: "workflow/rules/common.smk"
 include: "workflow/rules/simulate.smk"
+include: "workflow/rules/analyze.smk"
 include: "workflow/rules/validation.smk"
 
 
 rule all:
     input:
         all_runs(),
+        all_figures(),
         all_validation(),
     default_target: True
 

@@ -9,11 +9,14 @@ profiles:
   paper:
     runs:
       couette:
-        fixed: {N: 750, L: 30, d_w: 2, t_settle: 20, t_shear: 100}
+        fixed: {N: 750, L: 30, d_w: 2, t_settle: 20, t_shear: 100, t_dump: 0.5}
         sweep:
           e: [0.92]
           P_ext: [24]
           U: [5, 10, 33.5]
+    figures:
+      fig4: couette/e0.92_P24_U33.5
+      fig1: [couette/e0.92_P24_U5, couette/e0.92_P24_U33.5]
     validation:
       couette:
         fixed: {N: 750, L: 30, d_w: 2, e: 0.92, P_ext: 24, U: 10, t_settle: 20, t_shear: 60}
@@ -23,11 +26,14 @@ profiles:
   smoke:
     runs:
       couette:
-        fixed: {N: 150, L: 15, d_w: 2, t_settle: 2, t_shear: 2, t_dump: 0.5, t_restart: 1}
+        fixed: {N: 150, L: 15, d_w: 2, t_settle: 2, t_shear: 3, t_dump: 0.05, t_restart: 1}
         sweep:
           e: [0.92]
           P_ext: [24]
           U: [5, 10]
+    figures:
+      fig4: couette/e0.92_P24_U10
+      fig1: [couette/e0.92_P24_U5, couette/e0.92_P24_U10]
     validation:
       couette:
         fixed: {N: 60, L: 10, M_w: 10, e: 0.92, P_ext: 24, U: 5, t_settle: 2, t_shear: 4, t_dump: 0.2}

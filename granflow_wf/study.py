@@ -56,3 +56,16 @@ def validation(config: dict) -> dict[str, dict]:
                                    for s in v["seeds"]},
                              t_steady=float(v["t_steady"]), errors=v["errors"], base=base)
     return out
+
+
+def figures(config: dict) -> dict:
+    """The runs each figure shows, checked to be runs of the profile."""
+    profile, spec = _profile(config)
+    figs = spec.get("figures") or {}
+    known = runs(config)
+    for fig, names in figs.items():
+        for name in [names] if isinstance(names, str) else names:
+            if name not in known:
+                raise ParamError(f"config profile {profile!r}, figures: {fig} = {name!r} is not one of the runs: "
+                                 f"{', '.join(known)}")
+    return figs

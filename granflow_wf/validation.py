@@ -18,6 +18,21 @@ from .analysis import stats, wall
 from .analysis.profiles import CouetteProfiles, universe
 from .params import Couette
 
+#: binary collisions of the cross-check: settings of the collision geometry, grain on grain
+GRAIN_CASES = {
+    "head-on": dict(),
+    "oblique, sticking regime": dict(vx1=2.0, vy1=0.1, w1=0.0),
+    "oblique with spin, sliding": dict(vx1=0.2, vy1=0.3, w1=40.0, t_run=0.3),
+    "oblique, both spinning": dict(vx1=1.0, vy1=-0.4, w1=3.0, w2=-2.0, y1=0.2, y2=-0.1, t_run=0.2),
+}
+#: ... and grain on a fixed wall grain of d_w = 2
+WALL = dict(target="wall", d_w=2.0, x2=0.0)
+WALL_CASES = {
+    "head-on": dict(x1=-1.52),
+    "oblique with spin, sliding": dict(x1=-1.52, y1=0.1, vx1=0.3, vy1=0.5, w1=30.0, t_run=0.2),
+    "oblique, sticking regime": dict(x1=-1.52, y1=0.1, vx1=2.0, vy1=0.2, w1=1.0),
+}
+
 #: a difference within this many combined standard errors counts as agreement
 K_SIGMA = 3.0
 WALL_QUANTITIES = ("Pxy_top", "Pxy_bottom", "Pyy_top", "h")
@@ -112,6 +127,76 @@ def _row(name, a, b):
     return dict(quantity=name, lammps=a[0], lammps_err=a[1], reference=b[0], reference_err=b[1],
                 difference=diff, sigmas=abs(diff) / sigma if sigma > 0 else np.inf,
                 agree=stats.agree(a[0], a[1], b[0], b[1], K_SIGMA))
+
+
+def collision_outcome(settings: dict, engine_name: str, out: Path) -> dict:
+    """Run one collision on an engine; return its contact (see analysis.collision)."""
+    from .analysis import collision
+    from .params import Collision
+
+    p = Collision.parse(settings)
+    d = render.render(p, out)
+    engine.run(d, screen=False, engine=engine_name)
+    d2 = p.d_w if p.target == "wall" else 1.0
+    return collision.contact(collision.read(d), (1.0 + d2) / 2, g=p.g)
+
+
+def speed_scale(c: dict) -> float:
+    """A collision's speed scale: the incoming relative speed, or the surface speed of a spin."""
+    from . import model
+
+    v = np.linalg.norm(c["v1_in"] - c["v2_in"])
+    return max(v, abs(c["w1_in"]) * model.D / 2, abs(c["w2_in"]) * model.D / 2)
+
+
+def engine_difference(lmp: dict, ref: dict, d2: float) -> float:
+    """Largest difference of the post-collision velocities and surface speeds of the spins,
+    over the collision's speed scale."""
+    from . import model
+
+    diffs = [np.abs(ref[k] - lmp[k]).max() for k in ("v1_out", "v2_out")]
+    diffs += [abs(ref["w1_out"] - lmp["w1_out"]) * model.D / 2, abs(ref["w2_out"] - lmp["w2_out"]) * d2 / 2]
+    return float(max(diffs) / speed_scale(lmp))
+
+
+def collisions_report(out: Path, table_path: Path) -> None:
+    """Every cross-check collision on both engines at the paper's dt and at dt/8: e, contact
+    time against the analytic Eq. (1), and the engines' largest difference."""
+    from . import model
+
+    rows = []
+    for target, cases in (("grain", GRAIN_CASES), ("wall", WALL_CASES)):
+        for case, settings in cases.items():
+            for e in (0.92, 0.82):
+                for label, f in (("paper dt", 1), ("dt/8", 8)):
+                    s = dict(settings, e=e, dt=model.DT_PAPER / f, t_sample=model.DT_PAPER / f,
+                             **(WALL if target == "wall" else {}))
+                    res = {k: collision_outcome(s, k, Path(out) / f"{target}_{len(rows)}_{k}") for k in engine.ENGINES}
+                    mu_r = model.M if target == "wall" else model.reduced_mass()
+                    duration, e_exact = model.normal_collision(model.gamma_n(e), mu_r)
+                    head_on = case == "head-on"
+                    rows.append(dict(target=target, case=case, e=e, dt=label,
+                                     e_lammps=res["lammps"]["e"] if head_on else np.nan,
+                                     e_reference=res["reference"]["e"] if head_on else np.nan,
+                                     e_exact=e_exact if head_on else np.nan,
+                                     t_lammps=res["lammps"]["duration"] / duration if head_on else np.nan,
+                                     t_reference=res["reference"]["duration"] / duration if head_on else np.nan,
+                                     engine_difference=engine_difference(res["lammps"], res["reference"],
+                                                                         2.0 if target == "wall" else 1.0)))
+    t = pd.DataFrame(rows)
+    t.to_csv(Path(table_path).with_suffix(".csv"), index=False)
+    lines = ["# Binary collisions: LAMMPS (velocity Verlet) and the reference DEM (Gear) against Eq. (1)", "",
+             "e and the contact time (over the analytic one) for head-on collisions; for every case, the largest "
+             "difference between the engines' post-collision velocities and spin surface speeds over the "
+             "collision's speed scale.", "",
+             "| target | case | e | dt | e LAMMPS | e reference | e exact | t/t_exact LAMMPS | t/t_exact reference | engines differ by |",
+             "|---|---|---|---|---|---|---|---|---|---|"]
+    for r in t.itertuples():
+        def f(x, fmt):
+            return "" if not np.isfinite(x) else format(x, fmt)
+        lines.append(f"| {r.target} | {r.case} | {r.e:g} | {r.dt} | {f(r.e_lammps, '.5f')} | {f(r.e_reference, '.5f')} "
+                     f"| {f(r.e_exact, '.5f')} | {f(r.t_lammps, '.5f')} | {f(r.t_reference, '.5f')} | {r.engine_difference:.1e} |")
+    Path(table_path).write_text("\n".join(lines) + "\n")
 
 
 def markdown(table: pd.DataFrame, title: str) -> str:

@@ -1,7 +1,6 @@
 import pytest
 
-from granflow_wf import engine, params, render
-from granflow_wf.analysis import collision
+from granflow_wf import params, validation
 
 
 @pytest.fixture
@@ -10,10 +9,7 @@ def run_collision(tmp_path):
     counter = iter(range(1000))
 
     def _run(engine_name="lammps", **settings):
-        p = params.Collision.parse(settings)
-        out = render.render(p, tmp_path / f"collision{next(counter)}")
-        engine.run(out, screen=False, engine=engine_name)
-        d2 = p.d_w if p.target == "wall" else 1.0
-        return p, collision.contact(collision.read(out), (1.0 + d2) / 2, g=p.g)
+        c = validation.collision_outcome(settings, engine_name, tmp_path / f"collision{next(counter)}")
+        return params.Collision.parse(settings), c
 
     return _run

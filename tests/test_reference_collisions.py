@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from granflow_wf import model
+from granflow_wf import model, validation
 
 # the issue's bounds: engines agree on post-collision velocities and spins to 1e-3 of the
 # collision's speed scale; e within 1% and the contact time within 2% of the analytic values
@@ -17,40 +17,17 @@ RESOLVED = dict(dt=model.DT_PAPER / 8, t_sample=model.DT_PAPER / 8)
 # contact, which mixes that fraction of the normal impulse into the tangential one
 SLIDE_TOL = 0.01
 
-GRAIN_CASES = {
-    "head-on": dict(),
-    "oblique, sticking regime": dict(vx1=2.0, vy1=0.1, w1=0.0),
-    "oblique with spin, sliding": dict(vx1=0.2, vy1=0.3, w1=40.0, t_run=0.3),
-    "oblique, both spinning": dict(vx1=1.0, vy1=-0.4, w1=3.0, w2=-2.0, y1=0.2, y2=-0.1, t_run=0.2),
-}
-WALL_CASES = {
-    "head-on": dict(x1=-1.52),
-    "oblique with spin, sliding": dict(x1=-1.52, y1=0.1, vx1=0.3, vy1=0.5, w1=30.0, t_run=0.2),
-    "oblique, sticking regime": dict(x1=-1.52, y1=0.1, vx1=2.0, vy1=0.2, w1=1.0),
-}
-
-
-def _scale(c):
-    """The speed scale of a collision: incoming relative speed, or surface speed of a spin."""
-    v = np.linalg.norm(c["v1_in"] - c["v2_in"])
-    return max(v, abs(c["w1_in"]) * model.D / 2, abs(c["w2_in"]) * model.D / 2)
+GRAIN_CASES, WALL_CASES, WALL = validation.GRAIN_CASES, validation.WALL_CASES, validation.WALL
 
 
 def _assert_engines_agree(lmp, ref, d2):
-    scale = _scale(lmp)
-    for key in ("v1_out", "v2_out"):
-        assert np.abs(ref[key] - lmp[key]).max() <= ENGINE_TOL * scale, key
-    assert abs(ref["w1_out"] - lmp["w1_out"]) * model.D / 2 <= ENGINE_TOL * scale
-    assert abs(ref["w2_out"] - lmp["w2_out"]) * d2 / 2 <= ENGINE_TOL * scale
+    assert validation.engine_difference(lmp, ref, d2) <= ENGINE_TOL
 
 
 def _both(run_collision, **settings):
     p, lmp = run_collision("lammps", **settings)
     _, ref = run_collision("reference", **settings)
     return p, lmp, ref
-
-
-WALL = dict(target="wall", d_w=2.0, x2=0.0)
 
 
 @pytest.mark.parametrize("e", [0.92, 0.82])

@@ -14,7 +14,6 @@ from pathlib import Path
 
 import numpy as np
 import pandas as pd
-from scipy.signal import find_peaks
 
 from .. import model
 from . import stats, wall
@@ -53,12 +52,11 @@ def boundary(y: np.ndarray, v_x: np.ndarray, nu: np.ndarray) -> tuple[float, flo
     return float(-intercept / slope), float(slope)
 
 
-def flowing_layers(y_centres: np.ndarray, y_b: float, y_top: float) -> int:
-    """Layers between the boundary and the top wall: maxima of the grain-centre density."""
-    hist, edges = np.histogram(y_centres, bins=np.arange(y_b, y_top, 0.05))
-    smooth = np.convolve(hist, np.ones(3) / 3, mode="same")
-    peaks, _ = find_peaks(smooth, distance=int(0.6 / 0.05), prominence=0.2 * smooth.max())
-    return int(len(peaks))
+def flowing_layers(y_centres: np.ndarray, n_frames: int, y_b: float, L: float) -> float:
+    """Layers of grains that flow: the grains above the boundary, per frame, over the number
+    that fill one close-packed layer (L/d). It counts grains, so a dilated flow of 12 sparse
+    layers and a dense one of 12 crowded layers both count 12."""
+    return float(np.sum(y_centres > y_b) / n_frames / (L / model.D))
 
 
 def _at(y, f, y0):
@@ -96,7 +94,7 @@ def analyze(run_dir: Path, bin_width: float = 0.25) -> tuple[pd.DataFrame, dict,
     summary = {"t_steady": t_steady, "n_frames": int(prof.n_frames),
                "averaged_time": float(p["t_settle"] + p["t_shear"] - t_steady)}
     for key, value in whole.items():
-        vals = np.array([b[key] for b in blocks], float)
+        vals = np.array([b.get(key, math.nan) for b in blocks], float)
         vals = vals[np.isfinite(vals)]
         err = float(vals.std(ddof=1) / np.sqrt(len(vals))) if len(vals) > 1 else math.nan
         summary[key] = {"value": value, "error": err}
@@ -109,12 +107,22 @@ def analyze(run_dir: Path, bin_width: float = 0.25) -> tuple[pd.DataFrame, dict,
                             "error": float(np.hypot(summary["h"]["error"], summary["h_static"]["error"]))}
     for key in ("Pxy_top", "Pxy_bottom", "Pyy_top"):
         summary[key] = dict(zip(("value", "error"), wall_steady[key]))
+    # slip at the walls: the static assembly's V_x over its lowest 3 d (0 when the bottom wall
+    # holds it), and how far the grains next to the top wall lag behind U
+    filled = np.nonzero((prof.nu > 0.3) & np.isfinite(prof.V_x) & np.isfinite(prof.V_x_err))[0]
+    low = filled[y[filled] < y[filled[0]] + 3.0]
+    high = filled[y[filled] > y[filled[-1]] - 1.0]
+    for key, idx, ref in (("V_static", low, 0.0), ("top_slip", high, p["U"])):
+        summary[key] = {"value": float(ref - np.average(prof.V_x[idx], weights=prof.nu[idx])) * (1 if ref else -1),
+                        "error": float(np.sqrt(np.sum((prof.V_x_err[idx] * prof.nu[idx]) ** 2)) / prof.nu[idx].sum())}
     if math.isfinite(whole["y_b"]):
         grains = u.select_atoms("type 1")
         centres = np.concatenate([grains.positions[:, 1] + u.granflow["layout"]["ylo"]
                                   for _ in u.trajectory[first:]])
-        y_top = summary["h"]["value"] - p["d_w"] / 2  # the top wall's lowest grain surfaces
-        summary["flowing_layers"] = {"value": flowing_layers(centres, whole["y_b"], y_top), "error": math.nan}
+        # the boundary's error carries over: the count at y_b -/+ its error
+        n = prof.n_frames
+        layers = [flowing_layers(centres, n, whole["y_b"] + k * summary["y_b"]["error"], p["L"]) for k in (-1, 0, 1)]
+        summary["flowing_layers"] = {"value": layers[1], "error": abs(layers[0] - layers[2]) / 2}
 
     gd = shear_rate(y, prof.V_x)
     table = pd.DataFrame(dict(y=y, nu=prof.nu, nu_err=prof.nu_err, V_x=prof.V_x, V_x_err=prof.V_x_err,
@@ -147,3 +155,15 @@ def _finite(x):
     if isinstance(x, dict):
         return {k: _finite(v) for k, v in x.items()}
     return None if isinstance(x, float) and not math.isfinite(x) else x
+
+
+def snapshot(run_dir: Path) -> dict:
+    """The last frame of a run, for Fig. 1: positions (periodic in x), diameters, types, v_x."""
+    u = universe(run_dir)
+    ts = u.trajectory[-1]
+    layout, p = u.granflow["layout"], u.granflow["params"]
+    xy = u.atoms.positions[:, :2].astype(float) + [layout["xlo"], layout["ylo"]]
+    types = u.atoms.types.astype(int)
+    top, bottom = xy[types == 3, 1].mean(), xy[types == 2, 1].mean()
+    return dict(xy=xy, d=2 * ts.data["radius"].astype(float), type=types, vx=u.atoms.velocities[:, 0].astype(float),
+                U=p["U"], L=p["L"], h=top - bottom)

@@ -9,6 +9,7 @@ from granflow_wf import study
 validate(config, "../schemas/config.schema.yaml")
 RUNS = study.runs(config)
 VALIDATION = study.validation(config)
+FIGURES = study.figures(config)
 # the paper profile writes to results/, any other beside it, so that profiles never share a run
 ROOT = "results" if config["profile"] == "paper" else f"results/{config['profile']}"
 
@@ -17,6 +18,10 @@ wildcard_constraints:
     geometry="[a-z]+",
     name="[A-Za-z0-9_.+-]+",
     engine="lammps|reference",
+
+
+def template_files(wildcards):
+    return ["templates/base.lmp.j2", f"templates/{wildcards.geometry}.lmp.j2"]
 
 
 def run_params(wildcards):
@@ -37,8 +42,12 @@ def validation_runs(wildcards):
 
 
 def all_runs():
-    return [f"{ROOT}/runs/{key}/run.json" for key in RUNS]
+    return [f"{ROOT}/runs/{key}/summary.json" for key in RUNS if key.startswith("couette/")]
+
+
+def all_figures():
+    return [f"{ROOT}/figures/{name}.png" for name in ("fig4", "fig1ab")]
 
 
 def all_validation():
-    return [f"{ROOT}/validation/{geometry}.md" for geometry in VALIDATION]
+    return [f"{ROOT}/validation/{geometry}.md" for geometry in VALIDATION] + [f"{ROOT}/validation/collisions.md"]

@@ -2,6 +2,9 @@
 
 
 rule render:
+    input:
+        # a changed template renders the run again
+        templates=template_files,
     output:
         deck=f"{ROOT}/runs/{{geometry}}/{{name}}/in.lammps",
         params=f"{ROOT}/runs/{{geometry}}/{{name}}/params.json",

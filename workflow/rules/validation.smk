@@ -3,6 +3,8 @@
 
 
 rule render_validation:
+    input:
+        templates=template_files,
     output:
         deck=f"{ROOT}/validation/runs/{{geometry}}/{{engine}}/{{name}}/in.lammps",
     params:
@@ -46,3 +48,15 @@ rule validation_report:
         from granflow_wf import validation
 
         validation.report(params.spec, [os.path.dirname(f) for f in input], output.table)
+
+
+rule validation_collisions:
+    output:
+        table=f"{ROOT}/validation/collisions.md",
+        csv=f"{ROOT}/validation/collisions.csv",
+    log:
+        f"{ROOT}/logs/validation/collisions.log",
+    run:
+        from granflow_wf import validation
+
+        validation.collisions_report(f"{ROOT}/validation/runs/collisions", output.table)

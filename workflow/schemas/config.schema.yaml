@@ -36,6 +36,16 @@ properties:
                   type: array
                   minItems: 1
                   items: {type: [number, string]}
+        figures:
+          type: object
+          additionalProperties: false
+          properties:
+            fig4: {type: string, description: "the run (geometry/name) that Fig. 4 shows"}
+            fig1:
+              type: array
+              minItems: 1
+              items: {type: string}
+              description: the runs whose snapshots make Figs. 1a/b
         validation:
           type: object
           propertyNames: {enum: [couette]}

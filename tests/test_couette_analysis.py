@@ -1,0 +1,58 @@
+"""The boundary numbers of Fig. 4: the algorithm on a profile with a known answer, and
+``granflow analyze`` end to end on a cell with a static crystal under a flowing layer."""
+import json
+import math
+
+import numpy as np
+import pytest
+
+from granflow_wf import cli, engine, params, render
+from granflow_wf.analysis import couette
+
+
+def test_boundary_recovers_a_known_jump_in_shear_rate():
+    y = np.arange(0.125, 20, 0.25)
+    y_b, gamma_c = 7.3, 1.7
+    v_x = np.where(y > y_b, gamma_c * (y - y_b) + 0.2 * (y - y_b) ** 2, 0.0)
+    v_x += 0.01 * np.sin(7 * y) * (y < y_b)  # static noise well below the threshold
+    nu = np.where(y < 18, 0.85, 0.0)
+    found_y, found_g = couette.boundary(y, v_x, nu)
+    assert found_y == pytest.approx(y_b, abs=0.1)
+    # the fit spans BOUNDARY_FIT above the boundary, where the quadratic term adds its slope
+    assert found_g == pytest.approx(gamma_c + 0.2 * couette.BOUNDARY_FIT, rel=0.1)
+
+
+def test_no_boundary_when_everything_flows():
+    y = np.arange(0.125, 10, 0.25)
+    assert all(math.isnan(v) for v in couette.boundary(y, 0.5 + y, np.full_like(y, 0.8)))
+
+
+@pytest.fixture(scope="module")
+def analyzed(tmp_path_factory):
+    # 30 layers of crystal: enough load on the bottom wall that it holds (N = 300 slid there)
+    p = params.Couette.parse(dict(N=450, L=15, U=10, t_settle=5, t_shear=25, t_dump=0.1))
+    out = render.render(p, tmp_path_factory.mktemp("analyze"))
+    engine.run(out, screen=False)
+    assert cli.main(["analyze", str(out)]) == 0
+    return p, out, json.loads((out / "summary.json").read_text())
+
+
+def test_analyze_finds_a_static_crystal_under_a_flowing_layer(analyzed):
+    p, out, s = analyzed
+    assert s["t_steady"] > p.t_settle
+    assert 0 < s["y_b"]["value"] < s["h"]["value"]
+    assert s["gamma_c"]["value"] > 0 and s["gamma_c"]["error"] > 0
+    assert s["flowing_layers"]["value"] >= 2
+    assert s["dilatancy"]["value"] > 0  # shear dilates the cell
+    assert abs(s["V_static"]["value"]) < couette.FLOW_THRESHOLD  # the crystal holds on the wall
+
+
+def test_stress_at_the_boundary_is_the_wall_traction(analyzed):
+    p, out, s = analyzed
+    a, b = s["P_xy_b"], s["Pxy_top"]
+    assert abs(a["value"] - b["value"]) < 3 * math.hypot(a["error"], b["error"])
+
+
+def test_analyze_refuses_an_unfinished_run(tmp_path):
+    out = render.render(params.Couette.parse(dict(N=60, L=10)), tmp_path)
+    assert cli.main(["analyze", str(out)]) == 2

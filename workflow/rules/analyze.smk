@@ -1,0 +1,44 @@
+# analyze (raw outputs -> profiles and boundary numbers), then the figures.
+
+
+rule analyze:
+    input:
+        done=f"{ROOT}/runs/{{geometry}}/{{name}}/run.json",
+    output:
+        profiles=f"{ROOT}/runs/{{geometry}}/{{name}}/profiles.csv",
+        paper=f"{ROOT}/runs/{{geometry}}/{{name}}/profiles_paper.csv",
+        summary=f"{ROOT}/runs/{{geometry}}/{{name}}/summary.json",
+    params:
+        python=sys.executable,
+    log:
+        f"{ROOT}/logs/analyze/{{geometry}}/{{name}}.log",
+    conda:
+        "../envs/granflow.yaml"
+    shell:
+        "'{params.python}' -m granflow_wf.cli analyze $(dirname {input.done}) > {log} 2>&1"
+
+
+rule fig4:
+    input:
+        summary=f"{ROOT}/runs/{FIGURES['fig4']}/summary.json",
+    output:
+        f"{ROOT}/figures/fig4.png",
+    log:
+        f"{ROOT}/logs/figures/fig4.log",
+    run:
+        from granflow_wf import figures
+
+        figures.fig4_from_run(os.path.dirname(input.summary), output[0])
+
+
+rule fig1:
+    input:
+        [f"{ROOT}/runs/{name}/run.json" for name in FIGURES["fig1"]],
+    output:
+        f"{ROOT}/figures/fig1ab.png",
+    log:
+        f"{ROOT}/logs/figures/fig1ab.log",
+    run:
+        from granflow_wf import figures
+
+        figures.fig1_from_runs([os.path.dirname(f) for f in input], output[0])
