@@ -18,7 +18,7 @@ from pathlib import Path
 
 from granflow_wf import engine, params, render
 
-OUTPUT_LINES = re.compile(r"^(dump|dump_modify|restart|write_restart|fix\s+wall_series)\b")
+OUTPUT_LINES = re.compile(r"^(dump|dump_modify|restart|write_restart|fix\s+wall_series|compute\s+contact_\w+)\b")
 
 
 def bare(deck: str) -> str:

@@ -30,9 +30,16 @@ MIN_STATIC = 1.0
 RHO_GRAIN = model.M / (math.pi * model.D**2 / 4)
 
 
-def shear_rate(y: np.ndarray, v_x: np.ndarray) -> np.ndarray:
-    """The local shear rate dV_x/dy (central differences)."""
-    return np.gradient(v_x, y)
+def shear_rate(y: np.ndarray, v_x: np.ndarray, nu: np.ndarray) -> np.ndarray:
+    """The local shear rate dV_x/dy (central differences) inside the packing. In the crystal
+    some thin bins hold no grain centre (between its rows); V_x is interpolated across them."""
+    inside = nu > 0.3
+    known = inside & np.isfinite(v_x)
+    out = np.full_like(v_x, np.nan)
+    if known.sum() >= 2:
+        filled = np.interp(y, y[known], v_x[known])
+        out[inside] = np.gradient(filled, y)[inside]
+    return out
 
 
 def boundary(y: np.ndarray, v_x: np.ndarray, nu: np.ndarray) -> tuple[float, float]:
@@ -124,7 +131,7 @@ def analyze(run_dir: Path, bin_width: float = 0.25) -> tuple[pd.DataFrame, dict,
         layers = [flowing_layers(centres, n, whole["y_b"] + k * summary["y_b"]["error"], p["L"]) for k in (-1, 0, 1)]
         summary["flowing_layers"] = {"value": layers[1], "error": abs(layers[0] - layers[2]) / 2}
 
-    gd = shear_rate(y, prof.V_x)
+    gd = shear_rate(y, prof.V_x, prof.nu)
     table = pd.DataFrame(dict(y=y, nu=prof.nu, nu_err=prof.nu_err, V_x=prof.V_x, V_x_err=prof.V_x_err,
                               gamma_dot=gd))
     for c in ("xx", "yy", "xy"):

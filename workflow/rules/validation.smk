@@ -34,6 +34,8 @@ rule simulate_validation:
 
 
 rule validation_report:
+    wildcard_constraints:
+        geometry="|".join(VALIDATION),
     input:
         validation_runs,
     output:
