@@ -10,7 +10,7 @@ include: "workflow/rules/validation.smk"
 
 rule all:
     input:
-        all_runs(),
+        all_summaries(),
         all_figures(),
         all_validation(),
     default_target: True

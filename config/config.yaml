@@ -9,11 +9,21 @@ profiles:
   paper:
     runs:
       couette:
-        fixed: {N: 750, L: 30, d_w: 2, t_settle: 20, t_shear: 100, t_dump: 0.5}
-        sweep:
-          e: [0.92]
-          P_ext: [24]
-          U: [5, 10, 33.5]
+        # Figs. 1 and 4: 100 (d/g)^1/2 of shear, of which 77-92 are steady (the paper averages 72)
+        - fixed: {N: 750, L: 30, d_w: 2, t_settle: 20, t_shear: 100, t_dump: 0.5}
+          sweep:
+            e: [0.92]
+            P_ext: [24]
+            U: [5, 10, 33.5]
+        # Figs. 2 and 5, mu(I): the wall's P_xy decorrelates within 0.05 (d/g)^1/2 and h within
+        # 3.5 (measured at U = 5, 10, 33.5), and the transient takes 8-23, so 60 of shear leave
+        # about 10 correlation times of h and hundreds of P_xy
+        - fixed: {N: 750, L: 30, d_w: 2, t_settle: 20, t_dump: 0.5}
+          sweep:
+            e: [0.92, 0.82]
+            P_ext: [24, 12]
+            U: [0.5, 1, 2, 3.5, 5, 7.5, 10, 15, 22, 33.5]
+            t_shear: [60]
     figures:
       fig4: couette/e0.92_P24_U33.5
       fig1: [couette/e0.92_P24_U5, couette/e0.92_P24_U33.5]

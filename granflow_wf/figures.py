@@ -130,3 +130,101 @@ def fig1_from_runs(run_dirs: list[Path], path: Path) -> None:
     from .analysis.couette import snapshot
 
     snapshots([snapshot(Path(d)) for d in run_dirs], path)
+
+
+def fig2(tables_dir: Path, path: Path) -> None:
+    """Fig. 2: the wall's steady shear stress against U, one curve per (e, P_ext), with errors;
+    the gamma_dot^2 (Bagnold) growth that a cell without dilation would show, for contrast."""
+    import json
+
+    import pandas as pd
+
+    t = pd.read_csv(Path(tables_dir) / "stress_vs_U.csv")
+    summary = json.loads((Path(tables_dir) / "rheology.json").read_text())
+    fig, ax = plt.subplots(figsize=(7, 5))
+    for k, ((e, P), c) in enumerate(t[t.d_w == 2].groupby(["e", "P_ext"])):
+        c = c.sort_values("U")
+        marker = "o" if e == 0.92 else "s"
+        ax.errorbar(c.U, c.Pxy_top, yerr=c.Pxy_top_err, marker=marker, ms=5, capsize=2, lw=1, color=f"C{k}",
+                    mfc="white" if P != 24 else f"C{k}", label=rf"e = {e:g}, $P_{{ext}}$ = {P:g} mg/d")
+        for s in summary["curves"]:
+            if s["e"] == e and s["P_ext"] == P:
+                u = np.linspace(s["U_lo"], s["U_hi"], 30)
+                ax.plot(u, s["plateau"] * (u / s["U_lo"]) ** 2, color=f"C{k}", ls=":", lw=0.8)
+    ax.plot([], [], color="0.4", ls=":", lw=0.8, label=r"$\propto U^2$ from the upper half's first point (no dilation)")
+    ax.set_xscale("log")
+    ax.set_xlabel(r"$U$ [$(gd)^{1/2}$]")
+    ax.set_ylabel(r"$P_{xy}$ on the top wall [$mg/d$]")
+    top = t.Pxy_top.max() + t.Pxy_top_err.max()
+    ax.set_ylim(0, 1.4 * top)
+    ax.legend(fontsize=8, loc="upper left")
+    ax.set_title(r"Fig. 2: shear stress against U, $d_w/d$ = 2, 750 grains (constant-U ensemble)", fontsize=9)
+    fig.tight_layout()
+    fig.savefig(path, dpi=130)
+    plt.close(fig)
+
+
+def fig5(tables_dir: Path, path: Path) -> None:
+    """Fig. 5: P_xy against the local shear rate at fixed local P_yy, e = 0.92, with the static
+    yield P_xy = P_yy tan(theta_m) at gamma_dot = 0 (theta_m the paper's 32 degrees until our
+    chute measures it)."""
+    import pandas as pd
+
+    from . import paper
+
+    t = pd.read_csv(Path(tables_dir) / "flow_curves.csv")
+    fig, ax = plt.subplots(figsize=(7, 5))
+    for k, target in enumerate(paper.FIG5_P_YY):
+        c = t[t.P_yy_target == target].sort_values("gamma_dot")
+        ax.errorbar(c.gamma_dot, c.P_xy, yerr=c.P_xy_err, xerr=c.gamma_dot_spread, fmt="o", ms=4, capsize=2,
+                    color=f"C{k}", label=rf"$P_{{yy}}$ = {target:g} ± 1 mg/d")
+        ax.plot([0], [target * np.tan(np.radians(paper.THETA_M))], marker="*", ms=12, color=f"C{k}", ls="none")
+    ax.plot([], [], marker="*", ms=10, color="0.4", ls="none",
+            label=rf"static yield $P_{{yy}}\tan\theta_m$, $\theta_m$ = {paper.THETA_M:g}° (the paper's)")
+    ax.set_xlabel(r"local $\dot\gamma$ [$(g/d)^{1/2}$]")
+    ax.set_ylabel(r"local $P_{xy}$ [$mg/d$]")
+    ax.set_xlim(-0.1, None)
+    ax.set_ylim(0, None)
+    ax.legend(fontsize=8)
+    ax.set_title("Fig. 5: flow curves at fixed local normal stress, e = 0.92", fontsize=9)
+    fig.tight_layout()
+    fig.savefig(path, dpi=130)
+    plt.close(fig)
+
+
+def fig_mu_I(tables_dir: Path, path: Path) -> None:
+    """mu = P_xy/P_yy against the inertial number for every flowing bin of every run, and the
+    fit mu(I) = mu_s + (mu_2 - mu_s)/(1 + I_0/I)."""
+    import json
+
+    import pandas as pd
+
+    from .analysis.rheology import mu_of_I
+
+    pts = pd.read_csv(Path(tables_dir) / "mu_I_points.csv")
+    fit = json.loads((Path(tables_dir) / "rheology.json").read_text())["mu_I_fit"]
+    fig, ax = plt.subplots(figsize=(7, 5))
+    for k, ((e, P), c) in enumerate(pts.groupby(["e", "P_ext"])):
+        ax.scatter(c.I, c.mu, s=6, alpha=0.5, color=f"C{k}", label=rf"e = {e:g}, $P_{{ext}}$ = {P:g}")
+    if "mu_s" in fit:
+        i = np.logspace(np.log10(max(pts.I.min(), 1e-3)), np.log10(pts.I.max()), 100)
+        ax.plot(i, mu_of_I(i, fit["mu_s"], fit["mu_2"], fit["I_0"]), color="k",
+                label=rf"fit: $\mu_s$ = {fit['mu_s']:.3f} ± {fit['mu_s_err']:.3f}, $\mu_2$ = {fit['mu_2']:.2f}, "
+                      rf"$I_0$ = {fit['I_0']:.2f}")
+        ax.axhline(fit["tan_theta_r_paper"], color="0.5", ls="--", lw=1, label=r"tan 15° (paper's $\theta_r$)")
+    ax.set_xscale("log")
+    ax.set_xlabel(r"$I = \dot\gamma d / (P_{yy}/\rho)^{1/2}$")
+    ax.set_ylabel(r"$\mu = P_{xy}/P_{yy}$")
+    ax.set_ylim(0, 1.0)
+    ax.legend(fontsize=7)
+    ax.set_title(r"Beyond the paper: $\mu(I)$ from the local profiles of every Couette run", fontsize=9)
+    fig.tight_layout()
+    fig.savefig(path, dpi=130)
+    plt.close(fig)
+
+
+def stress_figures(tables_dir: Path, fig2_path: Path, fig5_path: Path, mu_i_path: Path) -> None:
+    """Figs. 2 and 5 and mu(I), from the tables of ``rheology.write_tables``."""
+    fig2(tables_dir, fig2_path)
+    fig5(tables_dir, fig5_path)
+    fig_mu_I(tables_dir, mu_i_path)

@@ -31,16 +31,19 @@ def runs(config: dict) -> dict[str, Params]:
     """``{"couette/e0.92_P24_U10": Couette(...), ...}`` for the config's profile."""
     profile, spec = _profile(config)
     out: dict[str, Params] = {}
-    for geometry, g in (spec.get("runs") or {}).items():
+    for geometry, blocks in (spec.get("runs") or {}).items():
         cls = geometry_class(geometry)
-        fixed, sweep = g.get("fixed") or {}, g.get("sweep") or {}
-        keys = tuple(sweep)
-        for combo in itertools.product(*(sweep[k] for k in keys)):
-            p = _parse(cls, {**fixed, **dict(zip(keys, combo))}, f"profile {profile!r}, {geometry}")
-            key = f"{geometry}/{p.name(extra=keys)}"
-            if key in out:
-                raise ParamError(f"config profile {profile!r}, {geometry}: two runs are both named {key}")
-            out[key] = p
+        # a geometry holds one block of fixed settings and sweeps, or a list of them
+        for g in blocks if isinstance(blocks, list) else [blocks]:
+            fixed, sweep = g.get("fixed") or {}, g.get("sweep") or {}
+            keys = tuple(sweep)
+            for combo in itertools.product(*(sweep[k] for k in keys)):
+                p = _parse(cls, {**fixed, **dict(zip(keys, combo))}, f"profile {profile!r}, {geometry}")
+                key = f"{geometry}/{p.name(extra=keys)}"
+                if key in out:
+                    raise ParamError(f"config profile {profile!r}, {geometry}: two runs are both named {key}; "
+                                     "sweep the key that tells them apart, so that it joins the name")
+                out[key] = p
     return out
 
 

@@ -42,3 +42,34 @@ rule fig1:
         from granflow_wf import figures
 
         figures.fig1_from_runs([os.path.dirname(f) for f in input], output[0])
+
+
+rule stress_curves:
+    input:
+        all_summaries,
+    output:
+        table=f"{ROOT}/tables/stress_vs_U.csv",
+        flow=f"{ROOT}/tables/flow_curves.csv",
+        points=f"{ROOT}/tables/mu_I_points.csv",
+        summary=f"{ROOT}/tables/rheology.json",
+    log:
+        f"{ROOT}/logs/tables/stress_curves.log",
+    run:
+        from granflow_wf.analysis import rheology
+
+        rheology.write_tables([os.path.dirname(f) for f in input], os.path.dirname(output.table))
+
+
+rule stress_figures:
+    input:
+        rules.stress_curves.output,
+    output:
+        fig2=f"{ROOT}/figures/fig2.png",
+        fig5=f"{ROOT}/figures/fig5.png",
+        mu_I=f"{ROOT}/figures/mu_I.png",
+    log:
+        f"{ROOT}/logs/figures/stress_curves.log",
+    run:
+        from granflow_wf import figures
+
+        figures.stress_figures(os.path.dirname(input[0]), output.fig2, output.fig5, output.mu_I)

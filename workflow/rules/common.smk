@@ -41,12 +41,12 @@ def validation_runs(wildcards):
     ]
 
 
-def all_runs():
+def all_summaries(wildcards=None):
     return [f"{ROOT}/runs/{key}/summary.json" for key in RUNS if key.startswith("couette/")]
 
 
 def all_figures():
-    return [f"{ROOT}/figures/{name}.png" for name in ("fig4", "fig1ab")]
+    return [f"{ROOT}/figures/{name}.png" for name in ("fig4", "fig1ab", "fig2", "fig5", "mu_I")]
 
 
 def all_validation():

@@ -6,6 +6,19 @@ type: object
 required: [profile, profiles]
 additionalProperties: false
 $defs:
+  block:
+    description: fixed settings, and sweeps whose product gives the runs
+    type: object
+    additionalProperties: false
+    properties:
+      fixed: {$ref: "#/$defs/settings"}
+      sweep:
+        type: object
+        propertyNames: {pattern: "^[A-Za-z_][A-Za-z0-9_]*$"}
+        additionalProperties:
+          type: array
+          minItems: 1
+          items: {type: [number, string]}
   settings:
     type: object
     propertyNames: {pattern: "^[A-Za-z_][A-Za-z0-9_]*$"}
@@ -25,17 +38,9 @@ properties:
           type: object
           propertyNames: {enum: [couette, collision]}
           additionalProperties:
-            type: object
-            additionalProperties: false
-            properties:
-              fixed: {$ref: "#/$defs/settings"}
-              sweep:
-                type: object
-                propertyNames: {pattern: "^[A-Za-z_][A-Za-z0-9_]*$"}
-                additionalProperties:
-                  type: array
-                  minItems: 1
-                  items: {type: [number, string]}
+            oneOf:
+              - {$ref: "#/$defs/block"}
+              - {type: array, minItems: 1, items: {$ref: "#/$defs/block"}}
         figures:
           type: object
           additionalProperties: false
