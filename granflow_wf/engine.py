@@ -13,7 +13,6 @@ from __future__ import annotations
 import ctypes
 import json
 import os
-import sys
 import time
 from contextlib import contextmanager
 from importlib import metadata
@@ -122,7 +121,3 @@ def run(run_dir: Path, screen: bool = True, engine: str = "lammps") -> dict:
     result = dict(engine="lammps", steps=int(steps), wall_seconds=wall, steps_per_second=steps / wall)
     (run_dir / DONE).write_text(json.dumps(result, indent=2) + "\n")
     return result
-
-
-if __name__ == "__main__":  # pragma: no cover - a quick manual entry
-    print(run(Path(sys.argv[1])))

@@ -151,7 +151,7 @@ def fig2(tables_dir: Path, path: Path) -> None:
             if s["e"] == e and s["P_ext"] == P:
                 u = np.linspace(s["U_lo"], s["U_hi"], 30)
                 ax.plot(u, s["plateau"] * (u / s["U_lo"]) ** 2, color=f"C{k}", ls=":", lw=0.8)
-    ax.plot([], [], color="0.4", ls=":", lw=0.8, label=r"$\propto U^2$ from the upper half's first point (no dilation)")
+    ax.plot([], [], color="0.4", ls=":", lw=0.8, label=r"$\propto U^2$ from the plateau at the upper half's lowest U (no dilation)")
     ax.set_xscale("log")
     ax.set_xlabel(r"$U$ [$(gd)^{1/2}$]")
     ax.set_ylabel(r"$P_{xy}$ on the top wall [$mg/d$]")

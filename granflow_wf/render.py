@@ -24,6 +24,17 @@ DECK = "in.lammps"
 PARAMS_FILE = "params.json"
 
 
+#: a prime that scrambles the spacing of dumps (see couette.lmp.j2); the reference engine uses
+#: the same rule through :func:`next_dump`
+DUMP_STRIDE = 7919
+
+
+def next_dump(step: int, every: int) -> int:
+    """The step of the next dump after ``step``: ``every`` apart on average, never in step with
+    a periodic drive."""
+    return step + every // 2 + (step * DUMP_STRIDE) % every
+
+
 class RenderError(RuntimeError):
     """A template asked for a value that may not be written into a deck."""
 
@@ -141,6 +152,7 @@ def render(p: Params, out: Path) -> Path:
         data_file=Token(build.DATA_FILE),
         g=model.G,
         skin=0.1 * model.D,
+        dump_stride=DUMP_STRIDE,
     )
     deck = environment().get_template(f"{p.geometry}.lmp.j2").render(**context)
     config.write(out / build.DATA_FILE, f"{p.geometry} {p.name()}")

@@ -53,3 +53,18 @@ def test_wall_series_shows_the_prescribed_motion(couette_run):
     slope = np.polyfit(t[shear], x_w[shear], 1)[0]
     assert slope == pytest.approx(p.U, rel=1e-6)
     assert (engine.is_done(out))
+
+
+def test_dumps_are_irregular_and_contacts_come_with_them(couette_run):
+    # evenly spaced snapshots would lock onto the period at which the top wall's grains pass
+    p, out = couette_run
+    from granflow_wf.analysis import contacts
+
+    lines = (out / "dump.lammpstrj").read_text().splitlines()
+    steps = [int(lines[i + 1]) for i, l in enumerate(lines) if l == "ITEM: TIMESTEP"]
+    assert steps == sorted(contacts.read(out / contacts.FILE))
+    gaps = np.diff(steps)
+    every = p.steps(p.t_dump)
+    assert len(set(gaps)) > len(gaps) // 2  # no fixed spacing
+    assert every / 2 <= gaps.min() and gaps.max() < 1.5 * every
+    assert abs(gaps.mean() - every) < 0.25 * every

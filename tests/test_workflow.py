@@ -35,14 +35,14 @@ def test_dry_run_shows_render_simulate_chains(profile):
 
 def test_bad_value_in_config_names_the_key():
     config = _config()
-    config["profiles"]["paper"]["runs"]["couette"]["sweep"]["U"] = [5, -2]
+    config["profiles"]["paper"]["runs"]["couette"][0]["sweep"]["U"] = [5, -2]
     with pytest.raises(ParamError, match=r"profile 'paper', couette: U = -2.0 is not allowed"):
         study.runs(config)
 
 
 def test_bad_value_stops_snakemake_before_any_job(tmp_path):
     config = _config()
-    config["profiles"]["paper"]["runs"]["couette"]["fixed"]["P_exxt"] = 24
+    config["profiles"]["paper"]["runs"]["couette"][0]["fixed"]["P_exxt"] = 24
     bad = tmp_path / "bad.yaml"
     bad.write_text(yaml.safe_dump(config))
     out = subprocess.run(SNAKEMAKE + ["-n", "--configfile", str(bad)], capture_output=True, text=True)

@@ -20,6 +20,9 @@ from .. import paper
 P_YY_BAND = 1.0
 #: local points for mu(I) come from bins that flow at least this fast, (g/d)^1/2
 MIN_SHEAR_RATE = 0.05
+#: a flow-curve point flows when its mean local shear rate exceeds this, (g/d)^1/2: the static
+#: points sit at |gamma_dot| < 0.1, the flowing ones at 0.9 and above (measured)
+FLOWING_CURVE_POINT = 0.3
 
 
 def _load(run_dir: Path) -> tuple[dict, dict]:
@@ -89,12 +92,21 @@ def flow_curves(run_dirs: list[Path], targets=paper.FIG5_P_YY, band: float = P_Y
 
 
 def local_points(run_dirs: list[Path]) -> pd.DataFrame:
-    """Every flowing bin of every run: mu = P_xy/P_yy and I, with the run's parameters."""
+    """Every flowing bin of every run: mu = P_xy/P_yy and I, with the run's parameters.
+
+    Flowing means above the run's phase boundary. Runs without one (the top wall slides over a
+    static packing at small U) and the static crystal, where V_x's noise is no shear rate, give
+    no points; nor do the bins within one d_w of the top wall, whose grains the wall drags."""
     frames = []
     for d in run_dirs:
-        p, _ = _load(d)
+        p, s = _load(d)
+        y_b = (s.get("y_b") or {}).get("value")
+        if y_b is None:
+            continue
         prof = pd.read_csv(Path(d) / "profiles.csv")
-        prof = prof[(prof.nu > 0.3) & (prof.gamma_dot > MIN_SHEAR_RATE) & (prof.P_yy > 0)].copy()
+        y_wall = s["h"]["value"] - p["d_w"] / 2 - p["d_w"]
+        prof = prof[(prof.nu > 0.3) & (prof.y > y_b) & (prof.y < y_wall) & (prof.gamma_dot > MIN_SHEAR_RATE)
+                    & (prof.P_yy > 0)].copy()
         prof["mu_err"] = prof.mu * np.hypot(prof.P_xy_err / prof.P_xy, prof.P_yy_err / prof.P_yy)
         for k in ("e", "P_ext", "U"):
             prof[k] = p[k]
@@ -130,7 +142,17 @@ def write_tables(run_dirs: list[Path], out_dir: Path) -> dict:
         if curve.U.nunique() >= 4:
             summary["curves"].append(dict(e=e, P_ext=P, n_U=int(curve.U.nunique()), **flatness(curve)))
     e092 = [d for d in run_dirs if _load(d)[0]["e"] == 0.92]
-    flow_curves(e092).to_csv(out_dir / "flow_curves.csv", index=False)
+    flow = flow_curves(e092)
+    flow.to_csv(out_dir / "flow_curves.csv", index=False)
+    # the lowest shear rate at which each flow curve still flows: its gamma_c, read off the points
+    summary["flow_curve_gamma_c"] = []
+    for target, c in flow.groupby("P_yy_target"):
+        flowing = c[c.gamma_dot > FLOWING_CURVE_POINT]
+        if len(flowing):
+            low = flowing.loc[flowing.gamma_dot.idxmin()]
+            summary["flow_curve_gamma_c"].append(dict(P_yy=float(target), gamma_c=float(low.gamma_dot),
+                                                      spread=float(low.gamma_dot_spread), run=low.run,
+                                                      n_flowing=int(len(flowing)), n_static=int(len(c) - len(flowing))))
     points = local_points(run_dirs)
     points.to_csv(out_dir / "mu_I_points.csv", index=False)
     try:

@@ -10,7 +10,7 @@ from pathlib import Path
 import numpy as np
 
 from .. import build, model, params
-from ..render import load_params
+from ..render import load_params, next_dump
 from .dem import ContactModel, Gear
 
 LOG = "reference.log"
@@ -177,6 +177,7 @@ def _couette(p: params.Couette, atoms: dict, run_dir: Path, progress: Progress, 
     bottom = ~(sim.free | sim.top)
     y_bottom = sim.x[bottom, 1].mean()
     acc, n_acc = np.zeros(7), 0
+    dump_at = next_dump(settle, dump_every)
     with open(run_dir / "wall.dat", "w") as series, open(run_dir / "dump.lammpstrj", "w") as dump, \
             open(run_dir / "contacts.dump", "w") as contacts:
         series.write("# reference engine: wall time series, window means\n"
@@ -193,10 +194,11 @@ def _couette(p: params.Couette, atoms: dict, run_dir: Path, progress: Progress, 
             if step % window == 0:
                 series.write(f"{step} " + " ".join(f"{x:.10g}" for x in acc / n_acc) + "\n")
                 acc[:], n_acc = 0.0, 0
-            # as LAMMPS: dumps at multiples of the interval, once the shear has started
-            if step >= settle and step % dump_every == 0:
+            # as the deck: dumps at irregular steps once the shear has started
+            if step == dump_at:
                 _write_dump(dump, step, sim, atoms, atoms["box"])
                 _write_contacts(contacts, step, sim, atoms, atoms["box"])
+                dump_at = next_dump(step, dump_every)
             progress(step)
     return total
 
