@@ -89,3 +89,10 @@ def test_normal_force_turns_attractive_at_the_end_as_eq1_says(run_collision, e):
     p, c = run_collision(e=e)
     f_n = -c["during"].fx1.to_numpy()
     assert f_n[len(f_n) // 2] > 0 and f_n[-1] < 0
+
+
+def test_tangential_history_option_runs_and_keeps_the_normal_restitution(run_collision):
+    # not the paper's model (a tangential spring), offered as an option: the deck must run and
+    # the normal part of Eq. (1) must be untouched by it
+    p, c = run_collision(e=0.92, tangential="history")
+    assert c["e"] == pytest.approx(0.92, rel=E_TOL)
