@@ -5,7 +5,7 @@ PYTHON ?= python3
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.granflow-installed
 
-.PHONY: study smoke test test-all install
+.PHONY: study smoke test install
 
 $(STAMP): pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
@@ -23,9 +23,6 @@ study: $(STAMP)
 smoke: $(STAMP)
 	$(BIN)/snakemake -j2 --config profile=smoke
 
-## the default test suite (fast); `make test-all` adds the slow validation runs
+## the test suite; the long validation runs are in the study (snakemake validation)
 test: $(STAMP)
 	$(BIN)/python -m pytest
-
-test-all: $(STAMP)
-	$(BIN)/python -m pytest -m ''

@@ -91,6 +91,9 @@ def flow_curves(run_dirs: list[Path], targets=paper.FIG5_P_YY, band: float = P_Y
     return pd.DataFrame(rows)
 
 
+LOCAL_COLUMNS = ["run", "e", "P_ext", "U", "y", "I", "mu", "mu_err", "gamma_dot", "P_xy", "P_yy"]
+
+
 def local_points(run_dirs: list[Path]) -> pd.DataFrame:
     """Every flowing bin of every run: mu = P_xy/P_yy and I, with the run's parameters.
 
@@ -111,8 +114,8 @@ def local_points(run_dirs: list[Path]) -> pd.DataFrame:
         for k in ("e", "P_ext", "U"):
             prof[k] = p[k]
         prof["run"] = Path(d).name
-        frames.append(prof[["run", "e", "P_ext", "U", "y", "I", "mu", "mu_err", "gamma_dot", "P_xy", "P_yy"]])
-    return pd.concat(frames, ignore_index=True)
+        frames.append(prof[LOCAL_COLUMNS])
+    return pd.concat(frames, ignore_index=True) if frames else pd.DataFrame(columns=LOCAL_COLUMNS)
 
 
 def mu_of_I(I, mu_s, mu_2, I_0):
@@ -121,8 +124,11 @@ def mu_of_I(I, mu_s, mu_2, I_0):
 
 
 def fit_mu_of_I(points: pd.DataFrame) -> dict:
+    points = points.astype({c: float for c in ("I", "mu", "mu_err")})
     ok = np.isfinite(points.mu) & np.isfinite(points.I) & (points.mu_err > 0) & np.isfinite(points.mu_err)
     pts = points[ok]
+    if len(pts) <= 3:
+        raise ValueError(f"{len(pts)} flowing bins are too few to fit mu(I)")
     popt, pcov = curve_fit(mu_of_I, pts.I, pts.mu, p0=(0.25, 0.6, 0.3), sigma=pts.mu_err, absolute_sigma=False,
                            maxfev=20000)
     err = np.sqrt(np.diag(pcov))
