@@ -3,12 +3,7 @@ Not inputs of the model: granflow_wf.model holds those."""
 
 #: static yield angle from the chute, degrees (32.0 +- 0.5, independent of e)
 THETA_M = 32.0
-THETA_M_ERR = 0.5
 #: angle of repose from the stress at the Couette phase boundary, e = 0.92, degrees ("about 15")
 THETA_R_STRESS = 15.0
-#: critical shear rate of the Fig. 4 system, (g/d)^1/2 ("about 1.7")
-GAMMA_C_FIG4 = 1.7
-#: flowing layers in steady Couette flow
-FLOWING_LAYERS = (6, 12)
 #: the local normal stresses of the flow curves of Fig. 5, mg/d
 FIG5_P_YY = (31.0, 26.0, 16.0)

@@ -27,16 +27,6 @@ def mean_sem(x: np.ndarray, n_blocks: int = N_BLOCKS) -> tuple[np.ndarray, np.nd
     return b.mean(axis=0), b.std(axis=0, ddof=1) / np.sqrt(n_blocks)
 
 
-def ratio_mean_sem(num: np.ndarray, den: np.ndarray, n_blocks: int = N_BLOCKS):
-    """sum(num)/sum(den) along axis 0 (e.g. a mass-weighted mean per bin), with the error from
-    the spread of the blocks' ratios."""
-    bn, bd = block_means(num, n_blocks), block_means(den, n_blocks)
-    with np.errstate(invalid="ignore", divide="ignore"):
-        blocks = bn / bd
-        value = bn.sum(axis=0) / bd.sum(axis=0)
-    return value, blocks.std(axis=0, ddof=1) / np.sqrt(n_blocks)
-
-
 def agree(a: float, sa: float, b: float, sb: float, k: float = 3.0) -> bool:
     """|a - b| within k combined standard errors."""
     return bool(abs(a - b) <= k * np.hypot(sa, sb))
