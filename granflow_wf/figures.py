@@ -1,6 +1,7 @@
 """Figures, laid out for reading rather than for print: what the paper shows, and the checks."""
 from __future__ import annotations
 
+import json
 import textwrap
 from pathlib import Path
 
@@ -9,6 +10,12 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+import pandas as pd  # noqa: E402
+from matplotlib.collections import EllipseCollection  # noqa: E402
+
+from . import paper  # noqa: E402
+from .analysis.couette import snapshot  # noqa: E402
+from .analysis.rheology import mu_of_I  # noqa: E402
 
 ENGINE_STYLE = {"lammps": dict(color="C0", marker="o", label="LAMMPS (velocity Verlet)"),
                 "reference": dict(color="C3", marker="s", label="reference DEM (Gear)")}
@@ -85,8 +92,6 @@ def fig4(table, paper, summary: dict, path: Path, title: str) -> None:
 def snapshots(frames: list[dict], path: Path) -> None:
     """Figs. 1a/b: instantaneous configurations, disks to scale; the walls grey, the grains
     coloured by V_x/U. Same scale for every panel, so that the dilation shows."""
-    from matplotlib.collections import EllipseCollection
-
     height = max(f["xy"][:, 1].max() + f["d"].max() for f in frames)
     fig, axes = plt.subplots(1, len(frames), figsize=(4.2 * len(frames), 4.2 * height / frames[0]["L"] + 1.0))
     axes = np.atleast_1d(axes)
@@ -112,10 +117,6 @@ def snapshots(frames: list[dict], path: Path) -> None:
 
 def fig4_from_run(run_dir: Path, path: Path) -> None:
     """Fig. 4 from a run that ``granflow analyze`` has reduced."""
-    import json
-
-    import pandas as pd
-
     run_dir = Path(run_dir)
     p = json.loads((run_dir / "params.json").read_text())["params"]
     summary = json.loads((run_dir / "summary.json").read_text())
@@ -127,18 +128,12 @@ def fig4_from_run(run_dir: Path, path: Path) -> None:
 
 def fig1_from_runs(run_dirs: list[Path], path: Path) -> None:
     """Figs. 1a/b from the last frames of Couette runs."""
-    from .analysis.couette import snapshot
-
     snapshots([snapshot(Path(d)) for d in run_dirs], path)
 
 
 def fig2(tables_dir: Path, path: Path) -> None:
     """Fig. 2: the wall's steady shear stress against U, one curve per (e, P_ext), with errors;
     the gamma_dot^2 (Bagnold) growth that a cell without dilation would show, for contrast."""
-    import json
-
-    import pandas as pd
-
     t = pd.read_csv(Path(tables_dir) / "stress_vs_U.csv")
     summary = json.loads((Path(tables_dir) / "rheology.json").read_text())
     fig, ax = plt.subplots(figsize=(7, 5))
@@ -168,10 +163,6 @@ def fig5(tables_dir: Path, path: Path) -> None:
     """Fig. 5: P_xy against the local shear rate at fixed local P_yy, e = 0.92, with the static
     yield P_xy = P_yy tan(theta_m) at gamma_dot = 0 (theta_m the paper's 32 degrees until our
     chute measures it)."""
-    import pandas as pd
-
-    from . import paper
-
     t = pd.read_csv(Path(tables_dir) / "flow_curves.csv")
     fig, ax = plt.subplots(figsize=(7, 5))
     for k, target in enumerate(paper.FIG5_P_YY):
@@ -195,12 +186,6 @@ def fig5(tables_dir: Path, path: Path) -> None:
 def fig_mu_I(tables_dir: Path, path: Path) -> None:
     """mu = P_xy/P_yy against the inertial number for every flowing bin of every run, and the
     fit mu(I) = mu_s + (mu_2 - mu_s)/(1 + I_0/I)."""
-    import json
-
-    import pandas as pd
-
-    from .analysis.rheology import mu_of_I
-
     pts = pd.read_csv(Path(tables_dir) / "mu_I_points.csv")
     fit = json.loads((Path(tables_dir) / "rheology.json").read_text())["mu_I_fit"]
     fig, ax = plt.subplots(figsize=(7, 5))

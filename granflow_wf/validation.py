@@ -13,10 +13,10 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from . import engine, render
-from .analysis import stats, wall
+from . import engine, figures, model, render
+from .analysis import collision, stats, wall
 from .analysis.profiles import CouetteProfiles, universe
-from .params import Couette
+from .params import Collision, Couette
 
 #: binary collisions of the cross-check: settings of the collision geometry, grain on grain
 GRAIN_CASES = {
@@ -115,8 +115,6 @@ def report(spec: dict, run_dirs: list[str], table_path: str) -> None:
              f"{p.t_shear - spec['t_steady']:g} (d/g)^1/2 of steady shear each, errors from {spec['errors']}")
     table_path.write_text(markdown(table, title))
     table.to_csv(table_path.with_suffix(".csv"), index=False)
-    from . import figures
-
     figures.validation_profiles(comb, table_path.with_name(table_path.stem + "_profiles.png"), title)
 
 
@@ -131,9 +129,6 @@ def _row(name, a, b):
 
 def collision_outcome(settings: dict, engine_name: str, out: Path) -> dict:
     """Run one collision on an engine; return its contact (see analysis.collision)."""
-    from .analysis import collision
-    from .params import Collision
-
     p = Collision.parse(settings)
     d = render.render(p, out)
     engine.run(d, screen=False, engine=engine_name)
@@ -143,8 +138,6 @@ def collision_outcome(settings: dict, engine_name: str, out: Path) -> dict:
 
 def speed_scale(c: dict) -> float:
     """A collision's speed scale: the incoming relative speed, or the surface speed of a spin."""
-    from . import model
-
     v = np.linalg.norm(c["v1_in"] - c["v2_in"])
     return max(v, abs(c["w1_in"]) * model.D / 2, abs(c["w2_in"]) * model.D / 2)
 
@@ -152,8 +145,6 @@ def speed_scale(c: dict) -> float:
 def engine_difference(lmp: dict, ref: dict, d2: float) -> float:
     """Largest difference of the post-collision velocities and surface speeds of the spins,
     over the collision's speed scale."""
-    from . import model
-
     diffs = [np.abs(ref[k] - lmp[k]).max() for k in ("v1_out", "v2_out")]
     diffs += [abs(ref["w1_out"] - lmp["w1_out"]) * model.D / 2, abs(ref["w2_out"] - lmp["w2_out"]) * d2 / 2]
     return float(max(diffs) / speed_scale(lmp))
@@ -162,8 +153,6 @@ def engine_difference(lmp: dict, ref: dict, d2: float) -> float:
 def collisions_report(out: Path, table_path: Path) -> None:
     """Every cross-check collision on both engines at the paper's dt and at dt/8: e, contact
     time against the analytic Eq. (1), and the engines' largest difference."""
-    from . import model
-
     rows = []
     for target, cases in (("grain", GRAIN_CASES), ("wall", WALL_CASES)):
         for case, settings in cases.items():

@@ -146,15 +146,20 @@ def _collision(p: params.Collision, atoms: dict, run_dir: Path, progress: Progre
     return steps
 
 
+def _header(step: int, count: str, n: int, box: np.ndarray, columns: str) -> str:
+    """The header of a LAMMPS text dump (``count`` is ATOMS or ENTRIES) for our 2D box."""
+    return (f"ITEM: TIMESTEP\n{step}\nITEM: NUMBER OF {count}\n{n}\nITEM: BOX BOUNDS pp ff pp\n"
+            f"{box[0, 0]:.16g} {box[0, 1]:.16g}\n{box[1, 0]:.16g} {box[1, 1]:.16g}\n-0.5 0.5\n"
+            f"ITEM: {count} {columns}\n")
+
+
 def _write_dump(f, step: int, sim: Slab, atoms: dict, box: np.ndarray) -> None:
     n = len(atoms["id"])
     x = sim.x.copy()
     x[:, 0] = box[0, 0] + (x[:, 0] - box[0, 0]) % (box[0, 1] - box[0, 0])
     mass = np.where(sim.top, sim.M_w / max(sim.top.sum(), 1), sim.m)
     force = sim.last.force + np.where(sim.free[:, None], sim.m * sim.gravity, 0.0)
-    f.write(f"ITEM: TIMESTEP\n{step}\nITEM: NUMBER OF ATOMS\n{n}\nITEM: BOX BOUNDS pp ff pp\n"
-            f"{box[0, 0]:.16g} {box[0, 1]:.16g}\n{box[1, 0]:.16g} {box[1, 1]:.16g}\n-0.5 0.5\n"
-            "ITEM: ATOMS id type x y z vx vy vz omegaz radius mass fx fy\n")
+    f.write(_header(step, "ATOMS", n, box, "id type x y z vx vy vz omegaz radius mass fx fy"))
     cols = np.column_stack([atoms["id"], atoms["type"], x, np.zeros(n), sim.v, np.zeros(n), sim.omega,
                             atoms["d"] / 2, mass, force])
     np.savetxt(f, cols, fmt=["%d", "%d"] + ["%.12g"] * 11)
@@ -163,9 +168,8 @@ def _write_dump(f, step: int, sim: Slab, atoms: dict, box: np.ndarray) -> None:
 def _write_contacts(f, step: int, sim: Slab, atoms: dict, box: np.ndarray) -> None:
     """The same local dump as the deck's: IDs, then the normal and tangential force on the first."""
     c = sim.last
-    f.write(f"ITEM: TIMESTEP\n{step}\nITEM: NUMBER OF ENTRIES\n{len(c.i)}\nITEM: BOX BOUNDS pp ff pp\n"
-            f"{box[0, 0]:.16g} {box[0, 1]:.16g}\n{box[1, 0]:.16g} {box[1, 1]:.16g}\n-0.5 0.5\n"
-            "ITEM: ENTRIES c_contact_ids[1] c_contact_ids[2] c_contact_f[1] c_contact_f[2] c_contact_f[3] c_contact_f[4]\n")
+    f.write(_header(step, "ENTRIES", len(c.i), box,
+                    "c_contact_ids[1] c_contact_ids[2] c_contact_f[1] c_contact_f[2] c_contact_f[3] c_contact_f[4]"))
     np.savetxt(f, np.column_stack([atoms["id"][c.i], atoms["id"][c.j], c.f_n, c.f_t]), fmt=["%d", "%d"] + ["%.12g"] * 4)
 
 
