@@ -5,6 +5,7 @@ configfile: "config/config.yaml"
 include: "workflow/rules/common.smk"
 include: "workflow/rules/simulate.smk"
 include: "workflow/rules/analyze.smk"
+include: "workflow/rules/stickslip.smk"
 include: "workflow/rules/validation.smk"
 
 

@@ -24,9 +24,23 @@ profiles:
             P_ext: [24, 12]
             U: [0.5, 1, 2, 3.5, 5, 7.5, 10, 15, 22, 33.5]
             t_shear: [60]
+      stickslip:
+        # Fig. 3 and the transition: the paper's cell (k_sp = 20 mg/d, P_ext = 21 mg/d, e = 0.82),
+        # pre-sheared at U = 10 for 20 (d/g)^1/2 so that the stage slows onto a sheared,
+        # disordered packing, then driven at U_sp for 180. From the settled crystal the wall
+        # slides uniformly over the top layer instead (the second block, drawn in grey in Fig. 3).
+        - fixed: {N: 750, L: 30, d_w: 2, e: 0.82, P_ext: 21, k_sp: 20, t_settle: 20, t_shear: 200, t_pre: 20}
+          sweep:
+            U_sp: [0.45, 1, 2, 3.5, 5, 10]
+            U_pre: [10]
+        - fixed: {N: 750, L: 30, d_w: 2, e: 0.82, P_ext: 21, k_sp: 20, t_settle: 20, t_shear: 200}
+          sweep:
+            U_sp: [0.45]
+            U_pre: [0]
     figures:
       fig4: couette/e0.92_P24_U33.5
       fig1: [couette/e0.92_P24_U5, couette/e0.92_P24_U33.5]
+      fig3: [stickslip/e0.82_P21_Usp0.45_U_pre10, stickslip/e0.82_P21_Usp0.45_U_pre0]
     validation:
       couette:
         fixed: {N: 750, L: 30, d_w: 2, e: 0.92, P_ext: 24, U: 10, t_settle: 20, t_shear: 60}
@@ -41,9 +55,15 @@ profiles:
           e: [0.92]
           P_ext: [24]
           U: [5, 10]
+      stickslip:
+        fixed: {N: 60, L: 10, M_w: 10, t_settle: 1, t_shear: 6, t_pre: 2, t_dump: 1, t_restart: 1}
+        sweep:
+          U_sp: [0.45, 2]
+          U_pre: [5]
     figures:
       fig4: couette/e0.92_P24_U10
       fig1: [couette/e0.92_P24_U5, couette/e0.92_P24_U10]
+      fig3: [stickslip/e0.82_P21_Usp0.45_U_pre5]
     validation:
       couette:
         fixed: {N: 60, L: 10, M_w: 10, e: 0.92, P_ext: 24, U: 5, t_settle: 2, t_shear: 4, t_dump: 0.2}

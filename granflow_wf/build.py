@@ -13,7 +13,7 @@ from pathlib import Path
 import numpy as np
 
 from . import model
-from .params import Collision, Couette, Params
+from .params import Cell, Collision, Params
 
 GRAIN, FIXED_WALL, TOP_WALL = 1, 2, 3
 N_TYPES = 3
@@ -63,7 +63,7 @@ class Configuration:
 def species(p: Params) -> dict[int, dict]:
     """Diameter and mass of each atom type, and how it moves."""
     grain = dict(name="grain", d=model.D, m=model.M, motion="free")
-    if isinstance(p, Couette):
+    if isinstance(p, Cell):
         return {
             GRAIN: grain,
             # a fixed wall grain never moves, so its mass only enters LAMMPS's m_eff (compensated)
@@ -96,7 +96,7 @@ def collision(p: Collision) -> Configuration:
     )
 
 
-def couette(p: Couette) -> Configuration:
+def cell(p: Cell) -> Configuration:
     """Bottom wall centres on y = 0 (as in Fig. 4); the grains as a perfect triangular array
     commensurate with L (the static assembly of monodisperse disks), the top wall just above.
 
@@ -133,7 +133,8 @@ def couette(p: Couette) -> Configuration:
     )
 
 
-BUILDERS = {"collision": collision, "couette": couette}
+#: the stick-slip cell starts as the Couette cell does
+BUILDERS = {"collision": collision, "couette": cell, "stickslip": cell}
 
 
 def build(p: Params) -> Configuration:

@@ -28,14 +28,18 @@ def _run(args) -> int:
 
 
 def _analyze(args) -> int:
+    run_dir = Path(args.run_dir)
+    record = render.load_params(run_dir)
+    if record["geometry"] not in ("couette", "stickslip"):
+        raise params.ParamError(f"granflow analyze knows the couette and stickslip geometries, not "
+                                f"{record['geometry']!r}")
+    if not engine.is_done(run_dir):
+        raise engine.RunError(run_dir, "the run has not finished (no run.json): its outputs are partial")
+    if record["geometry"] == "stickslip":
+        return _analyze_stickslip(run_dir)
     from .analysis import couette
 
-    record = render.load_params(Path(args.run_dir))
-    if record["geometry"] != "couette":
-        raise params.ParamError(f"granflow analyze knows the couette geometry only, not {record['geometry']!r}")
-    if not engine.is_done(Path(args.run_dir)):
-        raise engine.RunError(Path(args.run_dir), "the run has not finished (no run.json): its outputs are partial")
-    s = couette.write(Path(args.run_dir))
+    s = couette.write(run_dir)
 
     def show(key):
         v = s.get(key)
@@ -46,7 +50,20 @@ def _analyze(args) -> int:
 
     print(f"steady from t = {s['t_steady']:.1f}; " + "; ".join(
         show(k) for k in ("gamma_c", "y_b", "flowing_layers", "h", "dilatancy", "Pxy_top", "P_xy_b", "P_yy_b")))
-    print(f"wrote {args.run_dir}/profiles.csv, profiles_paper.csv, summary.json")
+    print(f"wrote {run_dir}/profiles.csv, profiles_paper.csv, summary.json")
+    return 0
+
+
+def _analyze_stickslip(run_dir: Path) -> int:
+    from .analysis import stickslip
+
+    s = stickslip.write(run_dir)
+    parts = [f"{s['n_slips']} slips in {s['t_analysed']:.1f} (d/g)^1/2", f"f = {s['f_mean']:.3g} ± {s['f_std']:.2g}"]
+    for key in ("period", "force_drop", "slip_distance", "rise", "collapse"):
+        if s[key]["mean"] is not None:
+            parts.append(f"{key} = {s[key]['mean']:.3g} (spread {s[key]['std'] or 0:.2g})")
+    print("; ".join(parts))
+    print(f"wrote {run_dir}/stickslip.json, slips.csv")
     return 0
 
 

@@ -6,7 +6,9 @@ in ``<venv>/lib``, outside the loader's search path. :func:`lammps_module` prelo
 ``LD_LIBRARY_PATH``.
 
 A run is finished when ``run.json`` exists beside the deck; files that LAMMPS writes while it
-runs are partial until then and never count as a result.
+runs are partial until then and never count as a result. A run that was killed resumes: the
+runner finds the newer restart file that LAMMPS can read, cuts the time series and dumps back
+to its step, and runs ``resume.lammps``, which appends to them.
 """
 from __future__ import annotations
 
@@ -18,11 +20,14 @@ from contextlib import contextmanager
 from importlib import metadata
 from pathlib import Path
 
-from .render import DECK, load_params
+from .render import DECK, RESTARTS, RESUME_DECK, load_params
 
 LOG = "log.lammps"
 DONE = "run.json"
 _MPI_LIBRARY = "libmpi.so.12"
+#: outputs that a resumed run appends to: time series (one line a step) and dumps (frames)
+SERIES = ("wall.dat",)
+DUMPS = ("dump.lammpstrj", "contacts.dump")
 
 
 class RunError(RuntimeError):
@@ -85,12 +90,73 @@ def is_done(run_dir: Path) -> bool:
     return (Path(run_dir) / DONE).exists()
 
 
+def restart_step(path: Path) -> int | None:
+    """The step a restart file holds, or None if LAMMPS cannot read it (a file cut short by a
+    kill while it was written)."""
+    lmp = lammps_module().lammps(cmdargs=["-log", "none", "-screen", "none", "-nocite"])
+    try:
+        with _inside(path.parent):
+            lmp.command(f"read_restart {path.name}")
+        return int(lmp.extract_global("ntimestep"))
+    except Exception:
+        return None
+    finally:
+        lmp.close()
+
+
+def resume_point(run_dir: Path) -> tuple[str, int] | None:
+    """The newer readable restart file of a run and its step, if the deck can resume."""
+    run_dir = Path(run_dir)
+    if not (run_dir / RESUME_DECK).exists():
+        return None
+    found = [(step, name) for name in RESTARTS if (run_dir / name).exists()
+             and (step := restart_step(run_dir / name)) is not None]
+    if not found:
+        return None
+    step, name = max(found)
+    return name, step
+
+
+def _series_step(line: bytes, f) -> int | None:
+    """A time-series line starts with its step; comment lines (headers) have none."""
+    fields = line.split()
+    return int(fields[0]) if fields and not line.startswith(b"#") else None
+
+
+def _frame_step(line: bytes, f) -> int | None:
+    """A dump frame starts with ITEM: TIMESTEP and its step on the next line."""
+    return int(f.readline()) if line == b"ITEM: TIMESTEP\n" else None
+
+
+def _offset_after(path: Path, step: int, record_step) -> int:
+    """Byte offset of the first record written after ``step``, or the file's end."""
+    with open(path, "rb") as f:
+        while True:
+            at = f.tell()
+            line = f.readline()
+            if not line:
+                return at
+            s = record_step(line, f)
+            if s is not None and s > step:
+                return at
+
+
+def _rewind_outputs(run_dir: Path, step: int) -> None:
+    """Cut every output back to the restart's step; the resumed run writes the rest again."""
+    for names, record_step in ((SERIES, _series_step), (DUMPS, _frame_step)):
+        for name in names:
+            path = run_dir / name
+            if path.exists():
+                os.truncate(path, _offset_after(path, step, record_step))
+
+
 ENGINES = ("lammps", "reference")
 
 
 def run(run_dir: Path, screen: bool = True, engine: str = "lammps") -> dict:
     """Run ``run_dir/in.lammps`` with LAMMPS, or the same run directory on the reference DEM;
-    write ``run.json`` (timings) when it finishes."""
+    write ``run.json`` (timings) when it finishes. A LAMMPS run that was interrupted continues
+    from its last restart file."""
     if engine not in ENGINES:
         raise RunError(run_dir, f"unknown engine {engine!r}: choose one of {', '.join(ENGINES)}")
     run_dir = Path(run_dir).resolve()
@@ -106,18 +172,30 @@ def run(run_dir: Path, screen: bool = True, engine: str = "lammps") -> dict:
         raise RunError(run_dir, f"no {DECK} here: render the run first (granflow render ...)")
     record = load_params(run_dir)
     (run_dir / DONE).unlink(missing_ok=True)
-    args = ["-log", str(run_dir / LOG), "-nocite"] + ([] if screen else ["-screen", "none"])
+    resume = resume_point(run_dir)
+    screen_args = [] if screen else ["-screen", "none"]
+    if resume is None:
+        args, deck = ["-log", str(run_dir / LOG), "-nocite"] + screen_args, DECK
+    else:
+        # the restart file's name is one of ours, never user text
+        _rewind_outputs(run_dir, resume[1])
+        args, deck = ["-log", "none", "-nocite", "-var", "restart", resume[0]] + screen_args, RESUME_DECK
     lmp = lammps_module().lammps(cmdargs=args)
     start = time.perf_counter()
     try:
         with _inside(run_dir):
-            lmp.file(DECK)
+            if resume is not None:
+                lmp.command(f"log {LOG} append")
+                lmp.command(f'print "granflow: resuming from {resume[0]} at step {resume[1]}"')
+            lmp.file(deck)
             steps = lmp.extract_global("ntimestep")
     except Exception as err:  # the lammps module raises its own exception with LAMMPS's text
         raise RunError(run_dir, str(err).strip(), record.get("params")) from err
     finally:
         lmp.close()
     wall = time.perf_counter() - start
-    result = dict(engine="lammps", steps=int(steps), wall_seconds=wall, steps_per_second=steps / wall)
+    first = resume[1] if resume else 0
+    result = dict(engine="lammps", steps=int(steps), wall_seconds=wall, steps_per_second=(steps - first) / wall,
+                  resumed_from=dict(file=resume[0], step=resume[1]) if resume else None)
     (run_dir / DONE).write_text(json.dumps(result, indent=2) + "\n")
     return result

@@ -213,3 +213,73 @@ def stress_figures(tables_dir: Path, fig2_path: Path, fig5_path: Path, mu_i_path
     fig2(tables_dir, fig2_path)
     fig5(tables_dir, fig5_path)
     fig_mu_I(tables_dir, mu_i_path)
+
+
+def fig3(run_dir: Path, path: Path, contrast: Path | None = None, window: float = 120.0) -> None:
+    """Fig. 3: (a) the spring's force per unit length f, (b) the wall displacement X_w (the
+    stage dashed), (c) the wall spacing h, over the last ``window`` of the drive at U_sp; each
+    detected slip shaded. ``contrast``: a second run (another protocol) drawn in grey."""
+    from .analysis import stickslip
+
+    summary, ev, s = stickslip.analyze(run_dir)
+    s = s[s.t > s.t.iloc[-1] - window]
+    fig, axes = plt.subplots(3, 1, figsize=(8, 8), sharex=True)
+    columns = (("f", r"$f$ [$mg/d$]"), ("X_w", r"$X_w$ [$d$]"), ("h", r"$h$ [$d$]"))
+    if contrast is not None:
+        _, _, c = stickslip.analyze(contrast)
+        c = c[(c.t >= s.t.iloc[0]) & (c.t <= s.t.iloc[-1])]
+        label = _protocol(contrast)
+        for ax, (col, _) in zip(axes, columns):
+            ax.plot(c.t, c[col] - (c[col].iloc[0] - s[col].iloc[0] if col == "X_w" else 0), color="0.6", lw=1,
+                    label=label + (" (shifted to the same start)" if col == "X_w" else ""))
+    for ax, (col, label) in zip(axes, columns):
+        ax.plot(s.t, s[col], color="k", lw=1, label=_protocol(run_dir))
+        ax.set_ylabel(label)
+        for _, e in ev[(ev.t_trough > s.t.iloc[0])].iterrows():
+            ax.axvspan(e.t_peak, e.t_trough, color="C3", alpha=0.15, lw=0)
+    axes[1].plot(s.t, s.x_stage, color="C0", ls="--", lw=1, label="stage")
+    axes[0].legend(fontsize=7, loc="upper left")
+    axes[1].legend(fontsize=7, loc="upper left")
+    axes[2].set_xlabel(r"$t$ [$(d/g)^{1/2}$]")
+    for a, letter in zip(axes, "abc"):
+        a.text(-0.1, 1.0, f"({letter})", transform=a.transAxes, fontsize=10, va="top")
+    st = summary
+    def pm(name, fmt=".2f"):
+        x = st[name]
+        return "n/a" if x["mean"] is None else f"{x['mean']:{fmt}} ± {x['std'] or 0:{fmt}}"
+    fig.suptitle(textwrap.fill(
+        f"Fig. 3: U_sp = {st['U_sp']:g} (gd)^1/2, k_sp = {st['k_sp']:g} mg/d, P_ext = {st['P_ext']:g} mg/d, "
+        f"e = {st['e']:g}. {st['n_slips']} slips (shaded) in {st['t_analysed']:.0f} (d/g)^1/2: period {pm('period', '.1f')}, "
+        f"force drop {pm('force_drop')} mg/d, slip {pm('slip_distance', '.1f')} d, rise {pm('rise', '.3f')} d, "
+        f"collapse {pm('collapse', '.3f')} d (mean ± spread)", 100), fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=130)
+    plt.close(fig)
+
+
+def _protocol(run_dir: Path) -> str:
+    p = json.loads((Path(run_dir) / "params.json").read_text())["params"]
+    if p.get("t_pre", 0) > 0:
+        return f"pre-sheared at U = {p['U_pre']:g} for {p['t_pre']:g} (d/g)^1/2"
+    return "from the settled crystal"
+
+
+def stickslip_transition(table: pd.DataFrame, path: Path) -> None:
+    """Stick-slip amplitude against U_sp: the slips' mean force drop, and the spread of f
+    relative to its mean, which needs no threshold."""
+    fig, (ax_a, ax_b) = plt.subplots(2, 1, figsize=(6.5, 6), sharex=True)
+    for pre, t in table.groupby("U_pre"):
+        label = "from the settled crystal" if pre == 0 else f"pre-sheared at U = {pre:g}"
+        t = t.sort_values("U_sp")
+        ax_a.errorbar(t.U_sp, t.force_drop_mean.fillna(0), yerr=t.force_drop_std.fillna(0), marker="o", capsize=3,
+                      label=label)
+        ax_b.plot(t.U_sp, t.f_relative_std, marker="o", label=label)
+    ax_a.set_ylabel("mean force drop per slip [mg/d]\n(0: no slips)")
+    ax_b.set_ylabel(r"std($f$) / mean($f$)")
+    ax_b.set_xlabel(r"$U_{sp}$ [$(gd)^{1/2}$]")
+    ax_b.set_xscale("log")
+    ax_a.legend(fontsize=8)
+    fig.suptitle("Stick-slip amplitude against the stage velocity (error bars: spread over the slips)", fontsize=9)
+    fig.tight_layout()
+    fig.savefig(path, dpi=130)
+    plt.close(fig)

@@ -17,6 +17,8 @@ import re
 from dataclasses import dataclass, field
 from typing import Any, ClassVar
 
+import numpy as np
+
 from . import model
 
 
@@ -151,7 +153,7 @@ class Params:
     def name(self, extra: tuple[str, ...] = ()) -> str:
         """A run directory name built from the parameters, e.g. e0.92_P24_U33.5; ``extra``
         adds keys that a sweep varies beyond the geometry's usual ones."""
-        short = {"P_ext": "P", "theta": "th"}
+        short = {"P_ext": "P", "theta": "th", "U_sp": "Usp"}
         keys = list(self.name_keys) + [k for k in extra if k not in self.name_keys]
         return "_".join(f"{short.get(k, k)}{_fmt(getattr(self, k))}" for k in keys)
 
@@ -231,17 +233,14 @@ class Collision(Params):
 
 
 @dataclass(frozen=True)
-class Couette(Params):
-    """The Couette cell of Fig. 1(a,b): grains sheared between two rigid rows of wall grains.
+class Cell(Params):
+    """What the sheared cells share: grains between two rigid rows of wall grains, the top
+    wall (mass M_w) free in y under the load P_ext per unit length plus its own weight.
 
-    Periodic along x with length L. The bottom wall is fixed; the top wall, of mass M_w,
-    moves at U x-hat exactly and is free in y under the load P_ext per unit length plus its
-    own weight. The packing first settles under the load for t_settle with U = 0, then is
-    sheared for t_shear.
+    Periodic along x with length L. The bottom wall is fixed. The packing first settles under
+    the load for t_settle with the top wall at rest, then is sheared for t_shear; how the top
+    wall is driven along x is what tells the geometries apart.
     """
-
-    geometry: ClassVar[str] = "couette"
-    name_keys: ClassVar[tuple[str, ...]] = ("e", "P_ext", "U")
 
     N: int = _f(750, "number of grains", lo=1)
     L: float = _f(30.0, "cell length along x (periodic)", lo=1.0, unit="d")
@@ -249,7 +248,6 @@ class Couette(Params):
     wall_gap: float = _f(-1.0, "gap between neighbouring wall grains; -1 chooses the measured default "
                                "(0.5 d for d_w = 2, touching for d_w = 1)", lo=-1.0, unit="d")
     M_w: float = _f(30.0, "mass of the top wall", lo=0.0, lo_open=True, unit="m")
-    U: float = _f(10.0, "velocity of the top wall along x", lo=0.0, unit="(gd)^1/2")
     P_ext: float = _f(24.0, "load per unit length on the top wall", lo=0.0, lo_open=True, unit="mg/d")
     t_settle: float = _f(20.0, "settling time under the load before shearing", lo=0.0, unit="(d/g)^1/2")
     t_shear: float = _f(100.0, "shearing time", lo=0.0, unit="(d/g)^1/2")
@@ -307,12 +305,69 @@ class Couette(Params):
             shear_steps=self.steps(self.t_shear) if self.t_shear > 0 else 0,
             sample_steps=self.steps(self.t_sample),
             dump_steps=self.steps(self.t_dump),
-            restart_steps=self.steps(self.t_restart),
+            # whole windows of the time series between restarts, so that a resumed run
+            # continues the series without a broken window
+            restart_steps=self.steps(self.t_sample) * max(1, round(self.t_restart / self.t_sample)),
         )
         return out
 
 
-GEOMETRIES: dict[str, type[Params]] = {cls.geometry: cls for cls in (Collision, Couette)}
+@dataclass(frozen=True)
+class Couette(Cell):
+    """The Couette cell of Fig. 1(a,b): the top wall moves at U x-hat exactly."""
+
+    geometry: ClassVar[str] = "couette"
+    name_keys: ClassVar[tuple[str, ...]] = ("e", "P_ext", "U")
+
+    U: float = _f(10.0, "velocity of the top wall along x", lo=0.0, unit="(gd)^1/2")
+
+
+@dataclass(frozen=True)
+class StickSlip(Cell):
+    """The stick-slip cell of Fig. 3: the top wall is pulled along x by a spring of stiffness
+    k_sp whose other end, the stage, starts at the wall's initial position and moves at U_sp
+    once the settling is over. The spring force on the wall is k_sp (x_stage(t) - X_w); the
+    defaults are the paper's Fig. 3."""
+
+    geometry: ClassVar[str] = "stickslip"
+    name_keys: ClassVar[tuple[str, ...]] = ("e", "P_ext", "U_sp")
+
+    e: float = _f(0.82, "coefficient of restitution e = e_n = e_s", lo=0.0, hi=1.0, lo_open=True, hi_open=True)
+    P_ext: float = _f(21.0, "load per unit length on the top wall", lo=0.0, lo_open=True, unit="mg/d")
+    k_sp: float = _f(20.0, "stiffness of the spring between stage and top wall (force per displacement "
+                           "of the whole wall)", lo=0.0, lo_open=True, unit="mg/d")
+    U_sp: float = _f(0.45, "velocity of the stage along x", lo=0.0, unit="(gd)^1/2")
+    U_pre: float = _f(0.0, "velocity of the stage during the pre-shear, before it slows to U_sp", lo=0.0,
+                      unit="(gd)^1/2")
+    t_pre: float = _f(0.0, "duration of the pre-shear at U_pre, at the start of t_shear (0: none)", lo=0.0,
+                      unit="(d/g)^1/2")
+    t_shear: float = _f(200.0, "driving time", lo=0.0, unit="(d/g)^1/2")
+    t_sample: float = _f(0.05, "averaging window of each line of the wall time series", lo=0.0, lo_open=True,
+                         unit="(d/g)^1/2")
+    t_dump: float = _f(5.0, "interval between dumps of the grains", lo=0.0, lo_open=True, unit="(d/g)^1/2")
+
+    def __post_init__(self):
+        super().__post_init__()
+        if self.t_pre >= self.t_shear and self.t_shear > 0:
+            raise ParamError(f"t_pre = {self.t_pre:g} is not allowed: the pre-shear must end before the drive "
+                             f"does, t_pre < t_shear = {self.t_shear:g}")
+
+    def derived(self) -> dict[str, Any]:
+        out = super().derived()
+        # the stage starts when the settling ends and slows to U_sp after the pre-shear, at
+        # whole steps, as the deck's clock (step dt) reads them
+        out["t_stage0"] = out["settle_steps"] * self.dt
+        out["t_stage1"] = (out["settle_steps"] + (self.steps(self.t_pre) if self.t_pre > 0 else 0)) * self.dt
+        return out
+
+    def x_stage(self, t):
+        """The stage's displacement at time t, as the deck computes it."""
+        d = self.derived()
+        t0, t1 = d["t_stage0"], d["t_stage1"]
+        return self.U_pre * (np.clip(t, t0, t1) - t0) + self.U_sp * np.maximum(np.asarray(t) - t1, 0.0)
+
+
+GEOMETRIES: dict[str, type[Params]] = {cls.geometry: cls for cls in (Collision, Couette, StickSlip)}
 
 
 def geometry_class(name: str) -> type[Params]:

@@ -17,10 +17,14 @@ import jinja2
 import numpy as np
 
 from . import __version__, build, model
-from .params import Params
+from .params import Cell, Params
 
 TEMPLATES = Path(__file__).resolve().parent.parent / "templates"
 DECK = "in.lammps"
+#: the same deck, continuing from a restart file (geometries that write restarts)
+RESUME_DECK = "resume.lammps"
+#: restart files the decks write in turn; a resumed run starts from the newer complete one
+RESTARTS = ("restart.a", "restart.b")
 PARAMS_FILE = "params.json"
 
 
@@ -30,9 +34,15 @@ DUMP_STRIDE = 7919
 
 
 def next_dump(step: int, every: int) -> int:
-    """The step of the next dump after ``step``: ``every`` apart on average, never in step with
-    a periodic drive."""
-    return step + every // 2 + (step * DUMP_STRIDE) % every
+    """The step of the next dump after ``step``: one in each interval of ``every`` steps, at an
+    offset that scrambles with the interval (k^2 times a prime, modulo ``every``), so never in
+    step with a periodic drive. A fixed
+    function of the step, so a resumed run dumps where an uninterrupted one does."""
+    def at(k):  # the dump of interval k: a quadratic residue, so the gaps do not repeat
+        return k * every + (k * k * DUMP_STRIDE) % every
+
+    k = step // every
+    return at(k) if at(k) > step else at(k + 1)
 
 
 class RenderError(RuntimeError):
@@ -153,10 +163,19 @@ def render(p: Params, out: Path) -> Path:
         g=model.G,
         skin=0.1 * model.D,
         dump_stride=DUMP_STRIDE,
+        deck=Token(DECK),
     )
-    deck = environment().get_template(f"{p.geometry}.lmp.j2").render(**context)
+    template = environment().get_template(f"{p.geometry}.lmp.j2")
+    decks = {DECK: template.render(**context, resume=False)}
+    if isinstance(p, Cell):
+        decks[RESUME_DECK] = template.render(**context, resume=True)
+    if (out / DECK).exists() and (out / DECK).read_text() != decks[DECK]:
+        # restart files of another deck must never be resumed from
+        for name in RESTARTS:
+            (out / name).unlink(missing_ok=True)
     config.write(out / build.DATA_FILE, f"{p.geometry} {p.name()}")
-    (out / DECK).write_text(deck)
+    for name, text in decks.items():
+        (out / name).write_text(text)
     record = dict(geometry=p.geometry, name=p.name(), params=p.as_dict(), derived=derived,
                   layout=config.info, species={str(k): v for k, v in species.items()}, versions=versions())
     (out / PARAMS_FILE).write_text(json.dumps(record, indent=2) + "\n")

@@ -66,5 +66,11 @@ def test_dumps_are_irregular_and_contacts_come_with_them(couette_run):
     gaps = np.diff(steps)
     every = p.steps(p.t_dump)
     assert len(set(gaps)) > len(gaps) // 2  # no fixed spacing
-    assert every / 2 <= gaps.min() and gaps.max() < 1.5 * every
-    assert abs(gaps.mean() - every) < 0.25 * every
+    # one dump in each interval of t_dump once the shear has started, at the steps that the
+    # Python rule (which the reference engine follows, and a resumed run repeats) gives
+    k = np.array(steps) // every
+    assert (np.diff(k) == 1).all()
+    expected = [render.next_dump(p.derived()["settle_steps"], every)]
+    while len(expected) < len(steps):
+        expected.append(render.next_dump(expected[-1], every))
+    assert steps == expected

@@ -12,12 +12,30 @@ import pandas as pd
 
 from . import stats
 
-COLUMNS = ["step", "t", "Pxy_top", "Pxy_bottom", "Pyy_top", "h", "X_w", "V_w"]
+#: the names of the deck's variables (the series header) in the analysis's words
+NAMES = {"TimeStep": "step", "v_t": "t", "v_Xw": "X_w", "v_Vw": "V_w"}
 FILE = "wall.dat"
 
 
+class SeriesError(ValueError):
+    """A time series that is missing, has no header or is cut short."""
+
+
 def read(run_dir: Path) -> pd.DataFrame:
-    return pd.read_csv(Path(run_dir) / FILE, sep=r"\s+", comment="#", names=COLUMNS)
+    """The series with its columns named from its header line (``# TimeStep v_t ...``), so that
+    geometries that record more (the stick-slip spring) need no other reader. A resumed run
+    appended a second header; every header must name the same columns."""
+    path = Path(run_dir) / FILE
+    if not path.exists():
+        raise SeriesError(f"{path}: no time series here; has the run finished?")
+    headers = {line for line in path.read_text().splitlines() if line.startswith("# TimeStep")}
+    if len(headers) != 1:
+        raise SeriesError(f"{path}: expected one column header '# TimeStep ...', found {len(headers)}")
+    names = [NAMES.get(c, c.removeprefix("v_")) for c in headers.pop()[2:].split()]
+    frame = pd.read_csv(path, sep=r"\s+", comment="#", names=names)
+    if frame.isna().any().any() or not frame.step.is_monotonic_increasing:
+        raise SeriesError(f"{path}: a line is incomplete or out of order")
+    return frame
 
 
 def summary(series: pd.DataFrame, t_start: float, n_blocks: int = stats.N_BLOCKS) -> dict[str, tuple[float, float]]:

@@ -2,6 +2,8 @@
 
 
 rule analyze:
+    wildcard_constraints:
+        geometry="couette",
     input:
         done=f"{ROOT}/runs/{{geometry}}/{{name}}/run.json",
     output:

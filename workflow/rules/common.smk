@@ -45,8 +45,17 @@ def all_summaries(wildcards=None):
     return [f"{ROOT}/runs/{key}/summary.json" for key in RUNS if key.startswith("couette/")]
 
 
+def stickslip_summaries(wildcards=None):
+    return [f"{ROOT}/runs/{key}/stickslip.json" for key in RUNS if key.startswith("stickslip/")]
+
+
 def all_figures():
-    return [f"{ROOT}/figures/{name}.png" for name in ("fig4", "fig1ab", "fig2", "fig5", "mu_I")]
+    names = ["fig4", "fig1ab", "fig2", "fig5", "mu_I"]
+    if "fig3" in FIGURES:
+        names.append("fig3")
+    if stickslip_summaries():
+        names.append("stickslip_transition")
+    return [f"{ROOT}/figures/{name}.png" for name in names]
 
 
 def all_validation():

@@ -36,7 +36,7 @@ properties:
       properties:
         runs:
           type: object
-          propertyNames: {enum: [couette, collision]}
+          propertyNames: {enum: [couette, stickslip, collision]}
           additionalProperties:
             oneOf:
               - {$ref: "#/$defs/block"}
@@ -51,6 +51,12 @@ properties:
               minItems: 1
               items: {type: string}
               description: the runs whose snapshots make Figs. 1a/b
+            fig3:
+              type: array
+              minItems: 1
+              maxItems: 2
+              items: {type: string}
+              description: the stick-slip run that Fig. 3 shows, and optionally a second one drawn in grey
         validation:
           type: object
           propertyNames: {enum: [couette]}

@@ -1,0 +1,129 @@
+"""Stick-slip of the spring-driven top wall (Fig. 3): slip events and their statistics.
+
+The spring's force per unit length is f = k_sp (x_stage - X_w) / L, so df/dt = k_sp (U_sp - V_x)/L:
+f falls exactly while the wall runs ahead of the stage. A *slip* is a fall of f from a peak to
+the next trough that is larger than ``min_drop`` of the mean force; the *stick* that follows
+lasts until the next peak. For each event the analysis measures the force drop, the slip
+distance and duration, the wall's rise while it slips and its collapse while it sticks.
+"""
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+from scipy.signal import find_peaks
+
+from ..render import load_params
+from . import wall
+
+#: a slip must drop the spring force by this fraction of its mean at least; smaller wiggles
+#: (the wall's grains passing over the crystal's pockets) are not slips
+MIN_DROP = 0.1
+#: at least this many slips make a run stick-slip
+MIN_CYCLES = 5
+#: the start of the drive at U_sp that is not analysed: the spring's first loading and, after
+#: a pre-shear, the wall's overshoot (at most this, and at most a quarter of the drive)
+T_SKIP = 20.0
+EVENT_COLUMNS = ["t_peak", "t_trough", "f_peak", "f_trough", "force_drop", "slip_distance", "slip_time",
+                 "h_before", "rise", "collapse", "period"]
+
+
+def driven(series: pd.DataFrame, t_start: float) -> pd.DataFrame:
+    """The part of the series once the stage moves at U_sp (after any pre-shear)."""
+    return series[series.t > t_start].reset_index(drop=True)
+
+
+def events(s: pd.DataFrame, min_drop: float = MIN_DROP) -> pd.DataFrame:
+    """One row per slip: peak of f, the following trough, and what the wall did in between."""
+    f = s.f.to_numpy()
+    scale = min_drop * max(abs(f.mean()), 1e-12)
+    peaks, _ = find_peaks(f, prominence=scale)
+    rows = []
+    for i, p in enumerate(peaks):
+        end = peaks[i + 1] if i + 1 < len(peaks) else len(f)
+        trough = p + int(np.argmin(f[p:end]))
+        # too small, or still falling when the series ends: not a whole slip
+        if f[p] - f[trough] < scale or trough == len(f) - 1:
+            continue
+        h = s.h.to_numpy()
+        h_top = h[p:trough + 1].max()
+        rows.append(dict(
+            t_peak=s.t[p], t_trough=s.t[trough], f_peak=f[p], f_trough=f[trough], force_drop=f[p] - f[trough],
+            slip_distance=s.X_w[trough] - s.X_w[p], slip_time=s.t[trough] - s.t[p], h_before=h[p],
+            rise=h_top - h[p],
+            # the collapse is measured up to the next peak, so the last slip has none
+            collapse=h[end] - h_top if end < len(f) else np.nan,
+            period=s.t[end] - s.t[p] if end < len(f) else np.nan,
+        ))
+    return pd.DataFrame(rows, columns=EVENT_COLUMNS)
+
+
+def _stat(x: pd.Series) -> dict:
+    x = x.dropna().to_numpy()
+    if len(x) == 0:
+        return dict(mean=None, std=None, sem=None, n=0)
+    std = float(x.std(ddof=1)) if len(x) > 1 else None
+    return dict(mean=float(x.mean()), std=std, sem=std / np.sqrt(len(x)) if std is not None else None, n=len(x))
+
+
+def analyze(run_dir: Path, t_skip: float | None = None, min_drop: float = MIN_DROP) -> tuple[dict, pd.DataFrame, pd.DataFrame]:
+    """Summary, events and the driven series of a stick-slip run. ``t_skip`` drops the start of
+    the drive at U_sp (default: see ``T_SKIP``)."""
+    record = load_params(run_dir)
+    p, d = record["params"], record["derived"]
+    if t_skip is None:
+        t_skip = min(T_SKIP, 0.25 * (d["t_stage0"] + p["t_shear"] - d["t_stage1"]))
+    s = driven(wall.read(run_dir), d["t_stage1"] + t_skip)
+    if s.empty:
+        raise wall.SeriesError(f"{run_dir}: the series ends before the stage has moved")
+    ev = events(s, min_drop)
+    v = np.gradient(s.X_w.to_numpy(), s.t.to_numpy())
+    f = s.f.to_numpy()
+    span = float(s.t.iloc[-1] - s.t.iloc[0])
+    summary = dict(
+        run=Path(run_dir).name, e=p["e"], P_ext=p["P_ext"], U_sp=p["U_sp"], k_sp=p["k_sp"], U_pre=p["U_pre"],
+        t_pre=p["t_pre"],
+        t_analysed=span, n_slips=len(ev), slips_per_time=len(ev) / span if span > 0 else None,
+        stick_slip=bool(len(ev) >= MIN_CYCLES),
+        f_mean=float(f.mean()), f_std=float(f.std()), f_relative_std=float(f.std() / abs(f.mean())),
+        # the wall's mean speed against the stage's: 1 once the spring's stretch is steady
+        V_w_mean=float((s.X_w.iloc[-1] - s.X_w.iloc[0]) / span) if span > 0 else None,
+        V_w_std=float(v.std()),
+        h_mean=float(s.h.mean()), h_std=float(s.h.std()),
+        **{name: _stat(ev[name]) for name in
+           ("period", "force_drop", "slip_distance", "slip_time", "rise", "collapse")},
+        min_drop=min_drop, t_skip=t_skip,
+    )
+    return summary, ev, s
+
+
+def write(run_dir: Path, t_skip: float | None = None) -> dict:
+    run_dir = Path(run_dir)
+    summary, ev, _ = analyze(run_dir, t_skip)
+    ev.to_csv(run_dir / "slips.csv", index=False)
+    (run_dir / "stickslip.json").write_text(json.dumps(summary, indent=2) + "\n")
+    return summary
+
+
+TRANSITION_COLUMNS = ["U_sp", "U_pre", "n_slips", "slips_per_time", "stick_slip", "f_mean", "f_std", "f_relative_std",
+                      "V_w_mean", "V_w_std", "h_std"]
+
+
+def transition(summaries: list[dict]) -> pd.DataFrame:
+    """Stick-slip amplitude against U_sp: the mean force drop of the slips (with spread) and
+    the spread of f and of the wall's velocity, which need no threshold."""
+    rows = []
+    for s in sorted(summaries, key=lambda s: (s["U_pre"], s["U_sp"])):
+        row = {k: s[k] for k in TRANSITION_COLUMNS}
+        for name in ("force_drop", "period", "slip_distance", "rise", "collapse"):
+            row[f"{name}_mean"], row[f"{name}_std"] = s[name]["mean"], s[name]["std"]
+        rows.append(row)
+    return pd.DataFrame(rows)
+
+
+def write_transition(run_dirs: list[Path], table: Path) -> pd.DataFrame:
+    t = transition([json.loads((Path(d) / "stickslip.json").read_text()) for d in run_dirs])
+    t.to_csv(table, index=False)
+    return t

@@ -1,0 +1,123 @@
+"""The spring-driven top wall (Fig. 3): the spring force is exactly k_sp (x_stage(t) - X_w),
+continuous across run commands and across a SIGKILL and resume; slips are found where they are."""
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from granflow_wf import engine, params, render
+from granflow_wf.analysis import stickslip, wall
+
+# a small cell: settle 1, pre-shear at U = 5 for 1, then the stage at 0.45; restarts every 0.5
+CELL = dict(N=150, L=15, t_settle=1, t_shear=5, U_pre=5, t_pre=1, t_sample=0.05, t_dump=1, t_restart=0.5)
+
+
+def _spring_checks(p, series):
+    """The deck's spring against the model: the stage where x_stage(t) says (across the settle
+    and shear run commands and the change of speed) and f L = k_sp (x_stage - X_w) in every line."""
+    n = p.derived()["sample_steps"]
+    # each line is the mean over the window's steps, so the model is averaged the same way
+    steps = series.step.to_numpy()[:, None] - np.arange(n)[None, :]
+    np.testing.assert_allclose(series.x_stage, p.x_stage(steps * p.dt).mean(axis=1), rtol=1e-9, atol=1e-9)
+    np.testing.assert_allclose(series.f * p.L, p.k_sp * (series.x_stage - series.X_w), rtol=1e-8, atol=1e-8)
+    # one line per window, none lost or repeated
+    steps = np.diff(series.step.to_numpy())
+    assert (steps == p.derived()["sample_steps"]).all()
+
+
+@pytest.fixture(scope="module")
+def uninterrupted(tmp_path_factory):
+    p = params.StickSlip.parse(CELL)
+    out = render.render(p, tmp_path_factory.mktemp("whole"))
+    engine.run(out, screen=False)
+    return p, out
+
+
+def test_spring_force_is_k_times_stretch_across_run_commands(uninterrupted):
+    p, out = uninterrupted
+    series = wall.read(out)
+    _spring_checks(p, series)
+    d = p.derived()
+    # the stage rested through the settling run, and the wall was held by the spring only
+    settle = series[series.t <= d["t_stage0"]]
+    assert (settle.x_stage == 0).all()
+    assert series.t.iloc[-1] == pytest.approx((d["settle_steps"] + d["shear_steps"]) * p.dt, abs=p.t_sample)
+
+
+def test_spring_is_continuous_across_sigkill_and_resume(tmp_path, uninterrupted):
+    p, whole = uninterrupted
+    out = render.render(p, tmp_path / "killed")
+    proc = subprocess.Popen([sys.executable, "-m", "granflow_wf.cli", "run", str(out), "--quiet"],
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    # kill it soon after its second restart file, long before the end
+    deadline = time.time() + 120
+    while not (out / "restart.b").exists() and proc.poll() is None and time.time() < deadline:
+        time.sleep(0.005)
+    os.kill(proc.pid, signal.SIGKILL)
+    proc.wait()
+    assert not engine.is_done(out), "the run finished before it could be killed"
+    file, step = engine.resume_point(out)
+    assert step < p.derived()["settle_steps"] + p.derived()["shear_steps"]
+
+    result = engine.run(out, screen=False)
+    assert result["resumed_from"] == dict(file=file, step=step)
+    series = wall.read(out)
+    _spring_checks(p, series)
+    reference = wall.read(whole)
+    assert len(series) == len(reference)
+    np.testing.assert_array_equal(series.step, reference.step)
+    # identical up to the restart, to the digit: the resumed run rewound the file, not the physics
+    before = series.step <= step
+    pd.testing.assert_frame_equal(series[before], reference[before])
+    # no jump at the resume: the wall moves no more across it than in a typical window
+    dx = np.abs(np.diff(series.X_w.to_numpy()))
+    at = int(np.argmax(series.step.to_numpy() > step))
+    assert dx[at - 1] <= 5 * np.percentile(dx, 90) + 1e-12
+    # dumps: every frame step once, in order, the same steps as the uninterrupted run
+    def frame_steps(path):
+        lines = path.read_text().splitlines()
+        return [int(lines[i + 1]) for i, line in enumerate(lines) if line == "ITEM: TIMESTEP"]
+    assert frame_steps(out / "dump.lammpstrj") == frame_steps(whole / "dump.lammpstrj")
+    assert frame_steps(out / "contacts.dump") == frame_steps(whole / "contacts.dump")
+
+
+def _sawtooth(period=10.0, drop=2.0, rise=0.05, n_cycles=8, dt=0.05, U_sp=0.45, k_sp=20.0, L=30.0):
+    """A synthetic stick-slip record: f climbs for period - 1, falls by ``drop`` in 1; h rises by
+    ``rise`` while slipping and falls back while sticking; X_w follows from f."""
+    t = np.arange(0, n_cycles * period, dt)
+    phase = t % period
+    slip = phase >= period - 1.0
+    f = np.where(slip, 3 + drop - drop * (phase - (period - 1)), 3 + drop * phase / (period - 1))
+    h = 20 + np.where(slip, rise * (phase - (period - 1)), rise * (1 - phase / (period - 1)))
+    x_stage = U_sp * t
+    return pd.DataFrame(dict(t=t, f=f, h=h, x_stage=x_stage, X_w=x_stage - f * L / k_sp))
+
+
+def test_slip_events_recover_a_known_sawtooth():
+    s = _sawtooth()
+    ev = stickslip.events(s)
+    assert len(ev) == 7  # the eighth is still falling when the record ends: not a whole slip
+    np.testing.assert_allclose(ev.period.dropna(), 10.0, atol=0.051)
+    np.testing.assert_allclose(ev.force_drop, 2.0, atol=0.03)
+    np.testing.assert_allclose(ev.rise, 0.05, atol=0.002)
+    np.testing.assert_allclose(ev.collapse.dropna(), -0.05, atol=0.002)
+    # the slip distance is the stage's advance plus the spring's release: U_sp t + drop L / k_sp
+    np.testing.assert_allclose(ev.slip_distance, 0.45 * ev.slip_time + 2.0 * 30 / 20, atol=0.05)
+
+
+def test_uniform_sliding_has_no_slips():
+    s = _sawtooth(drop=0.02)  # wiggles of 0.5 % of the force
+    assert stickslip.events(s).empty
+
+
+def test_stage_keys_are_checked():
+    with pytest.raises(params.ParamError, match="t_pre"):
+        params.StickSlip.parse(dict(t_shear=10, t_pre=10))
+    with pytest.raises(params.ParamError, match="U_sp"):
+        params.StickSlip.parse(dict(U_sp=-1))
+    assert params.StickSlip.parse({}).name() == "e0.82_P21_Usp0.45"

@@ -1,0 +1,47 @@
+# Stick-slip (Fig. 3): each run's slips, Fig. 3, and the amplitude against U_sp.
+
+
+rule analyze_stickslip:
+    input:
+        done=f"{ROOT}/runs/stickslip/{{name}}/run.json",
+    output:
+        summary=f"{ROOT}/runs/stickslip/{{name}}/stickslip.json",
+        slips=f"{ROOT}/runs/stickslip/{{name}}/slips.csv",
+    params:
+        python=sys.executable,
+    log:
+        f"{ROOT}/logs/analyze/stickslip/{{name}}.log",
+    conda:
+        "../envs/granflow.yaml"
+    shell:
+        "'{params.python}' -m granflow_wf.cli analyze $(dirname {input.done}) > {log} 2>&1"
+
+
+rule fig3:
+    input:
+        [f"{ROOT}/runs/{name}/stickslip.json" for name in FIGURES["fig3"]],
+    output:
+        f"{ROOT}/figures/fig3.png",
+    log:
+        f"{ROOT}/logs/figures/fig3.log",
+    run:
+        from granflow_wf import figures
+
+        runs = [os.path.dirname(f) for f in input]
+        figures.fig3(runs[0], output[0], contrast=runs[1] if len(runs) > 1 else None)
+
+
+rule stickslip_transition:
+    input:
+        stickslip_summaries,
+    output:
+        table=f"{ROOT}/tables/stickslip_transition.csv",
+        figure=f"{ROOT}/figures/stickslip_transition.png",
+    log:
+        f"{ROOT}/logs/tables/stickslip_transition.log",
+    run:
+        from granflow_wf import figures
+        from granflow_wf.analysis import stickslip
+
+        table = stickslip.write_transition([os.path.dirname(f) for f in input], output.table)
+        figures.stickslip_transition(table, output.figure)
