@@ -6,6 +6,7 @@ include: "workflow/rules/common.smk"
 include: "workflow/rules/simulate.smk"
 include: "workflow/rules/analyze.smk"
 include: "workflow/rules/stickslip.smk"
+include: "workflow/rules/chute.smk"
 include: "workflow/rules/validation.smk"
 
 
@@ -13,6 +14,7 @@ rule all:
     input:
         all_summaries(),
         all_figures(),
+        all_tables(),
         all_validation(),
     default_target: True
 

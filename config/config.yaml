@@ -37,10 +37,30 @@ profiles:
           sweep:
             U_sp: [0.45]
             U_pre: [0]
+      chute:
+        # theta_m: the settled crystal on the touching d_w = 1 wall (Fig. 5 caption), theta
+        # raised from 26 to 38 degrees at two rates
+        - fixed: {N: 750, L: 30, d_w: 1, t_settle: 10, theta: 26, theta_end: 38}
+          sweep:
+            e: [0.92, 0.82]
+            t_ramp: [60, 120]
+            t_run: [120]
+        # theta_r: flowing at 35 degrees for 5, then lowered to 5 degrees at two rates (d_w = 2, Fig. 1c)
+        - fixed: {N: 750, L: 30, d_w: 2, t_settle: 10, theta: 35, theta_end: 5, t_hold: 5}
+          sweep:
+            e: [0.92, 0.82]
+            t_ramp: [150, 300]
+            t_run: [305]
+        # steady flow at fixed angles: flowing at 35 for 5, brought to theta in 2, then 73 at theta
+        - fixed: {N: 750, L: 30, d_w: 2, e: 0.92, t_settle: 10, theta: 35, t_hold: 5, t_ramp: 2, t_run: 80,
+                  t_dump: 0.5}
+          sweep:
+            theta_end: [15, 18, 21, 24]
     figures:
       fig4: couette/e0.92_P24_U33.5
       fig1: [couette/e0.92_P24_U5, couette/e0.92_P24_U33.5]
       fig3: [stickslip/e0.82_P21_Usp0.45_U_pre10, stickslip/e0.82_P21_Usp0.45_U_pre0]
+      fig1c: [chute/e0.92_d_w2_th35_theta_end15]
     validation:
       couette:
         fixed: {N: 750, L: 30, d_w: 2, e: 0.92, P_ext: 24, U: 10, t_settle: 20, t_shear: 60}
@@ -60,10 +80,23 @@ profiles:
         sweep:
           U_sp: [0.45, 2]
           U_pre: [5]
+      chute:
+        - fixed: {N: 60, L: 10, d_w: 1, t_settle: 1, theta: 26, theta_end: 45, t_ramp: 4, t_run: 4, t_dump: 0.5}
+          sweep:
+            e: [0.92]
+        - fixed: {N: 60, L: 10, d_w: 2, t_settle: 1, theta: 40, theta_end: 5, t_hold: 1, t_ramp: 3, t_run: 4,
+                  t_dump: 0.5}
+          sweep:
+            e: [0.92]
+        - fixed: {N: 60, L: 10, d_w: 2, t_settle: 1, theta: 40, theta_end: 20, t_hold: 1, t_ramp: 0.5, t_run: 4,
+                  t_dump: 0.2}
+          sweep:
+            e: [0.92]
     figures:
       fig4: couette/e0.92_P24_U10
       fig1: [couette/e0.92_P24_U5, couette/e0.92_P24_U10]
       fig3: [stickslip/e0.82_P21_Usp0.45_U_pre5]
+      fig1c: [chute/e0.92_d_w2_th40_theta_end20]
     validation:
       couette:
         fixed: {N: 60, L: 10, M_w: 10, e: 0.92, P_ext: 24, U: 5, t_settle: 2, t_shear: 4, t_dump: 0.2}

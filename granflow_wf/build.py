@@ -13,7 +13,7 @@ from pathlib import Path
 import numpy as np
 
 from . import model
-from .params import Cell, Collision, Params
+from .params import Cell, Chute, Collision, Params
 
 GRAIN, FIXED_WALL, TOP_WALL = 1, 2, 3
 N_TYPES = 3
@@ -70,6 +70,12 @@ def species(p: Params) -> dict[int, dict]:
             FIXED_WALL: dict(name="bottom wall", d=p.d_w, m=model.M, motion="fixed"),
             TOP_WALL: dict(name="top wall", d=p.d_w, m=p.m_wall_grain, motion="wall"),
         }
+    if isinstance(p, Chute):
+        return {
+            GRAIN: grain,
+            FIXED_WALL: dict(name="bottom wall", d=p.d_w, m=model.M, motion="fixed"),
+            TOP_WALL: dict(name="unused", d=p.d_w, m=model.M, motion="fixed"),
+        }
     if isinstance(p, Collision):
         return {
             GRAIN: grain,
@@ -96,9 +102,10 @@ def collision(p: Collision) -> Configuration:
     )
 
 
-def cell(p: Cell) -> Configuration:
+def cell(p: Cell | Chute) -> Configuration:
     """Bottom wall centres on y = 0 (as in Fig. 4); the grains as a perfect triangular array
-    commensurate with L (the static assembly of monodisperse disks), the top wall just above.
+    commensurate with L (the static assembly of monodisperse disks), the top wall of a cell
+    just above (a chute has none).
 
     The array matters: a jittered, polycrystalline start let the whole crystal slide over the
     d_w = 2 bottom wall (V_x = 0.8 at U = 10, measured), while this one stays static. The
@@ -117,24 +124,29 @@ def cell(p: Cell) -> Configuration:
     gx = ((k % per_row) + 0.5 * (row % 2) + 0.25) * dx
     gy = y0 + row * row_gap
     y_top = gy.max() + model.D / 2 + p.d_w / 2 + 0.1
+    top = isinstance(p, Cell)
+    n_top = n_w if top else 0
 
-    x = np.concatenate([np.column_stack([wall_x, np.zeros(n_w)]),
-                        np.column_stack([gx, gy]),
-                        np.column_stack([wall_x, np.full(n_w, y_top)])])
-    typ = np.concatenate([np.full(n_w, FIXED_WALL), np.full(p.N, GRAIN), np.full(n_w, TOP_WALL)])
-    diam = np.concatenate([np.full(n_w, p.d_w), np.full(p.N, model.D), np.full(n_w, p.d_w)])
+    parts = [np.column_stack([wall_x, np.zeros(n_w)]), np.column_stack([gx, gy])]
+    if top:
+        parts.append(np.column_stack([wall_x, np.full(n_w, y_top)]))
+    typ = np.concatenate([np.full(n_w, FIXED_WALL), np.full(p.N, GRAIN), np.full(n_top, TOP_WALL)])
+    diam = np.concatenate([np.full(n_w, p.d_w), np.full(p.N, model.D), np.full(n_top, p.d_w)])
     v = np.zeros((len(typ), 2))
     v[n_w:n_w + p.N] = rng.normal(0.0, 0.1, (p.N, 2))
-    # room for dilation: the cell may open by as much again as it is tall
+    info = dict(y_bottom=0.0, xlo=0.0, ylo=-p.d_w, y_max=float(2.0 * y_top + p.d_w))
+    if top:
+        info.update(y_top0=float(y_top), x_top0=float(wall_x.mean()))
+    # room for dilation: the cell may open by as much again as it is tall (a chute's box also
+    # grows with its grains: boundary "fm")
     return Configuration(
-        box=(0.0, p.L, -p.d_w, 2.0 * y_top + p.d_w),
-        type=typ, diameter=diam, x=x, v=v, omega=np.zeros(len(typ)),
-        info=dict(y_bottom=0.0, y_top0=float(y_top), x_top0=float(wall_x.mean()), xlo=0.0, ylo=-p.d_w),
+        box=(0.0, p.L, -p.d_w, info["y_max"]),
+        type=typ, diameter=diam, x=np.concatenate(parts), v=v, omega=np.zeros(len(typ)), info=info,
     )
 
 
-#: the stick-slip cell starts as the Couette cell does
-BUILDERS = {"collision": collision, "couette": cell, "stickslip": cell}
+#: the stick-slip cell and the chute start as the Couette cell does
+BUILDERS = {"collision": collision, "couette": cell, "stickslip": cell, "chute": cell}
 
 
 def build(p: Params) -> Configuration:

@@ -30,13 +30,20 @@ def _run(args) -> int:
 def _analyze(args) -> int:
     run_dir = Path(args.run_dir)
     record = render.load_params(run_dir)
-    if record["geometry"] not in ("couette", "stickslip"):
-        raise params.ParamError(f"granflow analyze knows the couette and stickslip geometries, not "
+    if record["geometry"] not in ("couette", "stickslip", "chute"):
+        raise params.ParamError(f"granflow analyze knows the couette, stickslip and chute geometries, not "
                                 f"{record['geometry']!r}")
     if not engine.is_done(run_dir):
         raise engine.RunError(run_dir, "the run has not finished (no run.json): its outputs are partial")
     if record["geometry"] == "stickslip":
         return _analyze_stickslip(run_dir)
+    if record["geometry"] == "chute":
+        from .analysis import chute
+
+        out = chute.write(run_dir)
+        print(", ".join(f"{k} = {v}" for k, v in out.items() if not isinstance(v, (list, dict))))
+        print(f"wrote {run_dir}/chute.json")
+        return 0
     from .analysis import couette
 
     s = couette.write(run_dir)

@@ -26,7 +26,7 @@ LOG = "log.lammps"
 DONE = "run.json"
 _MPI_LIBRARY = "libmpi.so.12"
 #: outputs that a resumed run appends to: time series (one line a step) and dumps (frames)
-SERIES = ("wall.dat",)
+SERIES = ("wall.dat", "chute.dat")
 DUMPS = ("dump.lammpstrj", "contacts.dump")
 
 

@@ -102,15 +102,15 @@ def snapshots(frames: list[dict], path: Path) -> None:
                                                 transOffset=ax.transData, facecolors=colors, edgecolors="none"))
         coll = EllipseCollection(f["d"][grain], f["d"][grain], 0, units="xy", offsets=f["xy"][grain],
                                  transOffset=ax.transData, cmap="viridis", edgecolors="none")
-        coll.set_array(f["vx"][grain] / f["U"])
+        coll.set_array(f["vx"][grain] / f["vscale"])
         coll.set_clim(0, 1)
         ax.add_collection(coll)
         ax.set_xlim(0, f["L"])
         ax.set_ylim(-f["d"].max(), height)
         ax.set_aspect("equal")
         ax.set_xticks([])
-        ax.set_title(f"({letter}) U = {f['U']:g} $(gd)^{{1/2}}$, h = {f['h']:.1f} d", fontsize=9)
-    fig.colorbar(coll, ax=axes.tolist(), label=r"$v_x / U$", shrink=0.6)
+        ax.set_title(f"({letter}) {f['title']}", fontsize=9)
+    fig.colorbar(coll, ax=axes.tolist(), label=r"$v_x / U$ (chute: $v_x / v_{max}$)", shrink=0.6)
     fig.savefig(path, dpi=130)
     plt.close(fig)
 
@@ -127,7 +127,7 @@ def fig4_from_run(run_dir: Path, path: Path) -> None:
 
 
 def fig1_from_runs(run_dirs: list[Path], path: Path) -> None:
-    """Figs. 1a/b from the last frames of Couette runs."""
+    """Figs. 1a/b (Couette) or 1c (chute) from the last frames of runs."""
     snapshots([snapshot(Path(d)) for d in run_dirs], path)
 
 
@@ -280,6 +280,37 @@ def stickslip_transition(table: pd.DataFrame, path: Path) -> None:
     ax_b.set_xscale("log")
     ax_a.legend(fontsize=8)
     fig.suptitle("Stick-slip amplitude against the stage velocity (error bars: spread over the slips)", fontsize=9)
+    fig.tight_layout()
+    fig.savefig(path, dpi=130)
+    plt.close(fig)
+
+
+def chute_profiles(run_dirs: list[Path], path: Path) -> None:
+    """Steady chute flow at fixed angles: V_x against height with Bagnold's form, the packing
+    fraction, and P_xy/P_yy against tan(theta) (the force balance in the bulk)."""
+    steady = []
+    for d in run_dirs:
+        d = Path(d)
+        if (d / "chute_profiles.csv").exists():
+            steady.append((json.loads((d / "chute.json").read_text()), pd.read_csv(d / "chute_profiles.csv")))
+    fig, (ax_v, ax_n, ax_r) = plt.subplots(1, 3, figsize=(12, 5), sharey=True)
+    for k, (s, t) in enumerate(sorted(steady, key=lambda x: (x[0]["e"], x[0]["theta"]))):
+        c = f"C{k}"
+        label = rf"e = {s['e']:g}, $\theta$ = {s['theta']:g}°" + ("" if s["flowing"] else " (stopped)")
+        ok = t.V_x.notna()
+        ax_v.plot(t.V_x[ok], t.y[ok], color=c, lw=1.2, label=label)
+        if "V_bagnold" in t:
+            ax_v.plot(t.V_bagnold, t.y, color=c, ls="--", lw=1)
+        ax_n.plot(t.nu, t.y, color=c, lw=1)
+        bulk = (t.y > 3) & (t.y < s["surface"] - 3) & (t.P_yy > 0)
+        ax_r.plot((t.P_xy / t.P_yy)[bulk], t.y[bulk], color=c, lw=1)
+        ax_r.axvline(s["tan_theta"], color=c, ls=":", lw=1)
+    ax_v.set_xlabel(r"$V_x$ [$(gd)^{1/2}$] (dashed: Bagnold, $v_s - a(h-y)^{3/2}$)")
+    ax_v.set_ylabel(r"$y$ [$d$] above the wall")
+    ax_n.set_xlabel(r"$\nu$")
+    ax_r.set_xlabel(r"$P_{xy}/P_{yy}$ in the bulk (dotted: tan $\theta$)")
+    ax_v.legend(fontsize=7)
+    fig.suptitle("Steady chute flow: exact stress profiles against the force balance P_xy/P_yy = tan(theta)", fontsize=9)
     fig.tight_layout()
     fig.savefig(path, dpi=130)
     plt.close(fig)

@@ -233,24 +233,17 @@ class Collision(Params):
 
 
 @dataclass(frozen=True)
-class Cell(Params):
-    """What the sheared cells share: grains between two rigid rows of wall grains, the top
-    wall (mass M_w) free in y under the load P_ext per unit length plus its own weight.
-
-    Periodic along x with length L. The bottom wall is fixed. The packing first settles under
-    the load for t_settle with the top wall at rest, then is sheared for t_shear; how the top
-    wall is driven along x is what tells the geometries apart.
-    """
+class Walls(Params):
+    """What every geometry with a bottom wall shares: N grains resting on a rigid row of wall
+    grains of diameter d_w, periodic along x with length L; settling, series and restarts."""
 
     N: int = _f(750, "number of grains", lo=1)
     L: float = _f(30.0, "cell length along x (periodic)", lo=1.0, unit="d")
     d_w: float = _f(2.0, "diameter of the wall grains", choices=(1.0, 2.0))
     wall_gap: float = _f(-1.0, "gap between neighbouring wall grains; -1 chooses the measured default "
                                "(0.5 d for d_w = 2, touching for d_w = 1)", lo=-1.0, unit="d")
-    M_w: float = _f(30.0, "mass of the top wall", lo=0.0, lo_open=True, unit="m")
-    P_ext: float = _f(24.0, "load per unit length on the top wall", lo=0.0, lo_open=True, unit="mg/d")
-    t_settle: float = _f(20.0, "settling time under the load before shearing", lo=0.0, unit="(d/g)^1/2")
-    t_shear: float = _f(100.0, "shearing time", lo=0.0, unit="(d/g)^1/2")
+    t_settle: float = _f(20.0, "settling time under vertical gravity (and the load, if any) before the drive",
+                         lo=0.0, unit="(d/g)^1/2")
     t_sample: float = _f(0.1, "averaging window of each line of the wall time series", lo=0.0, lo_open=True,
                          unit="(d/g)^1/2")
     t_dump: float = _f(1.0, "interval between dumps of the grains", lo=0.0, lo_open=True, unit="(d/g)^1/2")
@@ -288,6 +281,34 @@ class Cell(Params):
     def wall_spacing(self) -> float:
         return self.L / self.n_wall
 
+
+    def derived(self) -> dict[str, Any]:
+        out = super().derived()
+        out.update(
+            wall_gap=self.wall_spacing - self.d_w,
+            n_wall=self.n_wall,
+            wall_spacing=self.wall_spacing,
+            settle_steps=self.steps(self.t_settle) if self.t_settle > 0 else 0,
+            sample_steps=self.steps(self.t_sample),
+            dump_steps=self.steps(self.t_dump),
+            # whole windows of the time series between restarts, so that a resumed run
+            # continues the series without a broken window
+            restart_steps=self.steps(self.t_sample) * max(1, round(self.t_restart / self.t_sample)),
+        )
+        return out
+
+
+@dataclass(frozen=True)
+class Cell(Walls):
+    """The sheared cells: the grains between the bottom wall and a top wall (mass M_w) that is
+    free in y under the load P_ext per unit length plus its own weight. The packing settles
+    under the load for t_settle with the top wall at rest, then is sheared for t_shear; how the
+    top wall is driven along x is what tells the geometries apart."""
+
+    M_w: float = _f(30.0, "mass of the top wall", lo=0.0, lo_open=True, unit="m")
+    P_ext: float = _f(24.0, "load per unit length on the top wall", lo=0.0, lo_open=True, unit="mg/d")
+    t_shear: float = _f(100.0, "shearing time", lo=0.0, unit="(d/g)^1/2")
+
     @property
     def m_wall_grain(self) -> float:
         """Each top-wall grain carries an equal share of M_w, so the wall accelerates as one body."""
@@ -296,18 +317,9 @@ class Cell(Params):
     def derived(self) -> dict[str, Any]:
         out = super().derived()
         out.update(
-            wall_gap=self.wall_spacing - self.d_w,
-            n_wall=self.n_wall,
-            wall_spacing=self.wall_spacing,
             m_wall_grain=self.m_wall_grain,
             load_per_wall_grain=self.P_ext * self.L / self.n_wall,
-            settle_steps=self.steps(self.t_settle) if self.t_settle > 0 else 0,
             shear_steps=self.steps(self.t_shear) if self.t_shear > 0 else 0,
-            sample_steps=self.steps(self.t_sample),
-            dump_steps=self.steps(self.t_dump),
-            # whole windows of the time series between restarts, so that a resumed run
-            # continues the series without a broken window
-            restart_steps=self.steps(self.t_sample) * max(1, round(self.t_restart / self.t_sample)),
         )
         return out
 
@@ -367,7 +379,56 @@ class StickSlip(Cell):
         return self.U_pre * (np.clip(t, t0, t1) - t0) + self.U_sp * np.maximum(np.asarray(t) - t1, 0.0)
 
 
-GEOMETRIES: dict[str, type[Params]] = {cls.geometry: cls for cls in (Collision, Couette, StickSlip)}
+@dataclass(frozen=True)
+class Chute(Walls):
+    """The chute of Fig. 1(c): no top wall, a free surface; the incline set by tilting gravity
+    to the angle theta from -y, so that the grains flow along +x.
+
+    After settling under vertical gravity, the angle is theta for t_hold, then changes linearly
+    to theta_end over t_ramp and stays there until t_run is over. theta = theta_end is a run
+    at a fixed angle; theta < theta_end a slow raise (theta_m); theta > theta_end a lowering
+    from a flowing state (theta_r).
+    """
+
+    geometry: ClassVar[str] = "chute"
+    name_keys: ClassVar[tuple[str, ...]] = ("e", "d_w", "theta", "theta_end")
+
+    theta: float = _f(15.0, "incline angle during the hold", lo=0.0, hi=90.0, hi_open=True, unit="degrees")
+    theta_end: float = _f(15.0, "incline angle at the end of the ramp", lo=0.0, hi=90.0, hi_open=True,
+                          unit="degrees")
+    t_hold: float = _f(0.0, "time at theta before the ramp", lo=0.0, unit="(d/g)^1/2")
+    t_ramp: float = _f(0.0, "duration of the ramp from theta to theta_end", lo=0.0, unit="(d/g)^1/2")
+    t_run: float = _f(100.0, "time after the settling: hold, ramp and what follows", lo=0.0, lo_open=True,
+                      unit="(d/g)^1/2")
+
+    def __post_init__(self):
+        super().__post_init__()
+        if self.t_hold + self.t_ramp > self.t_run:
+            raise ParamError(f"t_hold + t_ramp = {self.t_hold + self.t_ramp:g} is not allowed: the hold and the "
+                             f"ramp must fit in t_run = {self.t_run:g}")
+        if self.t_ramp == 0 and self.theta != self.theta_end:
+            raise ParamError(f"theta = {self.theta:g} and theta_end = {self.theta_end:g} differ, so t_ramp must be > 0")
+
+    def derived(self) -> dict[str, Any]:
+        out = super().derived()
+        settle = out["settle_steps"]
+        hold = self.steps(self.t_hold) if self.t_hold > 0 else 0
+        ramp = self.steps(self.t_ramp) if self.t_ramp > 0 else 0
+        # the clock of the angle, in whole steps as the deck reads them (v_t = step dt)
+        out.update(run_steps=self.steps(self.t_run), t_tilt0=settle * self.dt, t_ramp0=(settle + hold) * self.dt,
+                   t_ramp1=(settle + hold + ramp) * self.dt,
+                   ramp_rate=(self.theta_end - self.theta) / (ramp * self.dt) if ramp else 0.0)
+        return out
+
+    def angle(self, t):
+        """The incline angle (degrees) at time t, as the deck computes it."""
+        d = self.derived()
+        t = np.asarray(t, float)
+        ramp = self.theta + d["ramp_rate"] * (np.clip(t, d["t_ramp0"], d["t_ramp1"]) - d["t_ramp0"])
+        return np.where(t > d["t_tilt0"], ramp, 0.0)
+
+
+GEOMETRIES: dict[str, type[Params]] = {cls.geometry: cls for cls in (Collision, Couette, StickSlip, Chute)}
 
 
 def geometry_class(name: str) -> type[Params]:

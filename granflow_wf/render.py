@@ -17,7 +17,7 @@ import jinja2
 import numpy as np
 
 from . import __version__, build, model
-from .params import Cell, Params
+from .params import Params, Walls
 
 TEMPLATES = Path(__file__).resolve().parent.parent / "templates"
 DECK = "in.lammps"
@@ -164,10 +164,12 @@ def render(p: Params, out: Path) -> Path:
         skin=0.1 * model.D,
         dump_stride=DUMP_STRIDE,
         deck=Token(DECK),
+        # the chute's surface layer: grains within this of the highest (two layers)
+        surface=2.0 * model.D,
     )
     template = environment().get_template(f"{p.geometry}.lmp.j2")
     decks = {DECK: template.render(**context, resume=False)}
-    if isinstance(p, Cell):
+    if isinstance(p, Walls):  # the geometries that write restart files
         decks[RESUME_DECK] = template.render(**context, resume=True)
     if (out / DECK).exists() and (out / DECK).read_text() != decks[DECK]:
         # restart files of another deck must never be resumed from

@@ -13,3 +13,22 @@ def run_collision(tmp_path):
         return params.Collision.parse(settings), c
 
     return _run
+
+
+def render_and_run(p, out):
+    """Render ``p`` into ``out`` and run it on LAMMPS; the run directory."""
+    from granflow_wf import engine, render
+
+    out = render.render(p, out)
+    engine.run(out, screen=False)
+    return out
+
+
+def window_means(p, function, series):
+    """``function`` of time averaged over each line's window of steps, as the deck's series
+    are (each line is the mean over the sample_steps steps that end at its step)."""
+    import numpy as np
+
+    n = p.derived()["sample_steps"]
+    steps = series.step.to_numpy()[:, None] - np.arange(n)[None, :]
+    return function(steps * p.dt).mean(axis=1)

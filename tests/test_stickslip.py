@@ -10,6 +10,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
+from conftest import render_and_run, window_means
 from granflow_wf import engine, params, render
 from granflow_wf.analysis import stickslip, wall
 
@@ -20,10 +21,7 @@ CELL = dict(N=150, L=15, t_settle=1, t_shear=5, U_pre=5, t_pre=1, t_sample=0.05,
 def _spring_checks(p, series):
     """The deck's spring against the model: the stage where x_stage(t) says (across the settle
     and shear run commands and the change of speed) and f L = k_sp (x_stage - X_w) in every line."""
-    n = p.derived()["sample_steps"]
-    # each line is the mean over the window's steps, so the model is averaged the same way
-    steps = series.step.to_numpy()[:, None] - np.arange(n)[None, :]
-    np.testing.assert_allclose(series.x_stage, p.x_stage(steps * p.dt).mean(axis=1), rtol=1e-9, atol=1e-9)
+    np.testing.assert_allclose(series.x_stage, window_means(p, p.x_stage, series), rtol=1e-9, atol=1e-9)
     np.testing.assert_allclose(series.f * p.L, p.k_sp * (series.x_stage - series.X_w), rtol=1e-8, atol=1e-8)
     # one line per window, none lost or repeated
     steps = np.diff(series.step.to_numpy())
@@ -33,9 +31,7 @@ def _spring_checks(p, series):
 @pytest.fixture(scope="module")
 def uninterrupted(tmp_path_factory):
     p = params.StickSlip.parse(CELL)
-    out = render.render(p, tmp_path_factory.mktemp("whole"))
-    engine.run(out, screen=False)
-    return p, out
+    return p, render_and_run(p, tmp_path_factory.mktemp("whole"))
 
 
 def test_spring_force_is_k_times_stretch_across_run_commands(uninterrupted):
@@ -86,9 +82,10 @@ def test_spring_is_continuous_across_sigkill_and_resume(tmp_path, uninterrupted)
     assert frame_steps(out / "contacts.dump") == frame_steps(whole / "contacts.dump")
 
 
-def _sawtooth(period=10.0, drop=2.0, rise=0.05, n_cycles=8, dt=0.05, U_sp=0.45, k_sp=20.0, L=30.0):
+def _sawtooth(period=10.0, drop=2.7, rise=0.05, n_cycles=8, dt=0.05, U_sp=0.45, k_sp=20.0, L=30.0):
     """A synthetic stick-slip record: f climbs for period - 1, falls by ``drop`` in 1; h rises by
-    ``rise`` while slipping and falls back while sticking; X_w follows from f."""
+    ``rise`` while slipping and falls back while sticking; X_w follows from f. With the default
+    drop, f climbs at k_sp U_sp / L: the wall stands still while it sticks."""
     t = np.arange(0, n_cycles * period, dt)
     phase = t % period
     slip = phase >= period - 1.0
@@ -100,19 +97,29 @@ def _sawtooth(period=10.0, drop=2.0, rise=0.05, n_cycles=8, dt=0.05, U_sp=0.45, 
 
 def test_slip_events_recover_a_known_sawtooth():
     s = _sawtooth()
-    ev = stickslip.events(s)
+    ev = stickslip.events(s, U_sp=0.45)
     assert len(ev) == 7  # the eighth is still falling when the record ends: not a whole slip
     np.testing.assert_allclose(ev.period.dropna(), 10.0, atol=0.051)
-    np.testing.assert_allclose(ev.force_drop, 2.0, atol=0.03)
+    np.testing.assert_allclose(ev.force_drop, 2.7, atol=0.03)
+    # the first loading starts at the record's start; every slip follows a stick
+    assert ev.after_stick.all()
+    np.testing.assert_allclose(ev.V_min_before, 0.0, atol=1e-9)
     np.testing.assert_allclose(ev.rise, 0.05, atol=0.002)
     np.testing.assert_allclose(ev.collapse.dropna(), -0.05, atol=0.002)
     # the slip distance is the stage's advance plus the spring's release: U_sp t + drop L / k_sp
-    np.testing.assert_allclose(ev.slip_distance, 0.45 * ev.slip_time + 2.0 * 30 / 20, atol=0.05)
+    np.testing.assert_allclose(ev.slip_distance, 0.45 * ev.slip_time + 2.7 * 30 / 20, atol=0.05)
 
 
 def test_uniform_sliding_has_no_slips():
     s = _sawtooth(drop=0.02)  # wiggles of 0.5 % of the force
-    assert stickslip.events(s).empty
+    assert stickslip.events(s, U_sp=0.45).empty
+
+
+def test_force_drops_without_a_stick_are_not_stick_slip():
+    # a wall that never stops: f wiggles by 40 %, but the wall moves at 0.45 +- 0.3
+    s = _sawtooth(drop=0.6)
+    ev = stickslip.events(s, U_sp=0.45)
+    assert len(ev) == 7 and not ev.after_stick.any()
 
 
 def test_stage_keys_are_checked():

@@ -165,12 +165,21 @@ def _finite(x):
 
 
 def snapshot(run_dir: Path) -> dict:
-    """The last frame of a run, for Fig. 1: positions (periodic in x), diameters, types, v_x."""
+    """The last frame of a run, for Fig. 1: positions (periodic in x), diameters, types, v_x,
+    the velocity that colours it (U, or a chute's fastest grain) and a title."""
     u = universe(run_dir)
     ts = u.trajectory[-1]
     layout, p = u.granflow["layout"], u.granflow["params"]
     xy = u.atoms.positions[:, :2].astype(float) + [layout["xlo"], layout["ylo"]]
     types = u.atoms.types.astype(int)
-    top, bottom = xy[types == 3, 1].mean(), xy[types == 2, 1].mean()
-    return dict(xy=xy, d=2 * ts.data["radius"].astype(float), type=types, vx=u.atoms.velocities[:, 0].astype(float),
-                U=p["U"], L=p["L"], h=top - bottom)
+    vx = u.atoms.velocities[:, 0].astype(float)
+    bottom = xy[types == 2, 1].mean()
+    if u.granflow["geometry"] == "chute":
+        grains = types == 1
+        scale = float(np.abs(vx[grains]).max())
+        title = (f"chute, theta = {p['theta_end']:g} deg, surface at y = "
+                 f"{xy[grains, 1].max() - bottom:.1f} d, v_max = {scale:.2g} $(gd)^{{1/2}}$")
+    else:
+        scale = p["U"]
+        title = f"U = {p['U']:g} $(gd)^{{1/2}}$, h = {xy[types == 3, 1].mean() - bottom:.1f} d"
+    return dict(xy=xy, d=2 * ts.data["radius"].astype(float), type=types, vx=vx, vscale=scale, L=p["L"], title=title)

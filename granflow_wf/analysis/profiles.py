@@ -94,8 +94,9 @@ class CouetteProfiles(AnalysisBase):
 
     def _prepare(self):
         # from the box's bottom (below the wall centres, so that the paper's smoothing keeps all
-        # of the wall grains' halves) to well above the top wall's start: the cell dilates
-        top = 2 * self.u.granflow["layout"]["y_top0"]
+        # of the wall grains' halves) to the initial box's top, well above the grains: a cell
+        # dilates, a chute's surface rises as it flows
+        top = self.u.granflow["layout"]["y_max"]
         self.edges = np.arange(self.y0, top + self.bin_width, self.bin_width)
         self.fine = np.arange(self.y0 - 3 * PAPER_SIGMA, top + PAPER_BIN, PAPER_BIN)
         nb, nf, n = len(self.edges) - 1, len(self.fine) - 1, self.n_frames

@@ -5,6 +5,11 @@ f falls exactly while the wall runs ahead of the stage. A *slip* is a fall of f 
 the next trough that is larger than ``min_drop`` of the mean force; the *stick* that follows
 lasts until the next peak. For each event the analysis measures the force drop, the slip
 distance and duration, the wall's rise while it slips and its collapse while it sticks.
+
+A force drop alone does not make stick-slip: a flowing cell's force fluctuates too. A slip
+counts as one of stick-slip when the wall *stuck* before it, i.e. its velocity fell below
+``STUCK`` U_sp during the loading; and the fraction of the time the wall is stuck measures the
+stick-slip without any threshold on the force.
 """
 from __future__ import annotations
 
@@ -21,13 +26,15 @@ from . import wall
 #: a slip must drop the spring force by this fraction of its mean at least; smaller wiggles
 #: (the wall's grains passing over the crystal's pockets) are not slips
 MIN_DROP = 0.1
-#: at least this many slips make a run stick-slip
+#: the wall is stuck while it moves slower than this fraction of the stage
+STUCK = 0.1
+#: at least this many slips after a stick make a run stick-slip
 MIN_CYCLES = 5
 #: the start of the drive at U_sp that is not analysed: the spring's first loading and, after
 #: a pre-shear, the wall's overshoot (at most this, and at most a quarter of the drive)
 T_SKIP = 20.0
 EVENT_COLUMNS = ["t_peak", "t_trough", "f_peak", "f_trough", "force_drop", "slip_distance", "slip_time",
-                 "h_before", "rise", "collapse", "period"]
+                 "h_before", "rise", "collapse", "period", "V_min_before", "after_stick"]
 
 
 def driven(series: pd.DataFrame, t_start: float) -> pd.DataFrame:
@@ -35,18 +42,27 @@ def driven(series: pd.DataFrame, t_start: float) -> pd.DataFrame:
     return series[series.t > t_start].reset_index(drop=True)
 
 
-def events(s: pd.DataFrame, min_drop: float = MIN_DROP) -> pd.DataFrame:
-    """One row per slip: peak of f, the following trough, and what the wall did in between."""
+def wall_velocity(s: pd.DataFrame) -> np.ndarray:
+    return np.gradient(s.X_w.to_numpy(), s.t.to_numpy())
+
+
+def events(s: pd.DataFrame, U_sp: float, min_drop: float = MIN_DROP) -> pd.DataFrame:
+    """One row per slip: peak of f, the following trough, and what the wall did in between;
+    and the wall's slowest speed in the loading before the peak."""
     f = s.f.to_numpy()
+    v = wall_velocity(s)
     scale = min_drop * max(abs(f.mean()), 1e-12)
     peaks, _ = find_peaks(f, prominence=scale)
     rows = []
+    loading_start = 0
     for i, p in enumerate(peaks):
         end = peaks[i + 1] if i + 1 < len(peaks) else len(f)
         trough = p + int(np.argmin(f[p:end]))
         # too small, or still falling when the series ends: not a whole slip
         if f[p] - f[trough] < scale or trough == len(f) - 1:
             continue
+        v_min = float(np.abs(v[loading_start:p + 1]).min())
+        loading_start = trough
         h = s.h.to_numpy()
         h_top = h[p:trough + 1].max()
         rows.append(dict(
@@ -56,6 +72,7 @@ def events(s: pd.DataFrame, min_drop: float = MIN_DROP) -> pd.DataFrame:
             # the collapse is measured up to the next peak, so the last slip has none
             collapse=h[end] - h_top if end < len(f) else np.nan,
             period=s.t[end] - s.t[p] if end < len(f) else np.nan,
+            V_min_before=v_min, after_stick=v_min < STUCK * U_sp,
         ))
     return pd.DataFrame(rows, columns=EVENT_COLUMNS)
 
@@ -78,15 +95,18 @@ def analyze(run_dir: Path, t_skip: float | None = None, min_drop: float = MIN_DR
     s = driven(wall.read(run_dir), d["t_stage1"] + t_skip)
     if s.empty:
         raise wall.SeriesError(f"{run_dir}: the series ends before the stage has moved")
-    ev = events(s, min_drop)
-    v = np.gradient(s.X_w.to_numpy(), s.t.to_numpy())
+    ev = events(s, p["U_sp"], min_drop)
+    v = wall_velocity(s)
+    stuck = ev[ev.after_stick.astype(bool)] if len(ev) else ev
     f = s.f.to_numpy()
     span = float(s.t.iloc[-1] - s.t.iloc[0])
     summary = dict(
         run=Path(run_dir).name, e=p["e"], P_ext=p["P_ext"], U_sp=p["U_sp"], k_sp=p["k_sp"], U_pre=p["U_pre"],
         t_pre=p["t_pre"],
-        t_analysed=span, n_slips=len(ev), slips_per_time=len(ev) / span if span > 0 else None,
-        stick_slip=bool(len(ev) >= MIN_CYCLES),
+        t_analysed=span, n_slips=len(ev), n_slips_after_stick=len(stuck),
+        slips_per_time=len(ev) / span if span > 0 else None,
+        stick_slip=bool(len(stuck) >= MIN_CYCLES),
+        stuck_fraction=float(np.mean(np.abs(v) < STUCK * p["U_sp"])),
         f_mean=float(f.mean()), f_std=float(f.std()), f_relative_std=float(f.std() / abs(f.mean())),
         # the wall's mean speed against the stage's: 1 once the spring's stretch is steady
         V_w_mean=float((s.X_w.iloc[-1] - s.X_w.iloc[0]) / span) if span > 0 else None,
@@ -107,8 +127,8 @@ def write(run_dir: Path, t_skip: float | None = None) -> dict:
     return summary
 
 
-TRANSITION_COLUMNS = ["U_sp", "U_pre", "n_slips", "slips_per_time", "stick_slip", "f_mean", "f_std", "f_relative_std",
-                      "V_w_mean", "V_w_std", "h_std"]
+TRANSITION_COLUMNS = ["U_sp", "U_pre", "stick_slip", "stuck_fraction", "n_slips", "n_slips_after_stick",
+                      "slips_per_time", "f_mean", "f_std", "f_relative_std", "V_w_mean", "V_w_std", "h_std"]
 
 
 def transition(summaries: list[dict]) -> pd.DataFrame:

@@ -21,11 +21,11 @@ class SeriesError(ValueError):
     """A time series that is missing, has no header or is cut short."""
 
 
-def read(run_dir: Path) -> pd.DataFrame:
+def read(run_dir: Path, name: str = FILE) -> pd.DataFrame:
     """The series with its columns named from its header line (``# TimeStep v_t ...``), so that
     geometries that record more (the stick-slip spring) need no other reader. A resumed run
     appended a second header; every header must name the same columns."""
-    path = Path(run_dir) / FILE
+    path = Path(run_dir) / name
     if not path.exists():
         raise SeriesError(f"{path}: no time series here; has the run finished?")
     headers = {line for line in path.read_text().splitlines() if line.startswith("# TimeStep")}

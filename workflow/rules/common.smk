@@ -49,8 +49,26 @@ def stickslip_summaries(wildcards=None):
     return [f"{ROOT}/runs/{key}/stickslip.json" for key in RUNS if key.startswith("stickslip/")]
 
 
+def chute_summaries(wildcards=None):
+    return [f"{ROOT}/runs/{key}/chute.json" for key in RUNS if key.startswith("chute/")]
+
+
+def angle_couette_summaries(wildcards=None):
+    """The stress route to theta_r: the Couette runs at the Fig. 4 shear (U = 33.5), both e."""
+    return [f"{ROOT}/runs/{key}/summary.json" for key, p in RUNS.items()
+            if key.startswith("couette/") and p.U == 33.5 and p.P_ext == 24]
+
+
+def all_tables():
+    return [f"{ROOT}/tables/angles.csv"] if chute_summaries() else []
+
+
 def all_figures():
     names = ["fig4", "fig1ab", "fig2", "fig5", "mu_I"]
+    if "fig1c" in FIGURES:
+        names.append("fig1c")
+    if chute_summaries():
+        names.append("chute_profiles")
     if "fig3" in FIGURES:
         names.append("fig3")
     if stickslip_summaries():

@@ -36,7 +36,7 @@ properties:
       properties:
         runs:
           type: object
-          propertyNames: {enum: [couette, stickslip, collision]}
+          propertyNames: {enum: [couette, stickslip, chute, collision]}
           additionalProperties:
             oneOf:
               - {$ref: "#/$defs/block"}
@@ -57,6 +57,11 @@ properties:
               maxItems: 2
               items: {type: string}
               description: the stick-slip run that Fig. 3 shows, and optionally a second one drawn in grey
+            fig1c:
+              type: array
+              minItems: 1
+              items: {type: string}
+              description: the steady chute run(s) whose snapshots make Fig. 1c
         validation:
           type: object
           propertyNames: {enum: [couette]}

@@ -1,0 +1,185 @@
+"""The chute (Fig. 1c): the static yield angle theta_m, the angle of repose theta_r, and steady
+free-surface flow.
+
+The series (chute.dat) holds, per window: the angle theta, the grains' mean V_x, the mean V_x
+of the surface layer (within two diameters of the highest grain), the kinetic energy per
+grain, the height of the centre of mass, and the grains' stress on the bottom wall.
+
+- A raise of theta (theta < theta_end) gives theta_m: the angle at which the surface's V_x
+  first exceeds a threshold v_c and stays above it.
+- A lowering (theta > theta_end), from a flowing pile, gives theta_r: the angle at which the
+  mean V_x last falls below v_c for good.
+- A fixed angle gives steady flow, or not: the profiles of V_x and nu against depth, the
+  Bagnold form, and the force balance P_xy/P_yy = tan(theta) in the bulk.
+
+The criteria are measured velocities; each is reported for several thresholds, so that how
+much the answer depends on v_c is shown, not assumed.
+"""
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+from scipy.optimize import curve_fit
+
+from ..render import load_params
+from . import stats, wall
+from .profiles import CouetteProfiles, universe
+
+FILE = "chute.dat"
+#: flow thresholds on V_x, (gd)^1/2; the middle one is the headline value
+THRESHOLDS = (0.05, 0.1, 0.2)
+V_C = 0.1
+#: a flow onset must last this long above v_c; an arrest must last to the end of the run
+HOLD = 1.0
+
+
+def read(run_dir: Path) -> pd.DataFrame:
+    return wall.read(run_dir, FILE)
+
+
+def _crossing(t: np.ndarray, theta: np.ndarray, x: np.ndarray, v_c: float, rising: bool) -> float:
+    """The angle at which ``x`` crosses v_c (upwards and stays above for HOLD when ``rising``;
+    downwards for good otherwise), interpolated linearly between windows; NaN if it never does."""
+    above = x > v_c
+    if rising:
+        window = max(1, int(round(HOLD / np.median(np.diff(t)))))
+        for i in range(1, len(x) - window + 1):
+            if above[i:i + window].all() and not above[i - 1]:
+                w = (v_c - x[i - 1]) / (x[i] - x[i - 1])
+                return float(theta[i - 1] + w * (theta[i] - theta[i - 1]))
+        return math.nan
+    if above[-1] or not above.any():
+        return math.nan
+    i = int(np.nonzero(above)[0][-1])  # the last window above: motion ceases after it
+    w = (x[i] - v_c) / (x[i] - x[i + 1])
+    return float(theta[i] + w * (theta[i + 1] - theta[i]))
+
+
+def ramp(run_dir: Path) -> dict:
+    """theta_m (raise) or theta_r (lowering) of a ramp run, for each threshold."""
+    record = load_params(run_dir)
+    p, d = record["params"], record["derived"]
+    s = read(run_dir)
+    s = s[s.t > d["t_ramp0"]]
+    raising = p["theta_end"] > p["theta"]
+    column = "Vx_surface" if raising else "Vx"
+    t, theta, x = (s[c].to_numpy() for c in ("t", "theta", column))
+    angles = {f"{v:g}": _crossing(t, theta, x, v, rising=raising) for v in THRESHOLDS}
+    out = dict(run=Path(run_dir).name, e=p["e"], d_w=p["d_w"], kind="theta_m" if raising else "theta_r",
+               rate=d["ramp_rate"], criterion=f"{column} crosses v_c", angles=angles, angle=angles[f"{V_C:g}"])
+    if raising and math.isfinite(out["angle"]):
+        # where the flow starts: the surface's V_x against the pile's mean, when the mean reaches v_c
+        i = int(np.argmax(s.Vx.to_numpy() > V_C))
+        out["surface_over_mean_at_onset"] = float(s.Vx_surface.iloc[i] / s.Vx.iloc[i])
+    return out
+
+
+def bagnold(depth_from_surface: np.ndarray, h: float, v_s: float, a: float) -> np.ndarray:
+    """Bagnold's profile of a steady chute flow, v(y) = v_s - a (h - y)^{3/2}, with y the height
+    above the base and h the surface: v is proportional to h^{3/2} - (h - y)^{3/2} when v(0) = 0."""
+    return v_s - a * np.clip(depth_from_surface, 0, None) ** 1.5
+
+
+def steady(run_dir: Path, t_steady: float | None = None) -> tuple[dict, pd.DataFrame]:
+    """A fixed-angle run: is it steady, its profiles over the second half, the Bagnold fit and
+    the force balance P_xy/P_yy = tan(theta) in the bulk."""
+    record = load_params(run_dir)
+    p, d = record["params"], record["derived"]
+    s = read(run_dir)
+    end = s.t.iloc[-1]
+    t0 = t_steady if t_steady is not None else d["t_tilt0"] + 0.5 * (end - d["t_tilt0"])
+    late = s[s.t > t0]
+    # steady means no net acceleration over the averaged part: the slope of V_x(t), with its error
+    slope, cov = np.polyfit(late.t, late.Vx, 1, cov=True)
+    tan = math.tan(math.radians(p["theta_end"]))
+    wall_ratio = stats.mean_sem((late.Pxy_bottom / late.Pyy_bottom).to_numpy())
+    u = universe(run_dir)
+    steps = np.array([ts.data["step"] for ts in u.trajectory])
+    start = int(np.searchsorted(steps * p["dt"], t0))
+    prof = CouetteProfiles(u).run(start=start)
+    r = prof.results
+    table = pd.DataFrame({k: r[k] for k in ("y", "nu", "nu_err", "V_x", "V_x_err", "P_xx", "P_yy", "P_yy_err",
+                                            "P_xy", "P_xy_err")})
+    # the free surface: where nu falls through half its bulk value
+    inside = table.nu > 0.5 * table.nu[table.y > 0.5].max()
+    h = float(table.y[inside].max())
+    # the bulk: at least 3 d from the wall and from the surface, where the stresses are large
+    bulk = (table.y > 3) & (table.y < h - 3) & (table.P_yy > 0)
+    ratio = table.P_xy[bulk] / table.P_yy[bulk]
+    out = dict(run=Path(run_dir).name, e=p["e"], d_w=p["d_w"], theta=p["theta_end"], tan_theta=tan,
+               t_averaged=float(end - t0), Vx_mean=float(late.Vx.mean()), Vx_slope=float(slope[0]),
+               Vx_slope_err=float(math.sqrt(cov[0, 0])), flowing=bool(late.Vx.mean() > V_C),
+               wall_Pxy_over_Pyy=[float(x) for x in wall_ratio], surface=h,
+               bulk_Pxy_over_Pyy=float(ratio.mean()) if len(ratio) else None,
+               bulk_Pxy_over_Pyy_spread=float(ratio.std()) if len(ratio) > 1 else None, n_frames=int(prof.n_frames))
+    flowing = table.V_x.notna() & (table.y > 0.5) & (table.y < h)
+    if out["flowing"] and flowing.sum() > 5:
+        y, v = table.y[flowing].to_numpy(), table.V_x[flowing].to_numpy()
+        (v_s, a), _ = curve_fit(lambda y, v_s, a: bagnold(h - y, h, v_s, a), y, v, p0=(v.max(), v.max() / h ** 1.5))
+        fit = bagnold(h - y, h, v_s, a)
+        out.update(bagnold_v_s=float(v_s), bagnold_a=float(a),
+                   bagnold_rms=float(np.sqrt(np.mean((v - fit) ** 2))), bagnold_v_at_base=float(v_s - a * h ** 1.5))
+        table["V_bagnold"] = bagnold(h - table.y, h, v_s, a).where(flowing)
+    return out, table
+
+
+def is_steady_run(p: dict) -> bool:
+    """A run that holds its final angle for at least half of it is a steady-flow run (a quick
+    ramp from a flowing start may precede); otherwise it is a ramp that measures an angle."""
+    return p["theta"] == p["theta_end"] or p["t_run"] - p["t_hold"] - p["t_ramp"] >= 0.5 * p["t_run"]
+
+
+def write(run_dir: Path) -> dict:
+    run_dir = Path(run_dir)
+    if not is_steady_run(load_params(run_dir)["params"]):
+        out = ramp(run_dir)
+    else:
+        out, table = steady(run_dir)
+        table.to_csv(run_dir / "chute_profiles.csv", index=False)
+    (run_dir / "chute.json").write_text(json.dumps(out, indent=2) + "\n")
+    return out
+
+
+PAPER = {("theta_m", 0.92): (32.0, 0.5), ("theta_m", 0.82): (32.0, 0.5),
+         ("theta_r", 0.92): (14.0, 1.0), ("theta_r", 0.82): (15.0, 1.0)}
+
+
+def angles_table(chute_runs: list[Path], couette_summaries: list[Path]) -> pd.DataFrame:
+    """theta_m and theta_r for each e and route, with uncertainties and the paper's values.
+
+    Chute routes: the mean over the ramp rates at v_c = 0.1; the uncertainty is half the full
+    spread over rates and thresholds (how much the protocol moves the answer), combined with the
+    angle that a ramp sweeps in one window. Stress route: tan theta_r = P_xy/P_yy at the Couette
+    phase boundary, from every run that has one, with its error."""
+    rows = []
+    ramps = [json.loads((Path(r) / "chute.json").read_text()) for r in chute_runs]
+    ramps = [r for r in ramps if "kind" in r]
+    for (kind, e), group in pd.DataFrame(ramps).groupby(["kind", "e"]) if ramps else []:
+        every = [a for angles in group.angles for a in angles.values() if math.isfinite(a)]
+        mains = group.angle.dropna()
+        value = float(mains.mean()) if len(mains) else math.nan
+        spread = 0.5 * (max(every) - min(every)) if every else math.nan
+        rows.append(dict(quantity=kind, e=e, route="chute, " + ("raised" if kind == "theta_m" else "lowered"),
+                         value=value, error=spread, n=len(group),
+                         detail="; ".join(f"{r.rate:+.3g} deg/(d/g)^1/2: {r.angle:.2f}" for r in group.itertuples()),
+                         paper=PAPER[(kind, e)][0], paper_error=PAPER[(kind, e)][1]))
+    for path in couette_summaries:
+        s = json.loads(Path(path).read_text())
+        th = s.get("theta_r_b_deg") or {}
+        if th.get("value") is None or not math.isfinite(th["value"]):
+            continue
+        p = load_params(Path(path).parent)["params"]
+        rows.append(dict(quantity="theta_r", e=p["e"], route=f"stress at the Couette boundary, U = {p['U']:g}, "
+                         f"P_ext = {p['P_ext']:g}", value=th["value"], error=th["error"], n=1, detail=Path(path).parent.name,
+                         paper=15.0 if p["e"] == 0.92 else None, paper_error=None))
+    t = pd.DataFrame(rows)
+    if not t.empty:
+        diff = (t.value - t.paper).abs()
+        bound = np.maximum(t.error.fillna(0), t.paper_error.fillna(0))
+        # no verdict without a paper value or without our measurement
+        t["agrees"] = np.where(t.paper.isna() | t.value.isna(), None, diff <= bound)
+    return t

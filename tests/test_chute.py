@@ -1,0 +1,62 @@
+"""The chute: gravity tilts as the deck says, the wall carries the pile's weight at rest
+(P_xy/P_yy = tan theta), and the angle criteria find known crossings."""
+import math
+
+import numpy as np
+import pytest
+
+from conftest import render_and_run, window_means
+from granflow_wf import params
+from granflow_wf.analysis import chute
+
+# a small pile on the touching d_w = 1 wall: settle 2, then 4 at theta = 10 degrees
+CELL = dict(N=60, L=10, d_w=1, theta=10, theta_end=10, t_settle=2, t_run=4, t_dump=0.5)
+
+
+@pytest.fixture(scope="module")
+def pile(tmp_path_factory):
+    p = params.Chute.parse(CELL)
+    return p, render_and_run(p, tmp_path_factory.mktemp("chute"))
+
+
+def test_angle_follows_the_protocol(pile):
+    p, out = pile
+    s = chute.read(out)
+    np.testing.assert_allclose(s.theta, window_means(p, p.angle, s), rtol=1e-9, atol=1e-9)
+
+
+def test_resting_pile_puts_its_weight_on_the_wall(pile):
+    # momentum balance: at rest the wall carries N m g, split along and normal to the slope
+    p, out = pile
+    s = chute.read(out)
+    rest = s[s.t > p.t_settle + 2]
+    assert rest.Vx.abs().max() < 0.01
+    weight = p.N / p.L
+    theta = math.radians(p.theta)
+    assert rest.Pyy_bottom.mean() == pytest.approx(weight * math.cos(theta), rel=0.01)
+    assert rest.Pxy_bottom.mean() / rest.Pyy_bottom.mean() == pytest.approx(math.tan(theta), rel=0.03)
+
+
+def test_raising_and_lowering_criteria_find_the_crossing():
+    t = np.arange(0, 50, 0.1)
+    theta = 20 + 0.2 * t  # raised at 0.2 degrees per time
+    v = np.where(theta > 28, 0.5 * (theta - 28), 0.0)  # flow from 28 degrees, 0.1 reached at 28.2
+    assert chute._crossing(t, theta, v, 0.1, rising=True) == pytest.approx(28.2, abs=1e-9)
+    t = np.arange(0, 150, 0.1)
+    lowered = 40 - 0.2 * t
+    v = np.where(lowered > 15, 0.5 * (lowered - 15), 0.0)  # motion ceases below 15.2 for v_c = 0.1
+    assert chute._crossing(t, lowered, v, 0.1, rising=False) == pytest.approx(15.2, abs=1e-9)
+    # a blip above v_c shorter than the hold is not an onset
+    theta = 20 + 0.2 * t
+    v = np.zeros_like(t)
+    v[10] = 1.0
+    assert math.isnan(chute._crossing(t, theta, v, 0.1, rising=True))
+
+
+def test_angle_keys_are_checked():
+    with pytest.raises(params.ParamError, match="theta"):
+        params.Chute.parse(dict(theta=90))
+    with pytest.raises(params.ParamError, match="t_ramp"):
+        params.Chute.parse(dict(theta=20, theta_end=30, t_ramp=0))
+    with pytest.raises(params.ParamError, match="t_hold"):
+        params.Chute.parse(dict(t_hold=50, t_ramp=60, t_run=100, theta_end=20))
