@@ -302,7 +302,7 @@ def chute_profiles(run_dirs: list[Path], path: Path) -> None:
         if "V_bagnold" in t:
             ax_v.plot(t.V_bagnold, t.y, color=c, ls="--", lw=1)
         ax_n.plot(t.nu, t.y, color=c, lw=1)
-        bulk = (t.y > 3) & (t.y < s["surface"] - 3) & (t.P_yy > 0)
+        bulk = (t.y > s["bulk_margin"]) & (t.y < s["surface"] - s["bulk_margin"]) & (t.P_yy > 0)
         ax_r.plot((t.P_xy / t.P_yy)[bulk], t.y[bulk], color=c, lw=1)
         ax_r.axvline(s["tan_theta"], color=c, ls=":", lw=1)
     ax_v.set_xlabel(r"$V_x$ [$(gd)^{1/2}$] (dashed: Bagnold, $v_s - a(h-y)^{3/2}$)")

@@ -184,5 +184,20 @@ def render(p: Params, out: Path) -> Path:
     return out
 
 
+_EXTENDS = re.compile(r"""{%-?\s*extends\s+["']([^"']+)["']""")
+
+
+def template_chain(geometry: str) -> list[Path]:
+    """The geometry's template and every template it extends: a change to any of them changes
+    the deck (the workflow renders again when one is newer)."""
+    chain, name = [], f"{geometry}.lmp.j2"
+    while name is not None:
+        path = TEMPLATES / name
+        chain.append(path)
+        found = _EXTENDS.search(path.read_text())
+        name = found.group(1) if found else None
+    return chain
+
+
 def load_params(run_dir: Path) -> dict:
     return json.loads((Path(run_dir) / PARAMS_FILE).read_text())

@@ -9,8 +9,10 @@ from conftest import render_and_run, window_means
 from granflow_wf import params
 from granflow_wf.analysis import chute
 
-# a small pile on the touching d_w = 1 wall: settle 2, then 4 at theta = 10 degrees
-CELL = dict(N=60, L=10, d_w=1, theta=10, theta_end=10, t_settle=2, t_run=4, t_dump=0.5)
+# a small pile on the touching d_w = 1 wall: settle 2, then 6 at theta = 10 degrees. e = 0.82,
+# because at 0.92 the crystal rings for longer than the run and its stresses are noisy
+CELL = dict(N=60, L=10, d_w=1, e=0.82, theta=10, theta_end=10, t_settle=2, t_run=6, t_dump=0.1)
+K_SIGMA = 3.0
 
 
 @pytest.fixture(scope="module")
@@ -60,3 +62,16 @@ def test_angle_keys_are_checked():
         params.Chute.parse(dict(theta=20, theta_end=30, t_ramp=0))
     with pytest.raises(params.ParamError, match="t_hold"):
         params.Chute.parse(dict(t_hold=50, t_ramp=60, t_run=100, theta_end=20))
+
+
+def test_bulk_stress_profiles_close_the_force_balance(pile):
+    # the exact stress profiles of step 3, on a geometry they were not built for: at rest the
+    # plane at every height carries the weight above it, so P_xy/P_yy = tan(theta) throughout
+    p, out = pile
+    summary, t = chute.steady(out, t_steady=p.t_settle + 2, margin=1.0)
+    bulk = (t.y > 1) & (t.y < summary["surface"] - 1)
+    assert bulk.sum() >= 10
+    tan = math.tan(math.radians(p.theta))
+    z = (t.P_xy - tan * t.P_yy)[bulk] / np.hypot(t.P_xy_err, tan * t.P_yy_err)[bulk]
+    assert np.all(np.abs(z) < K_SIGMA), np.round(z, 2)
+    assert summary["bulk_Pxy_over_Pyy"] == pytest.approx(tan, rel=0.02)

@@ -74,3 +74,9 @@ def test_bad_values_are_refused_naming_the_key(settings, key):
 def test_unknown_key_suggests_the_nearest():
     with pytest.raises(params.ParamError, match="Did you mean 'P_ext'"):
         params.Couette.parse({"P_ex": "24"})
+
+
+def test_a_template_brings_every_template_it_extends():
+    # the workflow renders a run again when any of these is newer than its deck
+    names = [t.name for t in render.template_chain("stickslip")]
+    assert names == ["stickslip.lmp.j2", "couette.lmp.j2", "base.lmp.j2"]

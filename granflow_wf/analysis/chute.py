@@ -84,9 +84,10 @@ def bagnold(depth_from_surface: np.ndarray, h: float, v_s: float, a: float) -> n
     return v_s - a * np.clip(depth_from_surface, 0, None) ** 1.5
 
 
-def steady(run_dir: Path, t_steady: float | None = None) -> tuple[dict, pd.DataFrame]:
+def steady(run_dir: Path, t_steady: float | None = None, margin: float = 3.0) -> tuple[dict, pd.DataFrame]:
     """A fixed-angle run: is it steady, its profiles over the second half, the Bagnold fit and
-    the force balance P_xy/P_yy = tan(theta) in the bulk."""
+    the force balance P_xy/P_yy = tan(theta) in the bulk, ``margin`` away from the wall and the
+    surface."""
     record = load_params(run_dir)
     p, d = record["params"], record["derived"]
     s = read(run_dir)
@@ -107,15 +108,15 @@ def steady(run_dir: Path, t_steady: float | None = None) -> tuple[dict, pd.DataF
     # the free surface: where nu falls through half its bulk value
     inside = table.nu > 0.5 * table.nu[table.y > 0.5].max()
     h = float(table.y[inside].max())
-    # the bulk: at least 3 d from the wall and from the surface, where the stresses are large
-    bulk = (table.y > 3) & (table.y < h - 3) & (table.P_yy > 0)
+    bulk = (table.y > margin) & (table.y < h - margin) & (table.P_yy > 0)
     ratio = table.P_xy[bulk] / table.P_yy[bulk]
     out = dict(run=Path(run_dir).name, e=p["e"], d_w=p["d_w"], theta=p["theta_end"], tan_theta=tan,
                t_averaged=float(end - t0), Vx_mean=float(late.Vx.mean()), Vx_slope=float(slope[0]),
                Vx_slope_err=float(math.sqrt(cov[0, 0])), flowing=bool(late.Vx.mean() > V_C),
                wall_Pxy_over_Pyy=[float(x) for x in wall_ratio], surface=h,
                bulk_Pxy_over_Pyy=float(ratio.mean()) if len(ratio) else None,
-               bulk_Pxy_over_Pyy_spread=float(ratio.std()) if len(ratio) > 1 else None, n_frames=int(prof.n_frames))
+               bulk_Pxy_over_Pyy_spread=float(ratio.std()) if len(ratio) > 1 else None, bulk_margin=margin,
+               n_frames=int(prof.n_frames))
     flowing = table.V_x.notna() & (table.y > 0.5) & (table.y < h)
     if out["flowing"] and flowing.sum() > 5:
         y, v = table.y[flowing].to_numpy(), table.V_x[flowing].to_numpy()

@@ -1,9 +1,10 @@
 # Validate the config, and expand it into the study's runs (granflow_wf.study).
+import os
 import sys
 
 from snakemake.utils import validate
 
-from granflow_wf import study
+from granflow_wf import render, study
 
 
 validate(config, "../schemas/config.schema.yaml")
@@ -21,7 +22,7 @@ wildcard_constraints:
 
 
 def template_files(wildcards):
-    return ["templates/base.lmp.j2", f"templates/{wildcards.geometry}.lmp.j2"]
+    return [os.path.relpath(t) for t in render.template_chain(wildcards.geometry)]
 
 
 def run_params(wildcards):
