@@ -8,11 +8,15 @@ in ``<venv>/lib``, outside the loader's search path. :func:`lammps_module` prelo
 A run is finished when ``run.json`` exists beside the deck; files that LAMMPS writes while it
 runs are partial until then and never count as a result. A run that was killed resumes: the
 runner finds the newer restart file that LAMMPS can read, cuts the time series and dumps back
-to its step, and runs ``resume.lammps``, which appends to them.
+to its step, and runs ``resume.lammps``, which appends to them. Only restart files that this
+deck wrote are used: a fresh start records the deck's hash in ``deck.sha256``, and a resume
+needs the same hash (Snakemake deletes a deck before it renders it again, so the renderer
+alone cannot tell that old restart files belong to another deck).
 """
 from __future__ import annotations
 
 import ctypes
+import hashlib
 import json
 import os
 import time
@@ -24,6 +28,8 @@ from .render import DECK, RESTARTS, RESUME_DECK, load_params
 
 LOG = "log.lammps"
 DONE = "run.json"
+#: the hash of the deck (and its data file) that the restart files in a run directory belong to
+DECK_HASH = "deck.sha256"
 _MPI_LIBRARY = "libmpi.so.12"
 #: outputs that a resumed run appends to: time series (one line a step) and dumps (frames)
 SERIES = ("wall.dat", "chute.dat")
@@ -104,10 +110,22 @@ def restart_step(path: Path) -> int | None:
         lmp.close()
 
 
+def deck_hash(run_dir: Path) -> str:
+    h = hashlib.sha256()
+    for name in (DECK, RESUME_DECK, "initial.data"):
+        path = Path(run_dir) / name
+        h.update(path.read_bytes() if path.exists() else b"")
+    return h.hexdigest()
+
+
 def resume_point(run_dir: Path) -> tuple[str, int] | None:
-    """The newer readable restart file of a run and its step, if the deck can resume."""
+    """The newer readable restart file of a run and its step, if the deck can resume and the
+    restart files are its own."""
     run_dir = Path(run_dir)
     if not (run_dir / RESUME_DECK).exists():
+        return None
+    recorded = run_dir / DECK_HASH
+    if not recorded.exists() or recorded.read_text().strip() != deck_hash(run_dir):
         return None
     found = [(step, name) for name in RESTARTS if (run_dir / name).exists()
              and (step := restart_step(run_dir / name)) is not None]
@@ -175,6 +193,10 @@ def run(run_dir: Path, screen: bool = True, engine: str = "lammps") -> dict:
     resume = resume_point(run_dir)
     screen_args = [] if screen else ["-screen", "none"]
     if resume is None:
+        # a fresh start: restart files from here on belong to this deck
+        for name in RESTARTS:
+            (run_dir / name).unlink(missing_ok=True)
+        (run_dir / DECK_HASH).write_text(deck_hash(run_dir) + "\n")
         args, deck = ["-log", str(run_dir / LOG), "-nocite"] + screen_args, DECK
     else:
         # the restart file's name is one of ours, never user text

@@ -171,10 +171,6 @@ def render(p: Params, out: Path) -> Path:
     decks = {DECK: template.render(**context, resume=False)}
     if isinstance(p, Walls):  # the geometries that write restart files
         decks[RESUME_DECK] = template.render(**context, resume=True)
-    if (out / DECK).exists() and (out / DECK).read_text() != decks[DECK]:
-        # restart files of another deck must never be resumed from
-        for name in RESTARTS:
-            (out / name).unlink(missing_ok=True)
     config.write(out / build.DATA_FILE, f"{p.geometry} {p.name()}")
     for name, text in decks.items():
         (out / name).write_text(text)

@@ -128,3 +128,18 @@ def test_stage_keys_are_checked():
     with pytest.raises(params.ParamError, match="U_sp"):
         params.StickSlip.parse(dict(U_sp=-1))
     assert params.StickSlip.parse({}).name() == "e0.82_P21_Usp0.45"
+
+
+def test_restart_files_of_another_deck_are_never_resumed(tmp_path):
+    # a finished run, then the deck changes (as when a template changes and Snakemake renders
+    # the run again, deleting the old deck first): the old restart files must not be used
+    p = params.StickSlip.parse(dict(CELL, t_shear=2))
+    out = render_and_run(p, tmp_path / "run")
+    assert engine.resume_point(out) is not None  # its own restart files: resumable
+    (out / render.DECK).unlink()
+    render.render(p.replace(U_sp=0.5), out)
+    assert engine.resume_point(out) is None
+    result = engine.run(out, screen=False)
+    assert result["resumed_from"] is None
+    series = wall.read(out)
+    assert series.t.iloc[0] < p.t_settle  # the whole run again, from the start
