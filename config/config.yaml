@@ -45,17 +45,14 @@ profiles:
             e: [0.92, 0.82]
             t_ramp: [60, 120]
             t_run: [120]
-        # theta_r: flowing at 35 degrees for 5, then lowered to 5 degrees at two rates (d_w = 2, Fig. 1c)
-        - fixed: {N: 750, L: 30, d_w: 2, t_settle: 10, theta: 35, theta_end: 5, t_hold: 5}
+        # theta_r and steady flow: fixed angles on the d_w = 2 wall of Fig. 1c, each reached from
+        # a flowing start (35 degrees for 3, then 2 to theta_end) and held for 75. A slow
+        # lowering from 35 degrees does not measure theta_r: the flow it starts is too fast to
+        # stop in time (measured: at 0.1 degree per (d/g)^1/2, still moving at 5 degrees).
+        - fixed: {N: 750, L: 30, d_w: 2, t_settle: 10, theta: 35, t_hold: 3, t_ramp: 2, t_run: 80, t_dump: 1}
           sweep:
             e: [0.92, 0.82]
-            t_ramp: [150, 300]
-            t_run: [305]
-        # steady flow at fixed angles: flowing at 35 for 5, brought to theta in 2, then 73 at theta
-        - fixed: {N: 750, L: 30, d_w: 2, e: 0.92, t_settle: 10, theta: 35, t_hold: 5, t_ramp: 2, t_run: 80,
-                  t_dump: 0.5}
-          sweep:
-            theta_end: [15, 18, 21, 24]
+            theta_end: [10, 11, 12, 13, 14, 15, 16, 17, 18, 21, 24]
     figures:
       fig4: couette/e0.92_P24_U33.5
       fig1: [couette/e0.92_P24_U5, couette/e0.92_P24_U33.5]
@@ -84,14 +81,10 @@ profiles:
         - fixed: {N: 60, L: 10, d_w: 1, t_settle: 1, theta: 26, theta_end: 45, t_ramp: 4, t_run: 4, t_dump: 0.5}
           sweep:
             e: [0.92]
-        - fixed: {N: 60, L: 10, d_w: 2, t_settle: 1, theta: 40, theta_end: 5, t_hold: 1, t_ramp: 3, t_run: 4,
-                  t_dump: 0.5}
+        - fixed: {N: 60, L: 10, d_w: 2, t_settle: 1, theta: 40, t_hold: 1, t_ramp: 0.5, t_run: 4, t_dump: 0.2}
           sweep:
             e: [0.92]
-        - fixed: {N: 60, L: 10, d_w: 2, t_settle: 1, theta: 40, theta_end: 20, t_hold: 1, t_ramp: 0.5, t_run: 4,
-                  t_dump: 0.2}
-          sweep:
-            e: [0.92]
+            theta_end: [5, 20]
     figures:
       fig4: couette/e0.92_P24_U10
       fig1: [couette/e0.92_P24_U5, couette/e0.92_P24_U10]

@@ -2,15 +2,20 @@
 free-surface flow.
 
 The series (chute.dat) holds, per window: the angle theta, the grains' mean V_x, the mean V_x
-of the surface layer (within two diameters of the highest grain), the kinetic energy per
-grain, the height of the centre of mass, and the grains' stress on the bottom wall.
+of the surface layer (within two diameters of the highest grain) and of the base (within two
+diameters of the wall), the kinetic energy per grain, the height of the centre of mass, and the
+grains' stress on the bottom wall.
 
 - A raise of theta (theta < theta_end) gives theta_m: the angle at which the surface's V_x
   first exceeds a threshold v_c and stays above it.
-- A lowering (theta > theta_end), from a flowing pile, gives theta_r: the angle at which the
-  mean V_x last falls below v_c for good.
-- A fixed angle gives steady flow, or not: the profiles of V_x and nu against depth, the
-  Bagnold form, and the force balance P_xy/P_yy = tan(theta) in the bulk.
+- A lowering (theta > theta_end), from a flowing pile, gives the angle at which the mean V_x
+  last falls below v_c for good. A flow started above theta_m carries so much momentum that
+  this lags far behind the angle (see the README), so the study takes theta_r from fixed
+  angles instead:
+- A fixed angle, reached from a flowing start, either keeps flowing or stops: theta_r lies
+  between the highest angle at which it stops and the lowest at which it flows. A flowing run
+  also gives the profiles of V_x and nu against depth, the Bagnold form, and the force balance
+  P_xy/P_yy = tan(theta) in the bulk.
 
 The criteria are measured velocities; each is reported for several thresholds, so that how
 much the answer depends on v_c is shown, not assumed.
@@ -35,6 +40,8 @@ THRESHOLDS = (0.05, 0.1, 0.2)
 V_C = 0.1
 #: a flow onset must last this long above v_c; an arrest must last to the end of the run
 HOLD = 1.0
+#: a fixed-angle run's final state: the means over this last part of it
+T_FINAL = 10.0
 
 
 def read(run_dir: Path) -> pd.DataFrame:
@@ -110,9 +117,17 @@ def steady(run_dir: Path, t_steady: float | None = None, margin: float = 3.0) ->
     h = float(table.y[inside].max())
     bulk = (table.y > margin) & (table.y < h - margin) & (table.P_yy > 0)
     ratio = table.P_xy[bulk] / table.P_yy[bulk]
+    final = s[s.t > end - T_FINAL]
+    # the final state against each threshold: moving (V_x), and shearing rather than sliding
+    # on the wall as a block (surface against base)
+    v_final = float(final.Vx.mean())
+    shear_final = float((final.Vx_surface - final.Vx_base).mean())
     out = dict(run=Path(run_dir).name, e=p["e"], d_w=p["d_w"], theta=p["theta_end"], tan_theta=tan,
+               Vx_final=v_final, Vx_base_final=float(final.Vx_base.mean()), shear_final=shear_final,
+               moving={f"{v:g}": v_final > v for v in THRESHOLDS},
+               shearing={f"{v:g}": shear_final > v for v in THRESHOLDS},
                t_averaged=float(end - t0), Vx_mean=float(late.Vx.mean()), Vx_slope=float(slope[0]),
-               Vx_slope_err=float(math.sqrt(cov[0, 0])), flowing=bool(late.Vx.mean() > V_C),
+               Vx_slope_err=float(math.sqrt(cov[0, 0])), flowing=bool(v_final > V_C),
                wall_Pxy_over_Pyy=[float(x) for x in wall_ratio], surface=h,
                bulk_Pxy_over_Pyy=float(ratio.mean()) if len(ratio) else None,
                bulk_Pxy_over_Pyy_spread=float(ratio.std()) if len(ratio) > 1 else None, bulk_margin=margin,
@@ -145,6 +160,24 @@ def write(run_dir: Path) -> dict:
     return out
 
 
+def _bracket(group: pd.DataFrame, key: str, what: str, e: float) -> dict:
+    """theta_r from fixed angles: between the highest angle that stops and the lowest that keeps
+    going, at v_c = 0.1; the uncertainty is half that gap, widened to the bracket's spread over
+    the thresholds. Angles that contradict each other (a stop above a flow) widen it too."""
+    def bounds(v):
+        going = group[[m[v] for m in group[key]]].theta
+        stopped = group[[not m[v] for m in group[key]]].theta
+        return (stopped.max() if len(stopped) else math.nan, going.min() if len(going) else math.nan)
+    lo, hi = bounds(f"{V_C:g}")
+    every = [b for v in THRESHOLDS for b in bounds(f"{v:g}") if math.isfinite(b)]
+    value = 0.5 * (lo + hi)
+    error = 0.5 * (max(every) - min(every)) if every else math.nan
+    detail = (f"stops at {', '.join(f'{t:g}' for t in sorted(group[[not m[f'{V_C:g}'] for m in group[key]]].theta))}; "
+              f"goes on at {', '.join(f'{t:g}' for t in sorted(group[[m[f'{V_C:g}'] for m in group[key]]].theta))}")
+    return dict(quantity="theta_r", e=e, route=f"chute, fixed angles, {what}", value=value, error=error,
+                n=len(group), detail=detail)
+
+
 PAPER = {("theta_m", 0.92): (32.0, 0.5), ("theta_m", 0.82): (32.0, 0.5),
          ("theta_r", 0.92): (14.0, 1.0), ("theta_r", 0.82): (15.0, 1.0)}
 
@@ -168,6 +201,12 @@ def angles_table(chute_runs: list[Path], couette_summaries: list[Path]) -> pd.Da
                          value=value, error=spread, n=len(group),
                          detail="; ".join(f"{r.rate:+.3g} deg/(d/g)^1/2: {r.angle:.2f}" for r in group.itertuples()),
                          paper=PAPER[(kind, e)][0], paper_error=PAPER[(kind, e)][1]))
+    fixed = [json.loads((Path(r) / "chute.json").read_text()) for r in chute_runs]
+    fixed = pd.DataFrame([r for r in fixed if "moving" in r])
+    for (e, d_w), group in fixed.groupby(["e", "d_w"]) if not fixed.empty else []:
+        for what, key in (("motion ceases", "moving"), ("shear ceases", "shearing")):
+            rows.append(_bracket(group, key, what, e) | dict(paper=PAPER[("theta_r", e)][0],
+                                                            paper_error=PAPER[("theta_r", e)][1]))
     for path in couette_summaries:
         s = json.loads(Path(path).read_text())
         th = s.get("theta_r_b_deg") or {}
