@@ -78,10 +78,13 @@ def ramp(run_dir: Path) -> dict:
     angles = {f"{v:g}": _crossing(t, theta, x, v, rising=raising) for v in THRESHOLDS}
     out = dict(run=Path(run_dir).name, e=p["e"], d_w=p["d_w"], kind="theta_m" if raising else "theta_r",
                rate=d["ramp_rate"], criterion=f"{column} crosses v_c", angles=angles, angle=angles[f"{V_C:g}"])
-    if raising and math.isfinite(out["angle"]):
-        # where the flow starts: the surface's V_x against the pile's mean, when the mean reaches v_c
-        i = int(np.argmax(s.Vx.to_numpy() > V_C))
-        out["surface_over_mean_at_onset"] = float(s.Vx_surface.iloc[i] / s.Vx.iloc[i])
+    if raising:
+        # how the flow starts: sliding on the wall as a block (the base moves), or shearing
+        # inside the pile (the surface runs ahead of the base)
+        shear = (s.Vx_surface - s.Vx_base).to_numpy()
+        out["angles_base_slides"] = {f"{v:g}": _crossing(t, theta, s.Vx_base.to_numpy(), v, rising=True)
+                                     for v in THRESHOLDS}
+        out["angles_pile_shears"] = {f"{v:g}": _crossing(t, theta, shear, v, rising=True) for v in THRESHOLDS}
     return out
 
 
@@ -185,22 +188,26 @@ PAPER = {("theta_m", 0.92): (32.0, 0.5), ("theta_m", 0.82): (32.0, 0.5),
 def angles_table(chute_runs: list[Path], couette_summaries: list[Path]) -> pd.DataFrame:
     """theta_m and theta_r for each e and route, with uncertainties and the paper's values.
 
-    Chute routes: the mean over the ramp rates at v_c = 0.1; the uncertainty is half the full
-    spread over rates and thresholds (how much the protocol moves the answer), combined with the
-    angle that a ramp sweeps in one window. Stress route: tan theta_r = P_xy/P_yy at the Couette
+    Ramps: the mean over the ramp rates at v_c = 0.1; the uncertainty is half the full spread
+    over rates and thresholds (how much the protocol moves the answer). Fixed angles: see
+    ``_bracket``. Stress route: tan theta_r = P_xy/P_yy at the Couette
     phase boundary, from every run that has one, with its error."""
     rows = []
     ramps = [json.loads((Path(r) / "chute.json").read_text()) for r in chute_runs]
     ramps = [r for r in ramps if "kind" in r]
     for (kind, e), group in pd.DataFrame(ramps).groupby(["kind", "e"]) if ramps else []:
-        every = [a for angles in group.angles for a in angles.values() if math.isfinite(a)]
-        mains = group.angle.dropna()
-        value = float(mains.mean()) if len(mains) else math.nan
-        spread = 0.5 * (max(every) - min(every)) if every else math.nan
-        rows.append(dict(quantity=kind, e=e, route="chute, " + ("raised" if kind == "theta_m" else "lowered"),
-                         value=value, error=spread, n=len(group),
-                         detail="; ".join(f"{r.rate:+.3g} deg/(d/g)^1/2: {r.angle:.2f}" for r in group.itertuples()),
-                         paper=PAPER[(kind, e)][0], paper_error=PAPER[(kind, e)][1]))
+        criteria = [("angles", "the surface moves" if kind == "theta_m" else "motion ceases")]
+        if kind == "theta_m":
+            criteria.append(("angles_pile_shears", "the pile shears (surface runs ahead of base)"))
+        for key, what in criteria:
+            every = [a for angles in group[key] for a in angles.values() if math.isfinite(a)]
+            mains = pd.Series([angles[f"{V_C:g}"] for angles in group[key]]).dropna()
+            rows.append(dict(quantity=kind, e=e, route=f"chute, {'raised' if kind == 'theta_m' else 'lowered'}: {what}",
+                             value=float(mains.mean()) if len(mains) else math.nan,
+                             error=0.5 * (max(every) - min(every)) if every else math.nan, n=len(group),
+                             detail="; ".join(f"{r.rate:+.3g} deg/(d/g)^1/2: {getattr(r, key)[f'{V_C:g}']:.2f}"
+                                              for r in group.itertuples()),
+                             paper=PAPER[(kind, e)][0], paper_error=PAPER[(kind, e)][1]))
     fixed = [json.loads((Path(r) / "chute.json").read_text()) for r in chute_runs]
     fixed = pd.DataFrame([r for r in fixed if "moving" in r])
     for (e, d_w), group in fixed.groupby(["e", "d_w"]) if not fixed.empty else []:
