@@ -53,6 +53,13 @@ profiles:
           sweep:
             e: [0.92, 0.82]
             theta_end: [10, 11, 12, 13, 14, 15, 16, 17, 18, 21, 24]
+        # the same on a rougher wall (gaps of 0.73 d instead of 0.5 d): on the default wall the
+        # pile slides at angles where a rougher base holds it
+        - fixed: {N: 750, L: 30, d_w: 2, t_settle: 10, theta: 35, t_hold: 3, t_ramp: 2, t_run: 80, t_dump: 1}
+          sweep:
+            e: [0.92, 0.82]
+            theta_end: [10, 12, 14, 16, 18]
+            wall_gap: [0.75]
     figures:
       fig4: couette/e0.92_P24_U33.5
       fig1: [couette/e0.92_P24_U5, couette/e0.92_P24_U33.5]

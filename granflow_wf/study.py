@@ -36,6 +36,9 @@ def runs(config: dict) -> dict[str, Params]:
         # a geometry holds one block of fixed settings and sweeps, or a list of them
         for g in blocks if isinstance(blocks, list) else [blocks]:
             fixed, sweep = g.get("fixed") or {}, g.get("sweep") or {}
+            if both := sorted(set(fixed) & set(sweep)):
+                raise ParamError(f"config profile {profile!r}, {geometry}: {', '.join(both)} is both fixed and swept; "
+                                 "give it in one of the two")
             keys = tuple(sweep)
             for combo in itertools.product(*(sweep[k] for k in keys)):
                 p = _parse(cls, {**fixed, **dict(zip(keys, combo))}, f"profile {profile!r}, {geometry}")

@@ -48,3 +48,10 @@ def test_bad_value_stops_snakemake_before_any_job(tmp_path):
     out = subprocess.run(SNAKEMAKE + ["-n", "--configfile", str(bad)], capture_output=True, text=True)
     assert out.returncode != 0
     assert "unknown key 'P_exxt'" in out.stderr + out.stdout and "P_ext" in out.stderr + out.stdout
+
+
+def test_a_key_both_fixed_and_swept_is_refused():
+    config = _config()
+    config["profiles"]["paper"]["runs"]["couette"][0]["fixed"]["U"] = 7
+    with pytest.raises(ParamError, match="U is both fixed and swept"):
+        study.runs(config)

@@ -125,8 +125,8 @@ def steady(run_dir: Path, t_steady: float | None = None, margin: float = 3.0) ->
     # on the wall as a block (surface against base)
     v_final = float(final.Vx.mean())
     shear_final = float((final.Vx_surface - final.Vx_base).mean())
-    out = dict(run=Path(run_dir).name, e=p["e"], d_w=p["d_w"], theta=p["theta_end"], tan_theta=tan,
-               Vx_final=v_final, Vx_base_final=float(final.Vx_base.mean()), shear_final=shear_final,
+    out = dict(run=Path(run_dir).name, e=p["e"], d_w=p["d_w"], wall_gap=d["wall_gap"], theta=p["theta_end"],
+               tan_theta=tan, Vx_final=v_final, Vx_base_final=float(final.Vx_base.mean()), shear_final=shear_final,
                moving={f"{v:g}": v_final > v for v in THRESHOLDS},
                shearing={f"{v:g}": shear_final > v for v in THRESHOLDS},
                t_averaged=float(end - t0), Vx_mean=float(late.Vx.mean()), Vx_slope=float(slope[0]),
@@ -210,10 +210,10 @@ def angles_table(chute_runs: list[Path], couette_summaries: list[Path]) -> pd.Da
                              paper=PAPER[(kind, e)][0], paper_error=PAPER[(kind, e)][1]))
     fixed = [json.loads((Path(r) / "chute.json").read_text()) for r in chute_runs]
     fixed = pd.DataFrame([r for r in fixed if "moving" in r])
-    for (e, d_w), group in fixed.groupby(["e", "d_w"]) if not fixed.empty else []:
+    for (e, d_w, gap), group in fixed.groupby(["e", "d_w", "wall_gap"]) if not fixed.empty else []:
         for what, key in (("motion ceases", "moving"), ("shear ceases", "shearing")):
-            rows.append(_bracket(group, key, what, e) | dict(paper=PAPER[("theta_r", e)][0],
-                                                            paper_error=PAPER[("theta_r", e)][1]))
+            row = _bracket(group, key, f"{what}; wall d_w = {d_w:g}, gaps {gap:.2g} d", e)
+            rows.append(row | dict(paper=PAPER[("theta_r", e)][0], paper_error=PAPER[("theta_r", e)][1]))
     for path in couette_summaries:
         s = json.loads(Path(path).read_text())
         th = s.get("theta_r_b_deg") or {}

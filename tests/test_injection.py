@@ -1,0 +1,67 @@
+"""No config or command-line value can put LAMMPS input into a deck.
+
+LAMMPS has a ``shell`` command, expands ``${...}`` and ``$(...)``, continues lines at ``&`` and
+starts comments at ``#``. Every value is parsed into a number or a token from a fixed set before
+it reaches a template, so each of these is refused with the key's name; and a crafted attempt
+run end to end never executes anything: its marker file never appears."""
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+import yaml
+
+from granflow_wf import params
+
+ROOT = Path(__file__).resolve().parent.parent
+
+PAYLOADS = [
+    "1\nshell touch {marker}",
+    "shell touch {marker}",
+    "${{shell touch {marker}}}",
+    "$(v_x)",
+    "1 &\nshell touch {marker}",
+    "1 # shell touch {marker}",
+    "1'; shell touch {marker}'",
+    '1" shell touch {marker} "',
+]
+
+
+@pytest.mark.parametrize("payload", PAYLOADS)
+@pytest.mark.parametrize("geometry, key", [("couette", "U"), ("stickslip", "U_sp"), ("chute", "theta"),
+                                           ("couette", "tangential"), ("collision", "target")])
+def test_every_payload_is_refused_naming_the_key(tmp_path, geometry, key, payload):
+    value = payload.format(marker=tmp_path / "marker")
+    with pytest.raises(params.ParamError, match=rf"^{key} = "):
+        params.geometry_class(geometry).parse({key: value})
+
+
+@pytest.mark.parametrize("payload", PAYLOADS)
+def test_command_line_attempt_runs_nothing(tmp_path, payload):
+    marker = tmp_path / "marker"
+    out = subprocess.run([sys.executable, "-m", "granflow_wf.cli", "render", "couette", "--set",
+                          "U=" + payload.format(marker=marker), "--out", str(tmp_path / "run")],
+                         capture_output=True, text=True)
+    assert out.returncode != 0
+    assert "U = " in out.stderr
+    assert not marker.exists()
+    assert not (tmp_path / "run").exists()  # nothing was written either
+
+
+def test_config_attempt_stops_the_study_and_runs_nothing(tmp_path):
+    marker = tmp_path / "marker"
+    config = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())
+    config["profiles"]["smoke"]["runs"]["couette"]["fixed"]["t_dump"] = f"0.05\nshell touch {marker}"
+    bad = tmp_path / "bad.yaml"
+    bad.write_text(yaml.safe_dump(config))
+    out = subprocess.run([sys.executable, "-m", "snakemake", "-j1", "--directory", str(ROOT), "--snakefile",
+                          str(ROOT / "Snakefile"), "--configfile", str(bad), "--config", "profile=smoke",
+                          "--nolock", "-n"], capture_output=True, text=True)
+    assert out.returncode != 0
+    assert "t_dump = " in out.stdout + out.stderr
+    assert not marker.exists()
+
+
+def test_keys_that_are_not_identifiers_are_refused():
+    with pytest.raises(params.ParamError, match="unknown key"):
+        params.Couette.parse({"U\nshell touch x": 1})
