@@ -17,13 +17,13 @@ from __future__ import annotations
 
 import ctypes
 import hashlib
-import json
 import os
 import time
 from contextlib import contextmanager
 from importlib import metadata
 from pathlib import Path
 
+from . import atomic
 from .render import DECK, RESTARTS, RESUME_DECK, load_params
 
 LOG = "log.lammps"
@@ -196,7 +196,7 @@ def run(run_dir: Path, screen: bool = True, engine: str = "lammps") -> dict:
         # a fresh start: restart files from here on belong to this deck
         for name in RESTARTS:
             (run_dir / name).unlink(missing_ok=True)
-        (run_dir / DECK_HASH).write_text(deck_hash(run_dir) + "\n")
+        atomic.write_text(run_dir / DECK_HASH, deck_hash(run_dir) + "\n")
         args, deck = ["-log", str(run_dir / LOG), "-nocite"] + screen_args, DECK
     else:
         # the restart file's name is one of ours, never user text
@@ -219,5 +219,5 @@ def run(run_dir: Path, screen: bool = True, engine: str = "lammps") -> dict:
     first = resume[1] if resume else 0
     result = dict(engine="lammps", steps=int(steps), wall_seconds=wall, steps_per_second=(steps - first) / wall,
                   resumed_from=dict(file=resume[0], step=resume[1]) if resume else None)
-    (run_dir / DONE).write_text(json.dumps(result, indent=2) + "\n")
+    atomic.write_json(run_dir / DONE, result)
     return result

@@ -13,7 +13,7 @@ import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 from matplotlib.collections import EllipseCollection  # noqa: E402
 
-from . import paper  # noqa: E402
+from . import atomic, paper  # noqa: E402
 from .analysis.couette import snapshot  # noqa: E402
 from .analysis.rheology import mu_of_I  # noqa: E402
 
@@ -38,7 +38,7 @@ def validation_profiles(profiles: dict[str, dict], path: Path, title: str) -> No
     ax_v.set_ylim(-1, top + 1)
     fig.suptitle(textwrap.fill(title, 110), fontsize=8)
     fig.tight_layout()
-    fig.savefig(path, dpi=120)
+    atomic.savefig(fig, path, dpi=120)
     plt.close(fig)
 
 
@@ -85,7 +85,7 @@ def fig4(table, paper, summary: dict, path: Path, title: str) -> None:
         a.text(-0.1, 1.0, f"({letter})", transform=a.transAxes, fontsize=10, va="top")
     fig.suptitle(textwrap.fill(title, 90), fontsize=9)
     fig.tight_layout()
-    fig.savefig(path, dpi=130)
+    atomic.savefig(fig, path, dpi=130)
     plt.close(fig)
 
 
@@ -111,7 +111,7 @@ def snapshots(frames: list[dict], path: Path) -> None:
         ax.set_xticks([])
         ax.set_title(f"({letter}) {f['title']}", fontsize=9)
     fig.colorbar(coll, ax=axes.tolist(), label=r"$v_x / U$ (chute: $v_x / v_{max}$)", shrink=0.6)
-    fig.savefig(path, dpi=130)
+    atomic.savefig(fig, path, dpi=130)
     plt.close(fig)
 
 
@@ -155,7 +155,7 @@ def fig2(tables_dir: Path, path: Path) -> None:
     ax.legend(fontsize=8, loc="upper left")
     ax.set_title(r"Fig. 2: shear stress against U, $d_w/d$ = 2, 750 grains (constant-U ensemble)", fontsize=9)
     fig.tight_layout()
-    fig.savefig(path, dpi=130)
+    atomic.savefig(fig, path, dpi=130)
     plt.close(fig)
 
 
@@ -179,7 +179,7 @@ def fig5(tables_dir: Path, path: Path) -> None:
     ax.legend(fontsize=8)
     ax.set_title("Fig. 5: flow curves at fixed local normal stress, e = 0.92", fontsize=9)
     fig.tight_layout()
-    fig.savefig(path, dpi=130)
+    atomic.savefig(fig, path, dpi=130)
     plt.close(fig)
 
 
@@ -204,7 +204,7 @@ def fig_mu_I(tables_dir: Path, path: Path) -> None:
     ax.legend(fontsize=7)
     ax.set_title(r"Beyond the paper: $\mu(I)$ from the local profiles of every Couette run", fontsize=9)
     fig.tight_layout()
-    fig.savefig(path, dpi=130)
+    atomic.savefig(fig, path, dpi=130)
     plt.close(fig)
 
 
@@ -253,7 +253,7 @@ def fig3(run_dir: Path, path: Path, contrast: Path | None = None, window: float 
         f"force drop {pm('force_drop')} mg/d, slip {pm('slip_distance', '.1f')} d, rise {pm('rise', '.3f')} d, "
         f"collapse {pm('collapse', '.3f')} d (mean ± spread)", 100), fontsize=8)
     fig.tight_layout()
-    fig.savefig(path, dpi=130)
+    atomic.savefig(fig, path, dpi=130)
     plt.close(fig)
 
 
@@ -281,7 +281,7 @@ def stickslip_transition(table: pd.DataFrame, path: Path) -> None:
     ax_a.legend(fontsize=8)
     fig.suptitle("Stick-slip amplitude against the stage velocity (error bars: spread over the slips)", fontsize=9)
     fig.tight_layout()
-    fig.savefig(path, dpi=130)
+    atomic.savefig(fig, path, dpi=130)
     plt.close(fig)
 
 
@@ -312,5 +312,5 @@ def chute_profiles(run_dirs: list[Path], path: Path) -> None:
     ax_v.legend(fontsize=7)
     fig.suptitle("Steady chute flow: exact stress profiles against the force balance P_xy/P_yy = tan(theta)", fontsize=9)
     fig.tight_layout()
-    fig.savefig(path, dpi=130)
+    atomic.savefig(fig, path, dpi=130)
     plt.close(fig)

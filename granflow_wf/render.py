@@ -16,7 +16,7 @@ from pathlib import Path
 import jinja2
 import numpy as np
 
-from . import __version__, build, model
+from . import __version__, atomic, build, model
 from .params import Params, Walls
 
 TEMPLATES = Path(__file__).resolve().parent.parent / "templates"
@@ -173,10 +173,10 @@ def render(p: Params, out: Path) -> Path:
         decks[RESUME_DECK] = template.render(**context, resume=True)
     config.write(out / build.DATA_FILE, f"{p.geometry} {p.name()}")
     for name, text in decks.items():
-        (out / name).write_text(text)
+        atomic.write_text(out / name, text)
     record = dict(geometry=p.geometry, name=p.name(), params=p.as_dict(), derived=derived,
                   layout=config.info, species={str(k): v for k, v in species.items()}, versions=versions())
-    (out / PARAMS_FILE).write_text(json.dumps(record, indent=2) + "\n")
+    atomic.write_json(out / PARAMS_FILE, record)
     return out
 
 

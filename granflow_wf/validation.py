@@ -13,7 +13,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from . import engine, figures, model, render
+from . import atomic, engine, figures, model, render
 from .analysis import collision, stats, wall
 from .analysis.profiles import CouetteProfiles, universe
 from .params import Collision, Couette
@@ -113,8 +113,8 @@ def report(spec: dict, run_dirs: list[str], table_path: str) -> None:
     title = (f"Couette cell, LAMMPS against the reference DEM: N = {p.N}, L = {p.L:g}, U = {p.U:g}, "
              f"P_ext = {p.P_ext:g}, e = {p.e:g}; {len(dirs['lammps'])} seeds an engine, "
              f"{p.t_shear - spec['t_steady']:g} (d/g)^1/2 of steady shear each, errors from {spec['errors']}")
-    table_path.write_text(markdown(table, title))
-    table.to_csv(table_path.with_suffix(".csv"), index=False)
+    atomic.write_text(table_path, markdown(table, title))
+    atomic.to_csv(table, table_path.with_suffix(".csv"))
     figures.validation_profiles(comb, table_path.with_name(table_path.stem + "_profiles.png"), title)
 
 
@@ -173,7 +173,7 @@ def collisions_report(out: Path, table_path: Path) -> None:
                                      engine_difference=engine_difference(res["lammps"], res["reference"],
                                                                          2.0 if target == "wall" else 1.0)))
     t = pd.DataFrame(rows)
-    t.to_csv(Path(table_path).with_suffix(".csv"), index=False)
+    atomic.to_csv(t, Path(table_path).with_suffix(".csv"))
     lines = ["# Binary collisions: LAMMPS (velocity Verlet) and the reference DEM (Gear) against Eq. (1)", "",
              "e and the contact time (over the analytic one) for head-on collisions; for every case, the largest "
              "difference between the engines' post-collision velocities and spin surface speeds over the "
@@ -185,7 +185,7 @@ def collisions_report(out: Path, table_path: Path) -> None:
             return "" if not np.isfinite(x) else format(x, fmt)
         lines.append(f"| {r.target} | {r.case} | {r.e:g} | {r.dt} | {f(r.e_lammps, '.5f')} | {f(r.e_reference, '.5f')} "
                      f"| {f(r.e_exact, '.5f')} | {f(r.t_lammps, '.5f')} | {f(r.t_reference, '.5f')} | {r.engine_difference:.1e} |")
-    Path(table_path).write_text("\n".join(lines) + "\n")
+    atomic.write_text(Path(table_path), "\n".join(lines) + "\n")
 
 
 def markdown(table: pd.DataFrame, title: str) -> str:

@@ -33,3 +33,17 @@ def test_lammps_failure_names_the_run_and_its_parameters(tmp_path):
     assert str(out) in text and "run_typo" in text and "vx1=1.0" in text
     assert not engine.is_done(out)
     assert (out / "log.lammps").exists()  # LAMMPS's own text is where the error points
+
+
+def test_an_output_is_whole_or_absent(tmp_path):
+    # a writer that fails half-way leaves neither a partial file nor its temporary
+    from granflow_wf import atomic
+
+    target = tmp_path / "summary.json"
+    with pytest.raises(RuntimeError):
+        with atomic.replacing(target) as tmp:
+            tmp.write_text('{"half": ')
+            raise RuntimeError("disk full")
+    assert list(tmp_path.iterdir()) == []
+    atomic.write_json(target, {"whole": 1})
+    assert target.read_text() == '{\n  "whole": 1\n}\n' and len(list(tmp_path.iterdir())) == 1

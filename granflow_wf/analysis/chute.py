@@ -30,6 +30,7 @@ import numpy as np
 import pandas as pd
 from scipy.optimize import curve_fit
 
+from .. import atomic
 from ..render import load_params
 from . import stats, wall
 from .profiles import CouetteProfiles, universe
@@ -158,8 +159,8 @@ def write(run_dir: Path) -> dict:
         out = ramp(run_dir)
     else:
         out, table = steady(run_dir)
-        table.to_csv(run_dir / "chute_profiles.csv", index=False)
-    (run_dir / "chute.json").write_text(json.dumps(out, indent=2) + "\n")
+        atomic.to_csv(table, run_dir / "chute_profiles.csv")
+    atomic.write_json(run_dir / "chute.json", out)
     return out
 
 

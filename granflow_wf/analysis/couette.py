@@ -8,14 +8,13 @@ the standard error of the block values.
 """
 from __future__ import annotations
 
-import json
 import math
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
-from .. import model
+from .. import atomic, model
 from . import stats, wall
 from .profiles import CouetteProfiles, frame_steps, universe
 
@@ -151,9 +150,9 @@ def write(run_dir: Path) -> dict:
     """``granflow analyze``: profiles.csv, profiles_paper.csv and summary.json in the run dir."""
     run_dir = Path(run_dir)
     table, summary, paper = analyze(run_dir)
-    table.to_csv(run_dir / "profiles.csv", index=False)
-    paper.to_csv(run_dir / "profiles_paper.csv", index=False)
-    (run_dir / "summary.json").write_text(json.dumps(_finite(summary), indent=2) + "\n")
+    atomic.to_csv(table, run_dir / "profiles.csv")
+    atomic.to_csv(paper, run_dir / "profiles_paper.csv")
+    atomic.write_json(run_dir / "summary.json", _finite(summary))
     return summary
 
 

@@ -13,7 +13,7 @@ import numpy as np
 import pandas as pd
 from scipy.optimize import curve_fit
 
-from .. import paper
+from .. import atomic, paper
 
 #: the local P_yy of a flow-curve point lies within this of its target, mg/d: one layer of
 #: grains weighs (L/d) m g over L = 1 mg/d, so the band spans about one layer either side
@@ -142,14 +142,14 @@ def write_tables(run_dirs: list[Path], out_dir: Path) -> dict:
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     table = stress_vs_U(run_dirs)
-    table.to_csv(out_dir / "stress_vs_U.csv", index=False)
+    atomic.to_csv(table, out_dir / "stress_vs_U.csv")
     summary = {"curves": []}
     for (e, P), curve in table[table.d_w == 2].groupby(["e", "P_ext"]):
         if curve.U.nunique() >= 4:
             summary["curves"].append(dict(e=e, P_ext=P, n_U=int(curve.U.nunique()), **flatness(curve)))
     e092 = [d for d in run_dirs if _load(d)[0]["e"] == 0.92]
     flow = flow_curves(e092)
-    flow.to_csv(out_dir / "flow_curves.csv", index=False)
+    atomic.to_csv(flow, out_dir / "flow_curves.csv")
     # the lowest shear rate at which each flow curve still flows: its gamma_c, read off the points
     summary["flow_curve_gamma_c"] = []
     for target, c in flow.groupby("P_yy_target"):
@@ -160,10 +160,10 @@ def write_tables(run_dirs: list[Path], out_dir: Path) -> dict:
                                                       spread=float(low.gamma_dot_spread), run=low.run,
                                                       n_flowing=int(len(flowing)), n_static=int(len(c) - len(flowing))))
     points = local_points(run_dirs)
-    points.to_csv(out_dir / "mu_I_points.csv", index=False)
+    atomic.to_csv(points, out_dir / "mu_I_points.csv")
     try:
         summary["mu_I_fit"] = fit_mu_of_I(points)
     except (RuntimeError, ValueError) as err:  # too few points to fit, e.g. in the smoke profile
         summary["mu_I_fit"] = {"error": str(err)}
-    (out_dir / "rheology.json").write_text(json.dumps(summary, indent=2) + "\n")
+    atomic.write_json(out_dir / "rheology.json", summary)
     return summary

@@ -20,6 +20,7 @@ import numpy as np
 import pandas as pd
 from scipy.signal import find_peaks
 
+from .. import atomic
 from ..render import load_params
 from . import wall
 
@@ -122,8 +123,8 @@ def analyze(run_dir: Path, t_skip: float | None = None, min_drop: float = MIN_DR
 def write(run_dir: Path, t_skip: float | None = None) -> dict:
     run_dir = Path(run_dir)
     summary, ev, _ = analyze(run_dir, t_skip)
-    ev.to_csv(run_dir / "slips.csv", index=False)
-    (run_dir / "stickslip.json").write_text(json.dumps(summary, indent=2) + "\n")
+    atomic.to_csv(ev, run_dir / "slips.csv")
+    atomic.write_json(run_dir / "stickslip.json", summary)
     return summary
 
 
@@ -145,5 +146,5 @@ def transition(summaries: list[dict]) -> pd.DataFrame:
 
 def write_transition(run_dirs: list[Path], table: Path) -> pd.DataFrame:
     t = transition([json.loads((Path(d) / "stickslip.json").read_text()) for d in run_dirs])
-    t.to_csv(table, index=False)
+    atomic.to_csv(t, table)
     return t

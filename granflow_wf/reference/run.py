@@ -3,13 +3,12 @@
 ``reference.log``, and ``run.json`` when finished."""
 from __future__ import annotations
 
-import json
 import time
 from pathlib import Path
 
 import numpy as np
 
-from .. import build, model, params
+from .. import atomic, build, model, params
 from ..render import load_params, next_dump
 from .dem import ContactModel, Gear
 
@@ -225,5 +224,5 @@ def run(run_dir: Path) -> dict:
         raise NotImplementedError(f"the reference engine has no {p.geometry} geometry yet")
     wall = progress.close()
     result = dict(engine="reference", steps=steps, wall_seconds=wall, steps_per_second=steps / wall)
-    (run_dir / "run.json").write_text(json.dumps(result, indent=2) + "\n")
+    atomic.write_json(run_dir / "run.json", result)
     return result
