@@ -133,8 +133,22 @@ def pair_table(p: Params, species: dict[int, dict]) -> dict:
                 subs=[dict(k_n=s[0], k_t=s[1], gamma_n=s[2], gamma_t=s[3], mu=s[4]) for s in subs])
 
 
+def git_revision() -> str:
+    """The project's git revision, with "+dirty" when the tree has changes; "unknown" outside git."""
+    import subprocess
+
+    root = TEMPLATES.parent
+    try:
+        rev = subprocess.run(["git", "rev-parse", "HEAD"], cwd=root, capture_output=True, text=True, check=True)
+        dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"], cwd=root,
+                               capture_output=True, text=True, check=True)
+    except (OSError, subprocess.CalledProcessError):
+        return "unknown"
+    return rev.stdout.strip() + ("+dirty" if dirty.stdout.strip() else "")
+
+
 def versions() -> dict[str, str]:
-    out = {"granflow_wf": __version__, "python": platform.python_version()}
+    out = {"granflow_wf": __version__, "git": git_revision(), "python": platform.python_version()}
     for pkg in ("lammps", "numpy", "jinja2", "MDAnalysis", "snakemake"):
         try:
             out[pkg] = metadata.version(pkg)

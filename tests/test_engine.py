@@ -47,3 +47,41 @@ def test_an_output_is_whole_or_absent(tmp_path):
     assert list(tmp_path.iterdir()) == []
     atomic.write_json(target, {"whole": 1})
     assert target.read_text() == '{\n  "whole": 1\n}\n' and len(list(tmp_path.iterdir())) == 1
+
+
+def test_same_parameters_and_seed_give_identical_outputs(tmp_path):
+    from granflow_wf import params, render
+
+    p = params.Couette.parse(dict(N=60, L=10, M_w=10, U=5, t_settle=0.5, t_shear=1, t_dump=0.2))
+    runs = [render.render(p, tmp_path / name) for name in ("a", "b")]
+    for out in runs:
+        engine.run(out, screen=False)
+    for name in ("wall.dat", "dump.lammpstrj", "contacts.dump", "in.lammps", "initial.data"):
+        assert (runs[0] / name).read_bytes() == (runs[1] / name).read_bytes(), name
+    record = render.load_params(runs[0])
+    assert record["versions"]["git"] not in ("", None) and record["params"]["seed"] == p.seed
+
+
+def test_a_truncated_dump_is_an_error_not_a_thinner_profile(tmp_path):
+    from granflow_wf import params, render
+    from granflow_wf.analysis import contacts, profiles, wall
+
+    p = params.Couette.parse(dict(N=60, L=10, M_w=10, U=5, t_settle=0.5, t_shear=1, t_dump=0.2))
+    out = render.render(p, tmp_path / "run")
+    engine.run(out, screen=False)
+    dump = out / contacts.FILE
+    text = dump.read_bytes()
+    dump.write_bytes(text[: len(text) - 40])  # the last frame loses its last contacts
+    with pytest.raises(ValueError, match="cut short"):
+        contacts.read(dump)
+    profiles.universe(out)  # whole: reads
+    grains = out / profiles.DUMP
+    text = grains.read_bytes()
+    grains.write_bytes(text[: len(text) - 300])
+    with pytest.raises(ValueError, match="cut short"):
+        profiles.universe(out)
+    series = out / wall.FILE
+    text = series.read_bytes()
+    series.write_bytes(text[: len(text) - 20])  # the last line loses its last columns
+    with pytest.raises(wall.SeriesError, match="incomplete"):
+        wall.read(out)

@@ -23,6 +23,9 @@ def read(path: Path) -> dict[int, np.ndarray]:
             for _ in range(5):  # box bounds and the column header
                 f.readline()
             rows = [f.readline() for _ in range(n)]
+            if n and (not rows[-1].endswith("\n") or len(rows[-1].split()) != 6):
+                raise ValueError(f"{path}: the frame at step {step} is cut short ({n} contacts announced); "
+                                 "the dump is truncated or corrupt")
             a = np.loadtxt(rows, ndmin=2) if n else np.zeros((0, 6))
             touching = np.any(a[:, 2:] != 0.0, axis=1)
             frames[step] = a[touching]

@@ -52,6 +52,25 @@ PAPER_BIN = 0.05
 COMPONENTS = ("xx", "yy", "xy")
 
 
+def check_complete(path: Path, tail: int = 1 << 22) -> None:
+    """Refuse a dump whose last frame is cut short: MDAnalysis reads such a frame without a
+    word, with atoms missing."""
+    with open(path, "rb") as f:
+        f.seek(0, 2)
+        size = f.tell()
+        f.seek(max(0, size - tail))
+        chunk = f.read()
+    start = chunk.rfind(b"ITEM: TIMESTEP\n")
+    lines = chunk[start:].split(b"\n") if start >= 0 else []
+    try:
+        n = int(lines[3])
+        complete = chunk.endswith(b"\n") and len(lines) - 1 == 9 + n and len(lines[-2].split()) == len(lines[8].split()) - 2
+    except (IndexError, ValueError):
+        complete = False
+    if not complete:
+        raise ValueError(f"{path}: the last frame is cut short; the dump is truncated or corrupt")
+
+
 def universe(run_dir: Path) -> mda.Universe:
     """The run's dump as an MDAnalysis Universe (topology from the data file).
 
@@ -60,6 +79,7 @@ def universe(run_dir: Path) -> mda.Universe:
     record is attached as ``u.granflow``."""
     run_dir = Path(run_dir)
     record = json.loads((run_dir / "params.json").read_text())
+    check_complete(run_dir / DUMP)
     u = mda.Universe(str(run_dir / build.DATA_FILE), str(run_dir / DUMP), format="LAMMPSDUMP",
                      atom_style="id type diameter density x y z", additional_columns=EXTRA_COLUMNS,
                      dt=record["params"]["dt"], to_guess=())
