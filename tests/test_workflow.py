@@ -55,3 +55,31 @@ def test_a_key_both_fixed_and_swept_is_refused():
     config["profiles"]["paper"]["runs"]["couette"][0]["fixed"]["U"] = 7
     with pytest.raises(ParamError, match="U is both fixed and swept"):
         study.runs(config)
+
+
+def test_a_failing_run_is_named_and_the_rest_goes_on(tmp_path):
+    # one run whose grains fall through the wall (k_n = 1: LAMMPS loses atoms), one good run;
+    # under --keep-going the good one finishes and the failure names its run and parameters
+    import shutil
+
+    good = {"N": 60, "L": 10, "M_w": 10, "U": 5, "t_settle": 0.5, "t_shear": 0.5}
+    config = {"profile": "keepgoing", "profiles": {"keepgoing": {
+        "runs": {"couette": [{"fixed": good, "sweep": {"k_n": [200000]}},
+                             {"fixed": dict(good, t_settle=5), "sweep": {"k_n": [1]}}]},
+        "figures": {"fig4": "couette/e0.92_P24_U5_k_n200000", "fig1": ["couette/e0.92_P24_U5_k_n200000"]}}}}
+    path = tmp_path / "keepgoing.yaml"
+    path.write_text(yaml.safe_dump(config))
+    runs = ROOT / "results" / "keepgoing" / "runs" / "couette"
+    try:
+        # the targets first: --configfile takes every argument after it
+        targets = [str((runs / name / "run.json").relative_to(ROOT)) for name in
+                   ("e0.92_P24_U5_k_n200000", "e0.92_P24_U5_k_n1")]
+        out = subprocess.run(SNAKEMAKE + targets + ["-j2", "--keep-going", "--nolock", "--configfile", str(path)],
+                             capture_output=True, text=True)
+        assert out.returncode != 0
+        assert (runs / "e0.92_P24_U5_k_n200000" / "run.json").exists()
+        assert not (runs / "e0.92_P24_U5_k_n1" / "run.json").exists()
+        log = (ROOT / "results" / "keepgoing" / "logs" / "simulate" / "couette" / "e0.92_P24_U5_k_n1.log").read_text()
+        assert "Lost atoms" in log and "e0.92_P24_U5_k_n1 failed" in log and "k_n=1.0" in log
+    finally:
+        shutil.rmtree(ROOT / "results" / "keepgoing", ignore_errors=True)

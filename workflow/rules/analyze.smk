@@ -22,7 +22,7 @@ rule analyze:
 
 rule fig4:
     input:
-        summary=f"{ROOT}/runs/{FIGURES['fig4']}/summary.json",
+        summary=[f"{ROOT}/runs/{name}/summary.json" for name in [FIGURES.get("fig4")] if name],
     output:
         f"{ROOT}/figures/fig4.png",
     log:
@@ -30,12 +30,12 @@ rule fig4:
     run:
         from granflow_wf import figures
 
-        figures.fig4_from_run(os.path.dirname(input.summary), output[0])
+        figures.fig4_from_run(os.path.dirname(input.summary[0]), output[0])
 
 
 rule fig1:
     input:
-        [f"{ROOT}/runs/{name}/run.json" for name in FIGURES["fig1"]],
+        [f"{ROOT}/runs/{name}/run.json" for name in FIGURES.get("fig1", [])],
     output:
         f"{ROOT}/figures/fig1ab.png",
     log:

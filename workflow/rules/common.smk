@@ -65,7 +65,9 @@ def all_tables():
 
 
 def all_figures():
-    names = ["fig4", "fig1ab", "fig2", "fig5", "mu_I"]
+    names = [name for key, name in (("fig4", "fig4"), ("fig1", "fig1ab")) if key in FIGURES]
+    if all_summaries():
+        names += ["fig2", "fig5", "mu_I"]
     if "fig1c" in FIGURES:
         names.append("fig1c")
     if chute_summaries():

@@ -19,7 +19,7 @@ rule analyze_stickslip:
 
 rule fig3:
     input:
-        [f"{ROOT}/runs/{name}/stickslip.json" for name in FIGURES["fig3"]],
+        [f"{ROOT}/runs/{name}/stickslip.json" for name in FIGURES.get("fig3", [])],
     output:
         f"{ROOT}/figures/fig3.png",
     log:
