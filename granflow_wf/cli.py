@@ -126,6 +126,10 @@ def main(argv: list[str] | None = None) -> int:
     except (params.ParamError, render.RenderError, engine.RunError) as err:
         print(f"granflow {args.command}: {err}", file=sys.stderr)
         return 2
+    except OSError as err:  # an unwritable or full output directory, a missing file
+        print(f"granflow {args.command}: cannot read or write {err.filename or ''}: {err.strerror or err}",
+              file=sys.stderr)
+        return 2
 
 
 if __name__ == "__main__":

@@ -65,3 +65,13 @@ def test_config_attempt_stops_the_study_and_runs_nothing(tmp_path):
 def test_keys_that_are_not_identifiers_are_refused():
     with pytest.raises(params.ParamError, match="unknown key"):
         params.Couette.parse({"U\nshell touch x": 1})
+
+
+def test_an_output_directory_that_cannot_be_made_is_a_clear_error(tmp_path):
+    blocker = tmp_path / "a_file"
+    blocker.write_text("")
+    out = subprocess.run([sys.executable, "-m", "granflow_wf.cli", "render", "couette", "--out", str(blocker / "run")],
+                         capture_output=True, text=True)
+    assert out.returncode == 2
+    assert "cannot read or write" in out.stderr and str(blocker / "run") in out.stderr
+    assert "Traceback" not in out.stderr
