@@ -75,3 +75,16 @@ def test_an_output_directory_that_cannot_be_made_is_a_clear_error(tmp_path):
     assert out.returncode == 2
     assert "cannot read or write" in out.stderr and str(blocker / "run") in out.stderr
     assert "Traceback" not in out.stderr
+
+
+@pytest.mark.parametrize("name", ["../couette", "couette/../../etc", "/etc/passwd", "couette.lmp.j2"])
+def test_a_geometry_is_a_name_from_the_registry_never_a_path(name):
+    # the template file comes from the geometry's name: only registered names are accepted
+    with pytest.raises(params.ParamError, match="unknown geometry"):
+        params.geometry_class(name)
+
+
+def test_run_names_are_safe_directory_names():
+    for cls in params.GEOMETRIES.values():
+        name = cls.parse({}).name(extra=("tangential",))
+        assert "/" not in name and ".." not in name and name.replace("_", "").replace(".", "").isalnum()

@@ -83,3 +83,15 @@ def test_a_failing_run_is_named_and_the_rest_goes_on(tmp_path):
         assert "Lost atoms" in log and "e0.92_P24_U5_k_n1 failed" in log and "k_n=1.0" in log
     finally:
         shutil.rmtree(ROOT / "results" / "keepgoing", ignore_errors=True)
+
+
+def test_a_missing_required_value_stops_snakemake_naming_it(tmp_path):
+    config = _config()
+    del config["profiles"]["paper"]["validation"]["couette"]["seeds"]
+    bad = tmp_path / "bad.yaml"
+    bad.write_text(yaml.safe_dump(config))
+    # a whole config of its own, not merged into config/config.yaml
+    out = subprocess.run(SNAKEMAKE + ["-n", "--configfile", str(bad), "--replace-workflow-config"],
+                         capture_output=True, text=True)
+    assert out.returncode != 0
+    assert "'seeds' is a required property" in out.stdout + out.stderr
