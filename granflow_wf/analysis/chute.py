@@ -121,6 +121,8 @@ def steady(run_dir: Path, t_steady: float | None = None, margin: float = 3.0) ->
     h = float(table.y[inside].max())
     bulk = (table.y > margin) & (table.y < h - margin) & (table.P_yy > 0)
     ratio = table.P_xy[bulk] / table.P_yy[bulk]
+    # the force balance bin by bin, with the profiles' block errors
+    z = (table.P_xy - tan * table.P_yy)[bulk] / np.hypot(table.P_xy_err, tan * table.P_yy_err)[bulk]
     final = s[s.t > end - T_FINAL]
     # the final state against each threshold: moving (V_x), and shearing rather than sliding
     # on the wall as a block (surface against base)
@@ -135,6 +137,7 @@ def steady(run_dir: Path, t_steady: float | None = None, margin: float = 3.0) ->
                wall_Pxy_over_Pyy=[float(x) for x in wall_ratio], surface=h,
                bulk_Pxy_over_Pyy=float(ratio.mean()) if len(ratio) else None,
                bulk_Pxy_over_Pyy_spread=float(ratio.std()) if len(ratio) > 1 else None, bulk_margin=margin,
+               bulk_balance_max_abs_z=float(np.abs(z).max()) if len(z) else None, bulk_bins=int(bulk.sum()),
                n_frames=int(prof.n_frames))
     flowing = table.V_x.notna() & (table.y > 0.5) & (table.y < h)
     if out["flowing"] and flowing.sum() > 5:
@@ -148,9 +151,10 @@ def steady(run_dir: Path, t_steady: float | None = None, margin: float = 3.0) ->
 
 
 def is_steady_run(p: dict) -> bool:
-    """A run that holds its final angle for at least half of it is a steady-flow run (a quick
-    ramp from a flowing start may precede); otherwise it is a ramp that measures an angle."""
-    return p["theta"] == p["theta_end"] or p["t_run"] - p["t_hold"] - p["t_ramp"] >= 0.5 * p["t_run"]
+    """A fixed-angle run: the angle never changes, or changes quickly (in under a quarter of
+    the run) from a flowing start to the angle it then holds. Otherwise it is a ramp that
+    measures an angle as it goes."""
+    return p["theta"] == p["theta_end"] or p["t_ramp"] < 0.25 * p["t_run"]
 
 
 def write(run_dir: Path) -> dict:
@@ -176,8 +180,14 @@ def _bracket(group: pd.DataFrame, key: str, what: str, e: float) -> dict:
     every = [b for v in THRESHOLDS for b in bounds(f"{v:g}") if math.isfinite(b)]
     value = 0.5 * (lo + hi)
     error = 0.5 * (max(every) - min(every)) if every else math.nan
+    going = group[[m[f"{V_C:g}"] for m in group[key]]].sort_values("theta")
     detail = (f"stops at {', '.join(f'{t:g}' for t in sorted(group[[not m[f'{V_C:g}'] for m in group[key]]].theta))}; "
-              f"goes on at {', '.join(f'{t:g}' for t in sorted(group[[m[f'{V_C:g}'] for m in group[key]]].theta))}")
+              f"goes on at {', '.join(f'{t:g}' for t in going.theta)}")
+    if len(going):
+        # is the slowest flow still dying out? its V_x and the trend of V_x over the second half
+        r = going.iloc[0]
+        detail += (f"; at {r.theta:g}: V_x = {r.Vx_final:.2f}, dV_x/dt = {r.Vx_slope:+.4f} ± {r.Vx_slope_err:.4f} "
+                   f"(gd)^1/2 per (d/g)^1/2")
     return dict(quantity="theta_r", e=e, route=f"chute, fixed angles, {what}", value=value, error=error,
                 n=len(group), detail=detail)
 
