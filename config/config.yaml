@@ -31,7 +31,7 @@ profiles:
         # slides uniformly over the top layer instead (the second block, drawn in grey in Fig. 3).
         - fixed: {N: 750, L: 30, d_w: 2, e: 0.82, P_ext: 21, k_sp: 20, t_settle: 20, t_shear: 200, t_pre: 20}
           sweep:
-            U_sp: [0.45, 1, 2, 3.5, 5, 10]
+            U_sp: [0.45, 0.6, 0.8, 1, 2, 3.5, 5, 10]
             U_pre: [10]
         - fixed: {N: 750, L: 30, d_w: 2, e: 0.82, P_ext: 21, k_sp: 20, t_settle: 20, t_shear: 200}
           sweep:
