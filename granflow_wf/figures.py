@@ -109,7 +109,7 @@ def snapshots(frames: list[dict], path: Path) -> None:
         ax.set_ylim(-f["d"].max(), height)
         ax.set_aspect("equal")
         ax.set_xticks([])
-        ax.set_title(f"({letter}) {f['title']}", fontsize=9)
+        ax.set_title(textwrap.fill(f"({letter}) {f['title']}", 50), fontsize=9)
     fig.colorbar(coll, ax=axes.tolist(), label=r"$v_x / U$ (chute: $v_x / v_{max}$)", shrink=0.6)
     atomic.savefig(fig, path, dpi=130)
     plt.close(fig)
@@ -285,18 +285,20 @@ def stickslip_transition(table: pd.DataFrame, path: Path) -> None:
     plt.close(fig)
 
 
-def chute_profiles(run_dirs: list[Path], path: Path) -> None:
-    """Steady chute flow at fixed angles: V_x against height with Bagnold's form, the packing
-    fraction, and P_xy/P_yy against tan(theta) (the force balance in the bulk)."""
+def chute_profiles(run_dirs: list[Path], path: Path, angles=(12, 15, 18, 21, 24), e: float = 0.92) -> None:
+    """Chute flow at fixed angles (the default wall, one e): V_x against height with Bagnold's
+    form, the packing fraction, and P_xy/P_yy against tan(theta) (the force balance in the bulk)."""
     steady = []
     for d in run_dirs:
-        d = Path(d)
-        if (d / "chute_profiles.csv").exists():
-            steady.append((json.loads((d / "chute.json").read_text()), pd.read_csv(d / "chute_profiles.csv")))
+        s = json.loads((Path(d) / "chute.json").read_text())
+        if "moving" in s and s["e"] == e and s["theta"] in angles and abs(s["wall_gap"] - 0.5) < 1e-9:
+            steady.append((s, pd.read_csv(Path(d) / "chute_profiles.csv")))
     fig, (ax_v, ax_n, ax_r) = plt.subplots(1, 3, figsize=(12, 5), sharey=True)
-    for k, (s, t) in enumerate(sorted(steady, key=lambda x: (x[0]["e"], x[0]["theta"]))):
+    for k, (s, t) in enumerate(sorted(steady, key=lambda x: x[0]["theta"])):
         c = f"C{k}"
-        label = rf"e = {s['e']:g}, $\theta$ = {s['theta']:g}°" + ("" if s["flowing"] else " (stopped)")
+        trend = s["Vx_slope"] / s["Vx_slope_err"] if s["Vx_slope_err"] else 0.0
+        state = "stopped" if not s["flowing"] else ("accelerating" if trend > 3 and s["Vx_slope"] > 0.01 else "steady")
+        label = rf"$\theta$ = {s['theta']:g}° ({state}; bulk max |z| = {s['bulk_balance_max_abs_z']:.1f})"
         ok = t.V_x.notna()
         ax_v.plot(t.V_x[ok], t.y[ok], color=c, lw=1.2, label=label)
         if "V_bagnold" in t:
@@ -305,12 +307,15 @@ def chute_profiles(run_dirs: list[Path], path: Path) -> None:
         bulk = (t.y > s["bulk_margin"]) & (t.y < s["surface"] - s["bulk_margin"]) & (t.P_yy > 0)
         ax_r.plot((t.P_xy / t.P_yy)[bulk], t.y[bulk], color=c, lw=1)
         ax_r.axvline(s["tan_theta"], color=c, ls=":", lw=1)
+    if steady:
+        ax_v.set_ylim(-1, max(st["surface"] for st, _ in steady) + 6)
     ax_v.set_xlabel(r"$V_x$ [$(gd)^{1/2}$] (dashed: Bagnold, $v_s - a(h-y)^{3/2}$)")
     ax_v.set_ylabel(r"$y$ [$d$] above the wall")
     ax_n.set_xlabel(r"$\nu$")
     ax_r.set_xlabel(r"$P_{xy}/P_{yy}$ in the bulk (dotted: tan $\theta$)")
     ax_v.legend(fontsize=7)
-    fig.suptitle("Steady chute flow: exact stress profiles against the force balance P_xy/P_yy = tan(theta)", fontsize=9)
+    fig.suptitle(f"Chute flow at fixed angles, e = {e:g}, d_w = 2 wall (gaps 0.5 d): profiles over the second half of "
+                 "each run; the exact stress profiles against the force balance P_xy/P_yy = tan(theta)", fontsize=9)
     fig.tight_layout()
     atomic.savefig(fig, path, dpi=130)
     plt.close(fig)

@@ -161,6 +161,7 @@ def write(run_dir: Path) -> dict:
     run_dir = Path(run_dir)
     if not is_steady_run(load_params(run_dir)["params"]):
         out = ramp(run_dir)
+        (run_dir / "chute_profiles.csv").unlink(missing_ok=True)  # a ramp has no steady profiles
     else:
         out, table = steady(run_dir)
         atomic.to_csv(table, run_dir / "chute_profiles.csv")
@@ -181,8 +182,11 @@ def _bracket(group: pd.DataFrame, key: str, what: str, e: float) -> dict:
     value = 0.5 * (lo + hi)
     error = 0.5 * (max(every) - min(every)) if every else math.nan
     going = group[[m[f"{V_C:g}"] for m in group[key]]].sort_values("theta")
-    detail = (f"stops at {', '.join(f'{t:g}' for t in sorted(group[[not m[f'{V_C:g}'] for m in group[key]]].theta))}; "
-              f"goes on at {', '.join(f'{t:g}' for t in going.theta)}")
+    stops = sorted(group[[not m[f"{V_C:g}"] for m in group[key]]].theta)
+    detail = (f"stops at {', '.join(f'{t:g}' for t in stops) or 'none'}; "
+              f"goes on at {', '.join(f'{t:g}' for t in going.theta) or 'none'}")
+    if not stops:
+        detail = f"below {going.theta.min():g} degrees (the lowest tried): " + detail
     if len(going):
         # is the slowest flow still dying out? its V_x and the trend of V_x over the second half
         r = going.iloc[0]
