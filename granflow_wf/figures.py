@@ -265,21 +265,26 @@ def _protocol(run_dir: Path) -> str:
 
 
 def stickslip_transition(table: pd.DataFrame, path: Path) -> None:
-    """Stick-slip amplitude against U_sp: the slips' mean force drop, and the spread of f
-    relative to its mean, which needs no threshold."""
-    fig, (ax_a, ax_b) = plt.subplots(2, 1, figsize=(6.5, 6), sharex=True)
-    for pre, t in table.groupby("U_pre"):
+    """Stick-slip against the stage velocity: (a) the fraction of the time the wall stands
+    still, (b) the mean force drop of f's falls (filled: falls that follow a stick), (c) the
+    spread of f relative to its mean, which needs no threshold."""
+    fig, (ax_s, ax_a, ax_b) = plt.subplots(3, 1, figsize=(6.5, 8), sharex=True)
+    for k, (pre, t) in enumerate(table.groupby("U_pre")):
         label = "from the settled crystal" if pre == 0 else f"pre-sheared at U = {pre:g}"
-        t = t.sort_values("U_sp")
-        ax_a.errorbar(t.U_sp, t.force_drop_mean.fillna(0), yerr=t.force_drop_std.fillna(0), marker="o", capsize=3,
-                      label=label)
-        ax_b.plot(t.U_sp, t.f_relative_std, marker="o", label=label)
-    ax_a.set_ylabel("mean force drop per slip [mg/d]\n(0: no slips)")
+        t, c = t.sort_values("U_sp"), f"C{k}"
+        ax_s.plot(t.U_sp, t.stuck_fraction, marker="o", color=c, label=label)
+        ax_a.errorbar(t.U_sp, t.force_drop_mean.fillna(0), yerr=t.force_drop_std.fillna(0), color=c, capsize=3, lw=1)
+        sticks = t.n_slips_after_stick > 0
+        ax_a.plot(t.U_sp[sticks], t.force_drop_mean[sticks], "o", color=c)
+        ax_a.plot(t.U_sp[~sticks], t.force_drop_mean.fillna(0)[~sticks], "o", mfc="white", color=c)
+        ax_b.plot(t.U_sp, t.f_relative_std, marker="o", color=c, label=label)
+    ax_s.set_ylabel("time fraction the wall\nis stuck (V < 0.1 U_sp)")
+    ax_a.set_ylabel("mean force drop [mg/d]\n(filled: after a stick)")
     ax_b.set_ylabel(r"std($f$) / mean($f$)")
     ax_b.set_xlabel(r"$U_{sp}$ [$(gd)^{1/2}$]")
     ax_b.set_xscale("log")
-    ax_a.legend(fontsize=8)
-    fig.suptitle("Stick-slip amplitude against the stage velocity (error bars: spread over the slips)", fontsize=9)
+    ax_s.legend(fontsize=8)
+    fig.suptitle("Stick-slip against the stage velocity (error bars: spread over the falls of f)", fontsize=9)
     fig.tight_layout()
     atomic.savefig(fig, path, dpi=130)
     plt.close(fig)
