@@ -8,11 +8,12 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-COLUMNS = ["step", "t", "x1", "y1", "vx1", "vy1", "w1", "x2", "y2", "vx2", "vy2", "w2", "fx1", "fy1"]
+from . import wall
 
 
 def read(run_dir: Path) -> pd.DataFrame:
-    return pd.read_csv(Path(run_dir) / "collision.dat", sep=r"\s+", comment="#", names=COLUMNS)
+    """The samples, columns named from the series header: step, t, x1, y1, vx1, ..., fx1, fy1."""
+    return wall.read(run_dir, "collision.dat")
 
 
 def contact(samples: pd.DataFrame, contact_distance: float, g: float = 0.0) -> dict:

@@ -1,8 +1,9 @@
-"""The top-wall time series (wall.dat): shear stress, normal stress, wall spacing, displacement.
+"""Time series written by the decks and the reference engine, read by their header.
 
-Each line is a window mean written by either engine; columns as in the Couette deck:
-P_xy on the top wall, P_xy on the bottom wall, P_yy on the top wall (contact force per length),
-h (spacing of the wall centre lines), X_w (top-wall displacement), V_w (its y velocity).
+``wall.dat`` (the cells): P_xy on the top wall, P_xy on the bottom wall, P_yy on the top wall
+(contact force per length), h (spacing of the wall centre lines), X_w (top-wall displacement),
+V_w (its y velocity), and for stick-slip f and x_stage. ``chute.dat`` and ``collision.dat`` are
+read the same way. Each line is a window mean (a sample, for collisions).
 """
 from __future__ import annotations
 
