@@ -281,7 +281,6 @@ class Walls(Params):
     def wall_spacing(self) -> float:
         return self.L / self.n_wall
 
-
     def derived(self) -> dict[str, Any]:
         out = super().derived()
         out.update(

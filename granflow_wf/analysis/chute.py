@@ -33,7 +33,7 @@ from scipy.optimize import curve_fit
 from .. import atomic
 from ..render import load_params
 from . import stats, wall
-from .profiles import CouetteProfiles, universe
+from .profiles import CouetteProfiles, frame_steps, universe
 
 FILE = "chute.dat"
 #: flow thresholds on V_x, (gd)^1/2; the middle one is the headline value
@@ -110,8 +110,7 @@ def steady(run_dir: Path, t_steady: float | None = None, margin: float = 3.0) ->
     tan = math.tan(math.radians(p["theta_end"]))
     wall_ratio = stats.mean_sem((late.Pxy_bottom / late.Pyy_bottom).to_numpy())
     u = universe(run_dir)
-    steps = np.array([ts.data["step"] for ts in u.trajectory])
-    start = int(np.searchsorted(steps * p["dt"], t0))
+    start = int(np.searchsorted(frame_steps(u) * p["dt"], t0))
     prof = CouetteProfiles(u).run(start=start)
     r = prof.results
     table = pd.DataFrame({k: r[k] for k in ("y", "nu", "nu_err", "V_x", "V_x_err", "P_xx", "P_yy", "P_yy_err",
@@ -173,16 +172,18 @@ def _bracket(group: pd.DataFrame, key: str, what: str, e: float) -> dict:
     """theta_r from fixed angles: between the highest angle that stops and the lowest that keeps
     going, at v_c = 0.1; the uncertainty is half that gap, widened to the bracket's spread over
     the thresholds. Angles that contradict each other (a stop above a flow) widen it too."""
+    def split(v):  # the runs that go on, and the angles that stop, at threshold v
+        on = group[[m[f"{v:g}"] for m in group[key]]]
+        return on.sort_values("theta"), sorted(group[[not m[f"{v:g}"] for m in group[key]]].theta)
+
     def bounds(v):
-        going = group[[m[v] for m in group[key]]].theta
-        stopped = group[[not m[v] for m in group[key]]].theta
-        return (stopped.max() if len(stopped) else math.nan, going.min() if len(going) else math.nan)
-    lo, hi = bounds(f"{V_C:g}")
-    every = [b for v in THRESHOLDS for b in bounds(f"{v:g}") if math.isfinite(b)]
+        on, stopped = split(v)
+        return (max(stopped) if stopped else math.nan, on.theta.min() if len(on) else math.nan)
+    lo, hi = bounds(V_C)
+    every = [b for v in THRESHOLDS for b in bounds(v) if math.isfinite(b)]
     value = 0.5 * (lo + hi)
     error = 0.5 * (max(every) - min(every)) if every else math.nan
-    going = group[[m[f"{V_C:g}"] for m in group[key]]].sort_values("theta")
-    stops = sorted(group[[not m[f"{V_C:g}"] for m in group[key]]].theta)
+    going, stops = split(V_C)
     detail = (f"stops at {', '.join(f'{t:g}' for t in stops) or 'none'}; "
               f"goes on at {', '.join(f'{t:g}' for t in going.theta) or 'none'}")
     if not stops:
@@ -208,8 +209,8 @@ def angles_table(chute_runs: list[Path], couette_summaries: list[Path]) -> pd.Da
     ``_bracket``. Stress route: tan theta_r = P_xy/P_yy at the Couette
     phase boundary, from every run that has one, with its error."""
     rows = []
-    ramps = [json.loads((Path(r) / "chute.json").read_text()) for r in chute_runs]
-    ramps = [r for r in ramps if "kind" in r]
+    summaries = [json.loads((Path(r) / "chute.json").read_text()) for r in chute_runs]
+    ramps = [r for r in summaries if "kind" in r]
     for (kind, e), group in pd.DataFrame(ramps).groupby(["kind", "e"]) if ramps else []:
         criteria = [("angles", "the surface moves" if kind == "theta_m" else "motion ceases")]
         if kind == "theta_m":
@@ -223,8 +224,7 @@ def angles_table(chute_runs: list[Path], couette_summaries: list[Path]) -> pd.Da
                              detail="; ".join(f"{r.rate:+.3g} deg/(d/g)^1/2: {getattr(r, key)[f'{V_C:g}']:.2f}"
                                               for r in group.itertuples()),
                              paper=PAPER[(kind, e)][0], paper_error=PAPER[(kind, e)][1]))
-    fixed = [json.loads((Path(r) / "chute.json").read_text()) for r in chute_runs]
-    fixed = pd.DataFrame([r for r in fixed if "moving" in r])
+    fixed = pd.DataFrame([r for r in summaries if "moving" in r])
     for (e, d_w, gap), group in fixed.groupby(["e", "d_w", "wall_gap"]) if not fixed.empty else []:
         for what, key in (("motion ceases", "moving"), ("shear ceases", "shearing")):
             row = _bracket(group, key, f"{what}; wall d_w = {d_w:g}, gaps {gap:.2g} d", e)

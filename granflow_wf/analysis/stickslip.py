@@ -50,7 +50,7 @@ def wall_velocity(s: pd.DataFrame) -> np.ndarray:
 def events(s: pd.DataFrame, U_sp: float, min_drop: float = MIN_DROP) -> pd.DataFrame:
     """One row per slip: peak of f, the following trough, and what the wall did in between;
     and the wall's slowest speed in the loading before the peak."""
-    f = s.f.to_numpy()
+    f, h = s.f.to_numpy(), s.h.to_numpy()
     v = wall_velocity(s)
     scale = min_drop * max(abs(f.mean()), 1e-12)
     peaks, _ = find_peaks(f, prominence=scale)
@@ -64,7 +64,6 @@ def events(s: pd.DataFrame, U_sp: float, min_drop: float = MIN_DROP) -> pd.DataF
             continue
         v_min = float(np.abs(v[loading_start:p + 1]).min())
         loading_start = trough
-        h = s.h.to_numpy()
         h_top = h[p:trough + 1].max()
         rows.append(dict(
             t_peak=s.t[p], t_trough=s.t[trough], f_peak=f[p], f_trough=f[trough], force_drop=f[p] - f[trough],
