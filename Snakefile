@@ -8,6 +8,10 @@ include: "workflow/rules/analyze.smk"
 include: "workflow/rules/stickslip.smk"
 include: "workflow/rules/chute.smk"
 include: "workflow/rules/validation.smk"
+include: "workflow/rules/summary.smk"
+
+
+report: "workflow/report/workflow.rst"
 
 
 rule all:
@@ -16,6 +20,7 @@ rule all:
         all_figures(),
         all_tables(),
         all_validation(),
+        rules.summary.output,
     default_target: True
 
 

@@ -60,6 +60,11 @@ profiles:
             e: [0.92, 0.82]
             theta_end: [10, 12, 14, 16, 18]
             wall_gap: [0.75]
+    # the MPI check: a cell ten times wider (7,500 grains) on 1 and on 2 ranks, the same rule
+    mpi_check:
+      fixed: {N: 7500, L: 300, d_w: 2, e: 0.92, P_ext: 24, U: 10, t_settle: 20, t_shear: 40, t_dump: 1}
+      ranks: [1, 2]
+      t_steady: 15
     figures:
       fig4: couette/e0.92_P24_U33.5
       fig1: [couette/e0.92_P24_U5, couette/e0.92_P24_U33.5]
@@ -92,6 +97,10 @@ profiles:
           sweep:
             e: [0.92]
             theta_end: [5, 20]
+    mpi_check:
+      fixed: {N: 150, L: 15, d_w: 2, t_settle: 2, t_shear: 3, t_dump: 0.05, t_restart: 1}
+      ranks: [1, 2]
+      t_steady: 1
     figures:
       fig4: couette/e0.92_P24_U10
       fig1: [couette/e0.92_P24_U5, couette/e0.92_P24_U10]

@@ -22,7 +22,8 @@ def _render(args) -> int:
 
 
 def _run(args) -> int:
-    result = engine.run(Path(args.run_dir), screen=not args.quiet, engine=args.engine)
+    result = engine.run(Path(args.run_dir), screen=not args.quiet, engine=args.engine,
+                        packing=Path(args.packing) if args.packing else None, ranks=args.ranks, mpi=args.mpi)
     print(f"finished {args.run_dir}: {result['steps']} steps, {result['steps_per_second']:.0f} steps/s")
     return 0
 
@@ -104,6 +105,10 @@ def parser() -> argparse.ArgumentParser:
     x.add_argument("--engine", choices=engine.ENGINES, default="lammps",
                    help="lammps (default), or reference: the pure-Python DEM with the paper's Gear "
                         "integrator, on the same run directory (progress in reference.log)")
+    x.add_argument("--packing", metavar="PACKING_DIR",
+                   help="start from this finished settle-only run (the same fields, drive off) instead of settling")
+    x.add_argument("--ranks", type=int, default=1, help="MPI ranks for LAMMPS (default 1: in this process)")
+    x.add_argument("--mpi", default="mpiexec", help="the MPI launcher used when ranks > 1 (e.g. srun on SLURM)")
     x.set_defaults(func=_run)
 
     a = sub.add_parser("analyze", help="reduce a finished Couette run to profiles.csv and summary.json",

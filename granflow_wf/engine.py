@@ -17,7 +17,12 @@ from __future__ import annotations
 
 import ctypes
 import hashlib
+import json
 import os
+import shlex
+import shutil
+import subprocess
+import sys
 import time
 from contextlib import contextmanager
 from importlib import metadata
@@ -169,14 +174,45 @@ def _rewind_outputs(run_dir: Path, step: int) -> None:
 
 
 ENGINES = ("lammps", "reference")
+#: the state a settle-only run leaves: every run that shares the packing starts from it
+PACKING_STATE = "final.restart"
 
 
-def run(run_dir: Path, screen: bool = True, engine: str = "lammps") -> dict:
+def _start_from_packing(run_dir: Path, packing: Path, record: dict) -> tuple[str, int]:
+    """Begin a run where its shared settled packing ended: its final restart and its series
+    become the run's, as if the run had settled itself and been resumed after the settling."""
+    from .params import geometry_class
+
+    packing = Path(packing).resolve()
+    if not is_done(packing):
+        raise RunError(run_dir, f"the packing {packing} has not finished: run it first (granflow run {packing})",
+                       record.get("params"))
+    theirs = load_params(packing)
+    mine = json.loads(json.dumps(geometry_class(record["geometry"])(**record["params"]).packing().as_dict()))
+    if theirs["geometry"] != record["geometry"] or theirs["params"] != mine:
+        differ = sorted(k for k in mine if theirs["params"].get(k) != mine[k])
+        raise RunError(run_dir, f"{packing} is not this run's packing: {', '.join(differ) or 'geometry'} differ",
+                       record.get("params"))
+    shutil.copyfile(packing / PACKING_STATE, run_dir / RESTARTS[0])
+    for name in SERIES:
+        if (packing / name).exists():
+            shutil.copyfile(packing / name, run_dir / name)
+    step = restart_step(run_dir / RESTARTS[0])
+    if step is None:
+        raise RunError(run_dir, f"LAMMPS cannot read {packing / PACKING_STATE}", record.get("params"))
+    return RESTARTS[0], step
+
+
+def run(run_dir: Path, screen: bool = True, engine: str = "lammps", packing: Path | None = None,
+        ranks: int = 1, mpi: str = "mpiexec") -> dict:
     """Run ``run_dir/in.lammps`` with LAMMPS, or the same run directory on the reference DEM;
     write ``run.json`` (timings) when it finishes. A LAMMPS run that was interrupted continues
-    from its last restart file."""
+    from its last restart file; a fresh one starts from ``packing``, a finished settle-only run
+    of the same fields, if one is given. ``ranks`` > 1 runs LAMMPS under ``mpi -n ranks``."""
     if engine not in ENGINES:
         raise RunError(run_dir, f"unknown engine {engine!r}: choose one of {', '.join(ENGINES)}")
+    if not isinstance(ranks, int) or ranks < 1:
+        raise RunError(run_dir, f"ranks = {ranks!r} is not allowed: ranks must be a whole number ≥ 1")
     run_dir = Path(run_dir).resolve()
     if engine == "reference":
         from . import reference
@@ -191,33 +227,98 @@ def run(run_dir: Path, screen: bool = True, engine: str = "lammps") -> dict:
     record = load_params(run_dir)
     (run_dir / DONE).unlink(missing_ok=True)
     resume = resume_point(run_dir)
-    screen_args = [] if screen else ["-screen", "none"]
+    started_from = None
     if resume is None:
         # a fresh start: restart files from here on belong to this deck
         for name in RESTARTS:
             (run_dir / name).unlink(missing_ok=True)
+        if packing is not None:
+            started_from = resume = _start_from_packing(run_dir, packing, record)
         atomic.write_text(run_dir / DECK_HASH, deck_hash(run_dir) + "\n")
-        args, deck = ["-log", str(run_dir / LOG), "-nocite"] + screen_args, DECK
+    screen_args = [] if screen else ["-screen", "none"]
+    if resume is None:
+        args, deck, before = ["-log", str(run_dir / LOG), "-nocite"] + screen_args, DECK, []
     else:
         # the restart file's name is one of ours, never user text
         _rewind_outputs(run_dir, resume[1])
         args, deck = ["-log", "none", "-nocite", "-var", "restart", resume[0]] + screen_args, RESUME_DECK
-    lmp = lammps_module().lammps(cmdargs=args)
+        how = "starting from the settled packing" if started_from else "resuming from"
+        before = [f"log {LOG} append", f'print "granflow: {how} {resume[0]} at step {resume[1]}"']
     start = time.perf_counter()
     try:
-        with _inside(run_dir):
-            if resume is not None:
-                lmp.command(f"log {LOG} append")
-                lmp.command(f'print "granflow: resuming from {resume[0]} at step {resume[1]}"')
-            lmp.file(deck)
-            steps = lmp.extract_global("ntimestep")
+        steps = _execute(run_dir, args, before, deck) if ranks == 1 else _execute_mpi(run_dir, args, before, deck,
+                                                                                       ranks, mpi)
     except Exception as err:  # the lammps module raises its own exception with LAMMPS's text
         raise RunError(run_dir, str(err).strip(), record.get("params")) from err
-    finally:
-        lmp.close()
     wall = time.perf_counter() - start
     first = resume[1] if resume else 0
-    result = dict(engine="lammps", steps=int(steps), wall_seconds=wall, steps_per_second=(steps - first) / wall,
-                  resumed_from=dict(file=resume[0], step=resume[1]) if resume else None)
+    result = dict(engine="lammps", ranks=ranks, steps=int(steps), wall_seconds=wall,
+                  steps_per_second=(steps - first) / wall,
+                  resumed_from=dict(file=resume[0], step=resume[1]) if resume and not started_from else None,
+                  packing=dict(dir=str(Path(packing).resolve()), step=started_from[1]) if started_from else None)
     atomic.write_json(run_dir / DONE, result)
     return result
+
+
+def _execute(run_dir: Path, args: list[str], before: list[str], deck: str) -> int:
+    """Run the deck in this process (on every rank, under MPI); the last step."""
+    lmp = lammps_module().lammps(cmdargs=args)
+    try:
+        with _inside(run_dir):
+            lmp.commands_list(before)
+            lmp.file(deck)
+            return int(lmp.extract_global("ntimestep"))
+    finally:
+        lmp.close()
+
+
+_STEPS_LINE = "granflow-mpi: last step "
+_ERROR_LINE = "granflow-mpi: error: "
+
+
+def _execute_mpi(run_dir: Path, args: list[str], before: list[str], deck: str, ranks: int, mpi: str) -> int:
+    """Run the deck under ``mpi -n ranks`` with this module's ``__main__`` on every rank. The
+    LAMMPS output passes through to ours; the last step and any error come back as tagged lines."""
+    launcher = shlex.split(mpi)
+    if not launcher or shutil.which(launcher[0]) is None and not (Path(sys.executable).parent / launcher[0]).exists():
+        raise RuntimeError(f"ranks = {ranks} needs the MPI launcher {mpi!r}, which is not on PATH "
+                           "(the mpich wheel of the lammps[mpi] extra installs mpiexec)")
+    if shutil.which(launcher[0]) is None:
+        launcher[0] = str(Path(sys.executable).parent / launcher[0])
+    job = json.dumps(dict(run_dir=str(run_dir), args=args, before=before, deck=deck))
+    cmd = [*launcher, "-n", str(ranks), sys.executable, "-m", "granflow_wf.engine", job]
+    steps, error = None, None
+    # one core a rank: Snakemake sets OMP_NUM_THREADS to the job's threads (= ranks)
+    env = {**os.environ, "OMP_NUM_THREADS": "1"}
+    with subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, env=env) as proc:
+        for line in proc.stdout:
+            if line.startswith(_STEPS_LINE):
+                steps = int(line[len(_STEPS_LINE):])
+            elif line.startswith(_ERROR_LINE):
+                error = line[len(_ERROR_LINE):].strip()
+            else:
+                print(line, end="", flush=True)
+    if proc.returncode != 0 or steps is None:
+        raise RuntimeError(error or f"{' '.join(cmd[:3])} exited with status {proc.returncode}")
+    return steps
+
+
+def _mpi_rank_main(job: str) -> int:
+    """One MPI rank of :func:`_execute_mpi`: LAMMPS splits the work over MPI_COMM_WORLD."""
+    job = json.loads(job)
+    probe = lammps_module().lammps(cmdargs=["-log", "none", "-screen", "none", "-nocite"])
+    rank = probe.extract_setting("world_rank")
+    probe.close()
+    try:
+        steps = _execute(Path(job["run_dir"]), job["args"], job["before"], job["deck"])
+    except Exception as err:
+        if rank == 0:
+            print(f"{_ERROR_LINE}{str(err).strip()}", flush=True)
+        return 1
+    if rank == 0:
+        print(f"{_STEPS_LINE}{steps}", flush=True)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(_mpi_rank_main(sys.argv[1]))

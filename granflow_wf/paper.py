@@ -1,9 +1,25 @@
 """The numbers that Thompson & Grest (1991) report, to compare ours with (SPEC.md's table).
-Not inputs of the model: granflow_wf.model holds those."""
+Not inputs of the model: granflow_wf.model holds those.
+
+Uncertainties are the paper's where it states one. Where it writes "about" or none at all, the
+uncertainty is half a unit of the last digit it quotes, the least it can mean.
+"""
 
 #: static yield angle from the chute, degrees (32.0 +- 0.5, independent of e)
 THETA_M = 32.0
+THETA_M_ERR = 0.5
+#: angle of repose from chute flow (motion ceases), degrees, for each e
+THETA_R_CHUTE = {0.92: (14.0, 1.0), 0.82: (15.0, 1.0)}
 #: angle of repose from the stress at the Couette phase boundary, e = 0.92, degrees ("about 15")
 THETA_R_STRESS = 15.0
+THETA_R_STRESS_ERR = 0.5
+#: critical shear rate at the phase boundary of the Fig. 4 system, (g/d)^1/2 ("about 1.7")
+GAMMA_C = 1.7
+GAMMA_C_ERR = 0.05
+#: layers that flow over the compact static assembly in steady Couette flow
+FLOWING_LAYERS = (6, 12)
+#: the restitution the paper quotes for each of its gamma_n, (g/d)^1/2 (two digits)
+RESTITUTION = {33.5: 0.92, 80.5: 0.82}
+RESTITUTION_ERR = 0.005
 #: the local normal stresses of the flow curves of Fig. 5, mg/d
 FIG5_P_YY = (31.0, 26.0, 16.0)

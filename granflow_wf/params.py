@@ -12,6 +12,8 @@ from __future__ import annotations
 
 import dataclasses
 import difflib
+import hashlib
+import json
 import math
 import re
 from dataclasses import dataclass, field
@@ -55,6 +57,11 @@ class Params:
     geometry: ClassVar[str] = ""
     #: the fields whose values name a run directory, in order
     name_keys: ClassVar[tuple[str, ...]] = ()
+    #: the fields that act only after the settling, with their values in a settle-only run:
+    #: runs that differ in these alone start from one shared settled packing
+    PROTOCOL: ClassVar[dict[str, Any]] = {}
+    #: the fields that name a shared packing
+    packing_keys: ClassVar[tuple[str, ...]] = ()
 
     e: float = _f(0.92, "coefficient of restitution e = e_n = e_s", lo=0.0, hi=1.0, lo_open=True, hi_open=True)
     k_n: float = _f(model.K_N, "normal stiffness k_n", lo=0.0, lo_open=True, unit="mg/d")
@@ -153,12 +160,27 @@ class Params:
     def name(self, extra: tuple[str, ...] = ()) -> str:
         """A run directory name built from the parameters, e.g. e0.92_P24_U33.5; ``extra``
         adds keys that a sweep varies beyond the geometry's usual ones."""
-        short = {"P_ext": "P", "theta": "th", "U_sp": "Usp"}
         keys = list(self.name_keys) + [k for k in extra if k not in self.name_keys]
-        return "_".join(f"{short.get(k, k)}{_fmt(getattr(self, k))}" for k in keys)
+        return "_".join(f"{SHORT_KEYS.get(k, k)}{_fmt(getattr(self, k))}" for k in keys)
 
     def as_dict(self) -> dict[str, Any]:
         return dataclasses.asdict(self)
+
+    def packing(self) -> "Params":
+        """The settle-only run whose final state this run starts from: the same fields, with
+        the drive switched off."""
+        return self.replace(**self.PROTOCOL)
+
+    def packing_name(self) -> str:
+        """A readable name, plus a hash of every field, so that two packings never share one."""
+        p = self.packing()
+        digest = hashlib.sha256(json.dumps(p.as_dict(), sort_keys=True).encode()).hexdigest()[:8]
+        keys = [k for k in self.name_keys if k not in self.PROTOCOL] + list(self.packing_keys)
+        return "_".join([f"{SHORT_KEYS.get(k, k)}{_fmt(getattr(p, k))}" for k in keys] + [digest])
+
+
+#: how a run's name abbreviates a key
+SHORT_KEYS = {"P_ext": "P", "theta": "th", "U_sp": "Usp"}
 
 
 def _fmt(value) -> str:
@@ -287,7 +309,9 @@ class Walls(Params):
             wall_gap=self.wall_spacing - self.d_w,
             n_wall=self.n_wall,
             wall_spacing=self.wall_spacing,
-            settle_steps=self.steps(self.t_settle) if self.t_settle > 0 else 0,
+            # whole windows of the series, so that a run started from a shared settled
+            # packing continues the packing's series without a broken window
+            settle_steps=self.steps(self.t_sample) * round(self.t_settle / self.t_sample),
             sample_steps=self.steps(self.t_sample),
             dump_steps=self.steps(self.t_dump),
             # whole windows of the time series between restarts, so that a resumed run
@@ -329,6 +353,8 @@ class Couette(Cell):
 
     geometry: ClassVar[str] = "couette"
     name_keys: ClassVar[tuple[str, ...]] = ("e", "P_ext", "U")
+    PROTOCOL: ClassVar[dict[str, Any]] = {"U": 0.0, "t_shear": 0.0}
+    packing_keys: ClassVar[tuple[str, ...]] = ("d_w", "N")
 
     U: float = _f(10.0, "velocity of the top wall along x", lo=0.0, unit="(gd)^1/2")
 
@@ -342,6 +368,9 @@ class StickSlip(Cell):
 
     geometry: ClassVar[str] = "stickslip"
     name_keys: ClassVar[tuple[str, ...]] = ("e", "P_ext", "U_sp")
+    # the spring holds the wall while the packing settles, so k_sp is not protocol
+    PROTOCOL: ClassVar[dict[str, Any]] = {"U_sp": 0.0, "U_pre": 0.0, "t_pre": 0.0, "t_shear": 0.0}
+    packing_keys: ClassVar[tuple[str, ...]] = ("d_w", "N")
 
     e: float = _f(0.82, "coefficient of restitution e = e_n = e_s", lo=0.0, hi=1.0, lo_open=True, hi_open=True)
     P_ext: float = _f(21.0, "load per unit length on the top wall", lo=0.0, lo_open=True, unit="mg/d")
@@ -391,13 +420,16 @@ class Chute(Walls):
 
     geometry: ClassVar[str] = "chute"
     name_keys: ClassVar[tuple[str, ...]] = ("e", "d_w", "theta", "theta_end")
+    # gravity is vertical until the settling ends, whatever the angles
+    PROTOCOL: ClassVar[dict[str, Any]] = {"theta": 0.0, "theta_end": 0.0, "t_hold": 0.0, "t_ramp": 0.0, "t_run": 0.0}
+    packing_keys: ClassVar[tuple[str, ...]] = ("N",)
 
     theta: float = _f(15.0, "incline angle during the hold", lo=0.0, hi=90.0, hi_open=True, unit="degrees")
     theta_end: float = _f(15.0, "incline angle at the end of the ramp", lo=0.0, hi=90.0, hi_open=True,
                           unit="degrees")
     t_hold: float = _f(0.0, "time at theta before the ramp", lo=0.0, unit="(d/g)^1/2")
     t_ramp: float = _f(0.0, "duration of the ramp from theta to theta_end", lo=0.0, unit="(d/g)^1/2")
-    t_run: float = _f(100.0, "time after the settling: hold, ramp and what follows", lo=0.0, lo_open=True,
+    t_run: float = _f(100.0, "time after the settling: hold, ramp and what follows (0: settle only)", lo=0.0,
                       unit="(d/g)^1/2")
 
     def __post_init__(self):
@@ -414,7 +446,7 @@ class Chute(Walls):
         hold = self.steps(self.t_hold) if self.t_hold > 0 else 0
         ramp = self.steps(self.t_ramp) if self.t_ramp > 0 else 0
         # the clock of the angle, in whole steps as the deck reads them (v_t = step dt)
-        out.update(run_steps=self.steps(self.t_run), t_tilt0=settle * self.dt, t_ramp0=(settle + hold) * self.dt,
+        out.update(run_steps=self.steps(self.t_run) if self.t_run > 0 else 0, t_tilt0=settle * self.dt, t_ramp0=(settle + hold) * self.dt,
                    t_ramp1=(settle + hold + ramp) * self.dt,
                    ramp_rate=(self.theta_end - self.theta) / (ramp * self.dt) if ramp else 0.0)
         return out

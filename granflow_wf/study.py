@@ -27,10 +27,10 @@ def _parse(cls, settings: dict, where: str) -> Params:
         raise ParamError(f"config {where}: {err}") from None
 
 
-def runs(config: dict) -> dict[str, Params]:
-    """``{"couette/e0.92_P24_U10": Couette(...), ...}`` for the config's profile."""
+def _expand(config: dict):
+    """Every run of the profile as (key, params, block), in the config's order."""
     profile, spec = _profile(config)
-    out: dict[str, Params] = {}
+    seen: set[str] = set()
     for geometry, blocks in (spec.get("runs") or {}).items():
         cls = geometry_class(geometry)
         # a geometry holds one block of fixed settings and sweeps, or a list of them
@@ -43,11 +43,31 @@ def runs(config: dict) -> dict[str, Params]:
             for combo in itertools.product(*(sweep[k] for k in keys)):
                 p = _parse(cls, {**fixed, **dict(zip(keys, combo))}, f"profile {profile!r}, {geometry}")
                 key = f"{geometry}/{p.name(extra=keys)}"
-                if key in out:
+                if key in seen:
                     raise ParamError(f"config profile {profile!r}, {geometry}: two runs are both named {key}; "
                                      "sweep the key that tells them apart, so that it joins the name")
-                out[key] = p
-    return out
+                seen.add(key)
+                yield key, p, g
+
+
+def runs(config: dict) -> dict[str, Params]:
+    """``{"couette/e0.92_P24_U10": Couette(...), ...}`` for the config's profile."""
+    return {key: p for key, p, _ in _expand(config)}
+
+
+def ranks(config: dict) -> dict[str, int]:
+    """The MPI ranks of each run: its block's ``ranks``, 1 by default."""
+    return {key: int(block.get("ranks", 1)) for key, _, block in _expand(config)}
+
+
+def packing_key(p: Params) -> str:
+    return f"{p.geometry}/{p.packing_name()}"
+
+
+def packings(runs: dict[str, Params]) -> dict[str, Params]:
+    """The settled packings the runs share, each a settle-only run done once: runs that differ
+    only in what happens after the settling (U, the stage, the angles) start from the same one."""
+    return {packing_key(p): p.packing() for p in runs.values()}
 
 
 def validation(config: dict) -> dict[str, dict]:
@@ -62,6 +82,20 @@ def validation(config: dict) -> dict[str, dict]:
                                    for s in v["seeds"]},
                              t_steady=float(v["t_steady"]), errors=v["errors"], base=base)
     return out
+
+
+def mpi_check(config: dict) -> dict:
+    """The state point run once for each number of MPI ranks, from one shared packing, to show
+    that the ranks change the trajectory but not the statistics: ``{"runs": {key: params},
+    "ranks": {key: n}, "t_steady": ..., "base": params}`` (empty runs if the profile has none)."""
+    profile, spec = _profile(config)
+    check = spec.get("mpi_check")
+    if not check:
+        return dict(runs={}, ranks={}, t_steady=0.0, base=None)
+    geometry = check.get("geometry", "couette")
+    base = _parse(geometry_class(geometry), check.get("fixed") or {}, f"profile {profile!r}, mpi_check")
+    keys = {f"{geometry}/{base.name(extra=('N', 'L'))}_ranks{n}": n for n in check["ranks"]}
+    return dict(runs={k: base for k in keys}, ranks=keys, t_steady=float(check["t_steady"]), base=base)
 
 
 def figures(config: dict) -> dict:

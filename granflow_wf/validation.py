@@ -6,6 +6,7 @@ with their errors, so that a person can read where the engines agree and by how 
 """
 from __future__ import annotations
 
+import json
 from concurrent.futures import ProcessPoolExecutor
 from multiprocessing import get_context
 from pathlib import Path
@@ -90,11 +91,20 @@ def _combine(per_run: list[tuple], errors: str):
 
 def compare_couette(p: Couette, dirs: dict[str, list[Path]], t_steady: float, bin_width: float = 1.0,
                     errors: str = "seeds") -> tuple[pd.DataFrame, dict]:
-    """One row per quantity: each engine's mean over its runs with its standard error, and the
-    difference in combined errors. Also returns each engine's combined profiles."""
+    """One row per quantity: the mean of each of the two sets of runs (the engines, or the
+    numbers of MPI ranks; ``dirs`` in that order) with its standard error, and the difference in
+    combined errors. Also returns each set's combined profiles."""
     means = {k: [run_means(p, d, t_steady, bin_width) for d in ds] for k, ds in dirs.items()}
     comb = {k: {q: _combine([m[q] for m in ms], errors) for q in ms[0]} for k, ms in means.items()}
-    a, b = comb["lammps"], comb["reference"]
+    (la, a), (lb, b) = comb.items()
+
+    def _row(name, x, y):
+        x, y = (float(x[0]), float(x[1])), (float(y[0]), float(y[1]))
+        diff = x[0] - y[0]
+        sigma = float(np.hypot(x[1], y[1]))
+        return {"quantity": name, la: x[0], f"{la}_err": x[1], lb: y[0], f"{lb}_err": y[1], "difference": diff,
+                "sigmas": abs(diff) / sigma if sigma > 0 else np.inf, "agree": stats.agree(x[0], x[1], y[0], y[1], K_SIGMA)}
+
     rows = [_row(q, a[q], b[q]) for q in WALL_QUANTITIES]
     y = a["y"][0]
     # bins that hold grains in both engines
@@ -118,13 +128,21 @@ def report(spec: dict, run_dirs: list[str], table_path: str) -> None:
     figures.validation_profiles(comb, table_path.with_name(table_path.stem + "_profiles.png"), title)
 
 
-def _row(name, a, b):
-    a, b = (float(a[0]), float(a[1])), (float(b[0]), float(b[1]))
-    diff = a[0] - b[0]
-    sigma = float(np.hypot(a[1], b[1]))
-    return dict(quantity=name, lammps=a[0], lammps_err=a[1], reference=b[0], reference_err=b[1],
-                difference=diff, sigmas=abs(diff) / sigma if sigma > 0 else np.inf,
-                agree=stats.agree(a[0], a[1], b[0], b[1], K_SIGMA))
+def ranks_report(check: dict, run_dirs: list[str], table_path: str) -> None:
+    """The MPI check: the same run (one shared packing) on 1 rank and on more, compared as
+    statistics, since the ranks change the order of the force sums and so the trajectory."""
+    by_ranks = {n: [Path(d) for d in run_dirs if Path(d).name.endswith(f"_ranks{n}")] for n in sorted(set(check["ranks"].values()))}
+    labels = {n: f"ranks{n}" for n in by_ranks}
+    (n1, d1), (n2, d2) = list(by_ranks.items())[:2]
+    table, _ = compare_couette(check["base"], {labels[n1]: d1, labels[n2]: d2}, check["t_steady"], errors="blocks")
+    p = check["base"]
+    speeds = {n: json.loads((d[0] / "run.json").read_text())["steps_per_second"] for n, d in by_ranks.items()}
+    title = (f"Couette cell on {n1} and {n2} MPI ranks, the same packing: N = {p.N}, L = {p.L:g}, U = {p.U:g}, "
+             f"P_ext = {p.P_ext:g}, e = {p.e:g}; {p.t_shear - check['t_steady']:g} (d/g)^1/2 of steady shear, "
+             f"errors from blocks. Speed: " + ", ".join(f"{n} rank(s) {v:,.0f} steps/s" for n, v in speeds.items()))
+    table_path = Path(table_path)
+    atomic.write_text(table_path, markdown(table, title, (labels[n1], labels[n2])))
+    atomic.to_csv(table, table_path.with_suffix(".csv"))
 
 
 def collision_outcome(settings: dict, engine_name: str, out: Path) -> dict:
@@ -188,10 +206,11 @@ def collisions_report(out: Path, table_path: Path) -> None:
     atomic.write_text(Path(table_path), "\n".join(lines) + "\n")
 
 
-def markdown(table: pd.DataFrame, title: str) -> str:
-    lines = [f"# {title}", "", "| quantity | LAMMPS | reference | difference / combined error | agree (3σ) |",
+def markdown(table: pd.DataFrame, title: str, labels: tuple[str, str] = engine.ENGINES) -> str:
+    a, b = labels
+    lines = [f"# {title}", "", f"| quantity | {a} | {b} | difference / combined error | agree (3σ) |",
              "|---|---|---|---|---|"]
-    for r in table.itertuples():
-        lines.append(f"| {r.quantity} | {r.lammps:.4g} ± {r.lammps_err:.2g} | {r.reference:.4g} ± {r.reference_err:.2g} "
-                     f"| {r.sigmas:.2f} | {'yes' if r.agree else 'NO'} |")
+    for r in table.to_dict("records"):
+        lines.append(f"| {r['quantity']} | {r[a]:.4g} ± {r[f'{a}_err']:.2g} | {r[b]:.4g} ± {r[f'{b}_err']:.2g} "
+                     f"| {r['sigmas']:.2f} | {'yes' if r['agree'] else 'NO'} |")
     return "\n".join(lines) + "\n"

@@ -27,10 +27,14 @@ def test_dry_run_shows_render_simulate_chains(profile):
     out = subprocess.run(SNAKEMAKE + ["-n", "--forceall", "--config", f"profile={profile}"],
                          capture_output=True, text=True)
     assert out.returncode == 0, out.stderr
-    n_runs = len(study.runs(dict(_config(), profile=profile)))
-    for rule in ("render", "simulate", "simulate_validation", "validation_report"):
+    config = dict(_config(), profile=profile)
+    runs = {**study.runs(config), **study.mpi_check(config)["runs"]}
+    for rule in ("render", "simulate", "simulate_validation", "validation_report", "mpi_check", "summary"):
         assert f"rule {rule}:" in out.stdout
-    assert out.stdout.count("rule simulate:") == n_runs
+    # every run, and once each settled packing that the runs share
+    packings = study.packings(runs)
+    assert len(packings) < len(runs)
+    assert out.stdout.count("rule simulate:") == len(runs) + len(packings)
 
 
 def test_bad_value_in_config_names_the_key():
@@ -79,8 +83,10 @@ def test_a_failing_run_is_named_and_the_rest_goes_on(tmp_path):
         assert out.returncode != 0
         assert (runs / "e0.92_P24_U5_k_n200000" / "run.json").exists()
         assert not (runs / "e0.92_P24_U5_k_n1" / "run.json").exists()
-        log = (ROOT / "results" / "keepgoing" / "logs" / "simulate" / "couette" / "e0.92_P24_U5_k_n1.log").read_text()
-        assert "Lost atoms" in log and "e0.92_P24_U5_k_n1 failed" in log and "k_n=1.0" in log
+        # the atoms are lost while the run's packing settles: that job fails, naming itself
+        bad = study.runs(config)["couette/e0.92_P24_U5_k_n1"]
+        log = (ROOT / "results" / "keepgoing" / "logs" / "simulate" / "packings" / f"{study.packing_key(bad)}.log").read_text()
+        assert "Lost atoms" in log and f"{bad.packing_name()} failed" in log and "k_n=1.0" in log
     finally:
         shutil.rmtree(ROOT / "results" / "keepgoing", ignore_errors=True)
 

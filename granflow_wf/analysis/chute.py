@@ -30,7 +30,7 @@ import numpy as np
 import pandas as pd
 from scipy.optimize import curve_fit
 
-from .. import atomic
+from .. import atomic, paper
 from ..render import load_params
 from . import stats, wall
 from .profiles import CouetteProfiles, frame_steps, universe
@@ -197,8 +197,8 @@ def _bracket(group: pd.DataFrame, key: str, what: str, e: float) -> dict:
                 n=len(group), detail=detail)
 
 
-PAPER = {("theta_m", 0.92): (32.0, 0.5), ("theta_m", 0.82): (32.0, 0.5),
-         ("theta_r", 0.92): (14.0, 1.0), ("theta_r", 0.82): (15.0, 1.0)}
+PAPER = {**{("theta_m", e): (paper.THETA_M, paper.THETA_M_ERR) for e in paper.THETA_R_CHUTE},
+         **{("theta_r", e): v for e, v in paper.THETA_R_CHUTE.items()}}
 
 
 def angles_table(chute_runs: list[Path], couette_summaries: list[Path]) -> pd.DataFrame:
@@ -237,7 +237,8 @@ def angles_table(chute_runs: list[Path], couette_summaries: list[Path]) -> pd.Da
         p = load_params(Path(path).parent)["params"]
         rows.append(dict(quantity="theta_r", e=p["e"], route=f"stress at the Couette boundary, U = {p['U']:g}, "
                          f"P_ext = {p['P_ext']:g}", value=th["value"], error=th["error"], n=1, detail=Path(path).parent.name,
-                         paper=15.0 if p["e"] == 0.92 else None, paper_error=None))
+                         paper=paper.THETA_R_STRESS if p["e"] == 0.92 else None,
+                         paper_error=paper.THETA_R_STRESS_ERR if p["e"] == 0.92 else None))
     t = pd.DataFrame(rows)
     if not t.empty:
         diff = (t.value - t.paper).abs()

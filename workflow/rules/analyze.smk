@@ -24,7 +24,7 @@ rule fig4:
     input:
         summary=[f"{ROOT}/runs/{name}/summary.json" for name in [FIGURES.get("fig4")] if name],
     output:
-        f"{ROOT}/figures/fig4.png",
+        report(f"{ROOT}/figures/fig4.png", caption="../report/fig4.rst", category="1. Couette"),
     log:
         f"{ROOT}/logs/figures/fig4.log",
     run:
@@ -37,7 +37,7 @@ rule fig1:
     input:
         [f"{ROOT}/runs/{name}/run.json" for name in FIGURES.get("fig1", [])],
     output:
-        f"{ROOT}/figures/fig1ab.png",
+        report(f"{ROOT}/figures/fig1ab.png", caption="../report/fig1ab.rst", category="1. Couette"),
     log:
         f"{ROOT}/logs/figures/fig1ab.log",
     run:
@@ -50,8 +50,8 @@ rule stress_curves:
     input:
         all_summaries,
     output:
-        table=f"{ROOT}/tables/stress_vs_U.csv",
-        flow=f"{ROOT}/tables/flow_curves.csv",
+        table=report(f"{ROOT}/tables/stress_vs_U.csv", caption="../report/stress_vs_U.rst", category="5. Tables"),
+        flow=report(f"{ROOT}/tables/flow_curves.csv", caption="../report/flow_curves.rst", category="5. Tables"),
         points=f"{ROOT}/tables/mu_I_points.csv",
         summary=f"{ROOT}/tables/rheology.json",
     log:
@@ -66,9 +66,9 @@ rule stress_figures:
     input:
         rules.stress_curves.output,
     output:
-        fig2=f"{ROOT}/figures/fig2.png",
-        fig5=f"{ROOT}/figures/fig5.png",
-        mu_I=f"{ROOT}/figures/mu_I.png",
+        fig2=report(f"{ROOT}/figures/fig2.png", caption="../report/fig2.rst", category="1. Couette"),
+        fig5=report(f"{ROOT}/figures/fig5.png", caption="../report/fig5.rst", category="1. Couette"),
+        mu_I=report(f"{ROOT}/figures/mu_I.png", caption="../report/mu_I.rst", category="1. Couette"),
     log:
         f"{ROOT}/logs/figures/stress_curves.log",
     run:

@@ -22,21 +22,22 @@ rule angles:
         chute=chute_summaries,
         couette=angle_couette_summaries,
     output:
-        f"{ROOT}/tables/angles.csv",
+        report(f"{ROOT}/tables/angles.csv", caption="../report/angles.rst", category="5. Tables"),
     log:
         f"{ROOT}/logs/tables/angles.log",
     run:
+        from granflow_wf import atomic
         from granflow_wf.analysis import chute
 
         runs = [os.path.dirname(f) for f in input.chute]
-        chute.angles_table(runs, list(input.couette)).to_csv(output[0], index=False)
+        atomic.to_csv(chute.angles_table(runs, list(input.couette)), output[0])
 
 
 rule fig1c:
     input:
         [f"{ROOT}/runs/{name}/chute.json" for name in FIGURES.get("fig1c", [])],
     output:
-        f"{ROOT}/figures/fig1c.png",
+        report(f"{ROOT}/figures/fig1c.png", caption="../report/fig1c.rst", category="3. Chute"),
     log:
         f"{ROOT}/logs/figures/fig1c.log",
     run:
@@ -49,7 +50,7 @@ rule chute_profiles:
     input:
         chute_summaries,
     output:
-        f"{ROOT}/figures/chute_profiles.png",
+        report(f"{ROOT}/figures/chute_profiles.png", caption="../report/chute_profiles.rst", category="3. Chute"),
     log:
         f"{ROOT}/logs/figures/chute_profiles.log",
     run:

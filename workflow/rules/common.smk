@@ -8,14 +8,20 @@ from granflow_wf import render, study
 
 
 validate(config, "../schemas/config.schema.yaml")
-RUNS = study.runs(config)
+# the runs of the study, plus the MPI check: one state point run on 1 and on 2 ranks
+MPI_CHECK = study.mpi_check(config)
+RUNS = {**study.runs(config), **MPI_CHECK["runs"]}
+RANKS = {**study.ranks(config), **MPI_CHECK["ranks"]}
+# one settled packing per set of fields that runs share before their drive starts
+PACKINGS = study.packings(RUNS)
 VALIDATION = study.validation(config)
 FIGURES = study.figures(config)
-# the paper profile writes to results/, any other beside it, so that profiles never share a run
-ROOT = "results" if config["profile"] == "paper" else f"results/{config['profile']}"
+# each profile writes to its own directory, so that profiles never share a run
+ROOT = f"results/{config['profile']}"
 
 
 wildcard_constraints:
+    kind="runs|packings",
     geometry="[a-z]+",
     name="[A-Za-z0-9_.+-]+",
     engine="lammps|reference",
@@ -26,7 +32,24 @@ def template_files(wildcards):
 
 
 def run_params(wildcards):
-    return RUNS[f"{wildcards.geometry}/{wildcards.name}"]
+    return (RUNS if wildcards.kind == "runs" else PACKINGS)[f"{wildcards.geometry}/{wildcards.name}"]
+
+
+def run_derived(wildcards):
+    """What the deck is rendered from besides the fields: a change in granflow_wf's model or
+    derived values renders the run again (Snakemake compares a rule's params between runs)."""
+    return run_params(wildcards).derived()
+
+
+def run_packing(wildcards):
+    """A run starts from its shared settled packing; a packing settles from its own data file."""
+    if wildcards.kind == "packings":
+        return []
+    return [f"{ROOT}/packings/{study.packing_key(run_params(wildcards))}/run.json"]
+
+
+def run_ranks(wildcards):
+    return RANKS.get(f"{wildcards.geometry}/{wildcards.name}", 1) if wildcards.kind == "runs" else 1
 
 
 def validation_params(wildcards):
@@ -43,7 +66,9 @@ def validation_runs(wildcards):
 
 
 def all_summaries(wildcards=None):
-    return [f"{ROOT}/runs/{key}/summary.json" for key in RUNS if key.startswith("couette/")]
+    """The Couette runs of the paper's figures and tables (not the MPI check's)."""
+    return [f"{ROOT}/runs/{key}/summary.json" for key in RUNS
+            if key.startswith("couette/") and key not in MPI_CHECK["runs"]]
 
 
 def stickslip_summaries(wildcards=None):
@@ -57,7 +82,7 @@ def chute_summaries(wildcards=None):
 def angle_couette_summaries(wildcards=None):
     """The stress route to theta_r: the Couette runs at the Fig. 4 shear (U = 33.5), both e."""
     return [f"{ROOT}/runs/{key}/summary.json" for key, p in RUNS.items()
-            if key.startswith("couette/") and p.U == 33.5 and p.P_ext == 24]
+            if key.startswith("couette/") and key not in MPI_CHECK["runs"] and p.U == 33.5 and p.P_ext == 24]
 
 
 def all_tables():
@@ -80,4 +105,5 @@ def all_figures():
 
 
 def all_validation():
-    return [f"{ROOT}/validation/{geometry}.md" for geometry in VALIDATION] + [f"{ROOT}/validation/collisions.md"]
+    mpi = [f"{ROOT}/validation/mpi.md"] if MPI_CHECK["runs"] else []
+    return [f"{ROOT}/validation/{geometry}.md" for geometry in VALIDATION] + [f"{ROOT}/validation/collisions.md"] + mpi

@@ -1,4 +1,6 @@
-# One chain a run: render (params -> deck) -> simulate (deck -> raw outputs).
+# One chain a run: render (params -> deck) -> simulate (deck -> raw outputs). A settled packing
+# (kind "packings") is a run of the same chain with the drive off; the runs that share it start
+# from its final state (kind "runs").
 
 
 rule render:
@@ -6,12 +8,13 @@ rule render:
         # a changed template renders the run again
         templates=template_files,
     output:
-        deck=f"{ROOT}/runs/{{geometry}}/{{name}}/in.lammps",
-        params=f"{ROOT}/runs/{{geometry}}/{{name}}/params.json",
+        deck=f"{ROOT}/{{kind}}/{{geometry}}/{{name}}/in.lammps",
+        params=f"{ROOT}/{{kind}}/{{geometry}}/{{name}}/params.json",
     params:
         run=run_params,
+        derived=run_derived,
     log:
-        f"{ROOT}/logs/render/{{geometry}}/{{name}}.log",
+        f"{ROOT}/logs/render/{{kind}}/{{geometry}}/{{name}}.log",
     run:
         from granflow_wf import render
 
@@ -20,17 +23,25 @@ rule render:
 
 rule simulate:
     input:
-        deck=f"{ROOT}/runs/{{geometry}}/{{name}}/in.lammps",
+        deck=f"{ROOT}/{{kind}}/{{geometry}}/{{name}}/in.lammps",
+        packing=run_packing,
     output:
-        done=f"{ROOT}/runs/{{geometry}}/{{name}}/run.json",
+        done=f"{ROOT}/{{kind}}/{{geometry}}/{{name}}/run.json",
     params:
         # the interpreter that runs Snakemake has granflow installed: no PATH needed
         python=sys.executable,
+        packing=lambda wildcards, input: f"--packing {os.path.dirname(input.packing[0])}" if input.packing else "",
     log:
-        f"{ROOT}/logs/simulate/{{geometry}}/{{name}}.log",
-    threads: 1
+        f"{ROOT}/logs/simulate/{{kind}}/{{geometry}}/{{name}}.log",
+    # an MPI run holds one core a rank
+    threads: run_ranks
+    resources:
+        # MPI ranks (the SLURM executor plugin's name), and the launcher: srun on a cluster
+        tasks=run_ranks,
+        mpi="mpiexec",
     conda:
         "../envs/granflow.yaml"
     shell:
         # LAMMPS runs in its own process; its progress lines go to the log
-        "'{params.python}' -m granflow_wf.cli run $(dirname {input.deck}) > {log} 2>&1"
+        "'{params.python}' -m granflow_wf.cli run $(dirname {input.deck}) {params.packing}"
+        " --ranks {resources.tasks} --mpi '{resources.mpi}' > {log} 2>&1"

@@ -21,7 +21,7 @@ rule fig3:
     input:
         [f"{ROOT}/runs/{name}/stickslip.json" for name in FIGURES.get("fig3", [])],
     output:
-        f"{ROOT}/figures/fig3.png",
+        report(f"{ROOT}/figures/fig3.png", caption="../report/fig3.rst", category="2. Stick-slip"),
     log:
         f"{ROOT}/logs/figures/fig3.log",
     run:
@@ -35,8 +35,8 @@ rule stickslip_transition:
     input:
         stickslip_summaries,
     output:
-        table=f"{ROOT}/tables/stickslip_transition.csv",
-        figure=f"{ROOT}/figures/stickslip_transition.png",
+        table=report(f"{ROOT}/tables/stickslip_transition.csv", caption="../report/stickslip_transition_table.rst", category="5. Tables"),
+        figure=report(f"{ROOT}/figures/stickslip_transition.png", caption="../report/stickslip_transition.rst", category="2. Stick-slip"),
     log:
         f"{ROOT}/logs/tables/stickslip_transition.log",
     run:

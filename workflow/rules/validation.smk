@@ -40,8 +40,8 @@ rule validation_report:
         validation_runs,
     output:
         table=f"{ROOT}/validation/{{geometry}}.md",
-        csv=f"{ROOT}/validation/{{geometry}}.csv",
-        figure=f"{ROOT}/validation/{{geometry}}_profiles.png",
+        csv=report(f"{ROOT}/validation/{{geometry}}.csv", caption="../report/validation_table.rst", category="4. Validation"),
+        figure=report(f"{ROOT}/validation/{{geometry}}_profiles.png", caption="../report/validation_profiles.rst", category="4. Validation"),
     params:
         spec=lambda wc: VALIDATION[wc.geometry],
     log:
@@ -55,10 +55,24 @@ rule validation_report:
 rule validation_collisions:
     output:
         table=f"{ROOT}/validation/collisions.md",
-        csv=f"{ROOT}/validation/collisions.csv",
+        csv=report(f"{ROOT}/validation/collisions.csv", caption="../report/collisions.rst", category="4. Validation"),
     log:
         f"{ROOT}/logs/validation/collisions.log",
     run:
         from granflow_wf import validation
 
         validation.collisions_report(f"{ROOT}/validation/runs/collisions", output.table)
+
+
+rule mpi_check:
+    input:
+        [f"{ROOT}/runs/{key}/summary.json" for key in MPI_CHECK["runs"]],
+    output:
+        table=f"{ROOT}/validation/mpi.md",
+        csv=report(f"{ROOT}/validation/mpi.csv", caption="../report/mpi.rst", category="4. Validation"),
+    log:
+        f"{ROOT}/logs/validation/mpi.log",
+    run:
+        from granflow_wf import validation
+
+        validation.ranks_report(MPI_CHECK, [os.path.dirname(f) for f in input], output.table)

@@ -19,6 +19,10 @@ $defs:
           type: array
           minItems: 1
           items: {type: [number, string]}
+      ranks:
+        description: MPI ranks of each of the block's runs (the simulate rule's `tasks` resource)
+        type: integer
+        minimum: 1
   settings:
     type: object
     propertyNames: {pattern: "^[A-Za-z_][A-Za-z0-9_]*$"}
@@ -62,6 +66,19 @@ properties:
               minItems: 1
               items: {type: string}
               description: the steady chute run(s) whose snapshots make Fig. 1c
+        mpi_check:
+          description: one Couette state point run on each number of MPI ranks, compared as statistics
+          type: object
+          additionalProperties: false
+          required: [fixed, ranks, t_steady]
+          properties:
+            fixed: {$ref: "#/$defs/settings"}
+            ranks:
+              type: array
+              minItems: 2
+              maxItems: 2
+              items: {type: integer, minimum: 1}
+            t_steady: {type: number, minimum: 0}
         validation:
           type: object
           propertyNames: {enum: [couette]}

@@ -1,0 +1,207 @@
+"""The study against the paper: each of its numbers (SPEC.md's table) next to ours, with a verdict.
+
+Reads what the other reductions wrote (the tables, the validation of the collisions, the
+Fig. 4 run and the Fig. 3 run) and writes ``summary.md`` and ``summary.csv``. A number agrees
+when ours lies within the paper's stated uncertainty or within ours, whichever is larger; the
+distance in combined standard errors is given beside it. The paper's qualitative statements get
+a test that is spelled out in the row. Nothing is left out because it disagrees: a missing
+result is written as such.
+"""
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import asdict, dataclass
+from pathlib import Path
+
+import pandas as pd
+
+from .. import atomic, paper
+from .rheology import FLOWING_CURVE_POINT
+
+AGREES, DISAGREES, MISSING = "agrees", "disagrees", "no result"
+
+
+@dataclass
+class Row:
+    what: str
+    paper: str
+    ours: str
+    verdict: str
+    test: str
+
+
+def _pm(value, error, digits=2) -> str:
+    if value is None or not math.isfinite(value):
+        return "—"
+    if error is None or not math.isfinite(error) or error == 0:
+        return f"{value:.{digits}f}"
+    return f"{value:.{digits}f} ± {error:.{digits}f}"
+
+
+def _measured(summary: dict, key: str) -> tuple[float, float]:
+    """A boundary number and its error; nan where the run has none (e.g. no phase boundary)."""
+    v = summary.get(key) or {}
+    value, error = v.get("value"), v.get("error")
+    return (math.nan if value is None else float(value)), (math.nan if error is None else float(error))
+
+
+def compare(what: str, value, error, ref: float, ref_err: float, digits=2, note: str = "") -> Row:
+    """A number against the paper's: agrees within max(paper's uncertainty, ours)."""
+    paper_text = f"{ref:.{digits}f} ± {ref_err:.{digits}f}"
+    if value is None or not math.isfinite(value):
+        return Row(what, paper_text, note or "—", MISSING, "")
+    error = error if error is not None and math.isfinite(error) else 0.0
+    diff = abs(value - ref)
+    sigma = math.hypot(error, ref_err)
+    verdict = AGREES if diff <= max(error, ref_err) else DISAGREES
+    test = f"|Δ| = {diff:.{digits}f} = {diff / sigma:.1f} σ" if sigma > 0 else f"|Δ| = {diff:.{digits}f}"
+    return Row(what, paper_text, _pm(value, error, digits) + (f" ({note})" if note else ""), verdict, test)
+
+
+def statement(what: str, paper_text: str, ours: str, holds: bool | None, test: str) -> Row:
+    verdict = MISSING if holds is None else (AGREES if holds else DISAGREES)
+    return Row(what, paper_text, ours, verdict, test)
+
+
+def _restitution(collisions: pd.DataFrame) -> list[Row]:
+    rows = []
+    head_on = collisions[(collisions.target == "grain") & (collisions.case == "head-on") & (collisions.dt == "paper dt")]
+    for gamma_n, e in paper.RESTITUTION.items():
+        r = head_on[head_on.e == e]
+        value = float(r.e_lammps.iloc[0]) if len(r) else None
+        rows.append(compare(f"restitution of γ_n = {gamma_n:g}, head-on (LAMMPS, paper's dt)", value, None, e,
+                            paper.RESTITUTION_ERR, digits=3))
+    return rows
+
+
+def _couette(fig4: dict, stress: pd.DataFrame, rheology: dict, flow: pd.DataFrame) -> list[Row]:
+    rows = [compare("critical shear rate γ̇_c, Fig. 4 system ((g/d)^1/2)", *_measured(fig4, "gamma_c"),
+                    paper.GAMMA_C, paper.GAMMA_C_ERR)]
+    layers, layers_err = _measured(fig4, "flowing_layers")
+    lo, hi = paper.FLOWING_LAYERS
+    rows.append(statement("flowing layers over the static assembly, Fig. 4 system", f"{lo}–{hi}",
+                          _pm(layers, layers_err, 1),
+                          None if not math.isfinite(layers) else lo - layers_err <= layers <= hi + layers_err,
+                          f"inside {lo}–{hi}"))
+    # dilatancy: the wall spacing of the two states of Figs. 1(a, b), U = 5 and 33.5, "increases rapidly"
+    for (e, P), c in stress[stress.d_w == 2].groupby(["e", "P_ext"]):
+        c = c.drop_duplicates("U").set_index("U")
+        if not {5.0, 33.5} <= set(c.index):
+            continue
+        rise = c.h[33.5] - c.h[5.0]
+        err = math.hypot(c.h_err[33.5], c.h_err[5.0])
+        rows.append(statement(f"dilatancy: h grows with U, Figs. 1(a, b) (e = {e:g}, P_ext = {P:g})",
+                              "increases rapidly with U", f"h(33.5) − h(5) = {rise:+.2f} ± {err:.2f} d "
+                              f"(h(5) = {c.h[5.0]:.2f} d)", rise > 3 * err, "h(33.5) − h(5) > 3σ"))
+    for c in rheology["curves"]:
+        where = f"e = {c['e']:g}, P_ext = {c['P_ext']:g}"
+        change, change_err = c["relative_change"], c["relative_change_err"]
+        rows.append(statement(f"Fig. 2: P_xy flat at large U ({where})", "flat (no γ̇² growth)",
+                              f"{change:+.3f} ± {change_err:.3f} from U = {c['U_lo']:g} to {c['U_hi']:g} "
+                              f"(γ̇² would give {c['bagnold_change']:+.1f})",
+                              abs(change) <= 2 * change_err, "relative change within 2σ of 0"))
+        rows.append(statement(f"Fig. 2: drastic drop at small U ({where})", "drastic drop",
+                              f"P_xy(U = {c['U_min']:g}) / plateau = {c['drop_ratio']:.3f} ± {c['drop_ratio_err']:.3f}",
+                              c["drop_ratio"] + 2 * c["drop_ratio_err"] < 0.5, "below half of the plateau by > 2σ"))
+    # the critical shear rate grows with P_ext and falls with e, at the Fig. 4 shear
+    at = stress[(stress.U == stress.U.max()) & (stress.d_w == 2)].set_index(["e", "P_ext"])
+    for label, a, b in ((f"γ̇_c grows with P_ext (e = 0.92, P_ext 12 → 24)", (0.92, 12.0), (0.92, 24.0)),
+                        (f"γ̇_c falls with e (P_ext = 24, e 0.82 → 0.92)", (0.82, 24.0), (0.92, 24.0))):
+        if a in at.index and b in at.index:
+            ra, rb = at.loc[[a]].iloc[0], at.loc[[b]].iloc[0]
+            d, s = rb.gamma_c - ra.gamma_c, math.hypot(rb.gamma_c_err, ra.gamma_c_err)
+            want = d > 0 if "grows" in label else d < 0
+            rows.append(statement(label + f", U = {stress.U.max():g}", "yes",
+                                  f"{_pm(ra.gamma_c, ra.gamma_c_err)} → {_pm(rb.gamma_c, rb.gamma_c_err)}",
+                                  None if not math.isfinite(d) else bool(want and abs(d) > 2 * s),
+                                  "the change has the paper's sign and exceeds 2σ"))
+    (pxx, pxx_err), (pyy, pyy_err) = _measured(fig4, "P_xx_b"), _measured(fig4, "P_yy_b")
+    resolved = math.isfinite(pxx) and math.isfinite(pxx_err) and pxx_err < abs(pxx)
+    rows.append(statement("P_xx enhanced at the phase boundary (Fig. 4c)", "enhanced",
+                          f"P_xx = {_pm(pxx, pxx_err, 1)}, P_yy = {_pm(pyy, pyy_err, 1)} mg/d",
+                          pxx > pyy if resolved else None,
+                          "P_xx > P_yy at the boundary; no result when P_xx's error exceeds it"))
+    for target, c in flow.groupby("P_yy_target"):
+        static, flowing = c[c.gamma_dot < FLOWING_CURVE_POINT], c[c.gamma_dot >= FLOWING_CURVE_POINT]
+        ours = (f"{len(static)} static points, |γ̇| ≤ {static.gamma_dot.abs().max():.2f}; {len(flowing)} flowing, "
+                f"γ̇ ≥ {flowing.gamma_dot.min():.2f}" if len(static) and len(flowing) else
+                f"{len(static)} static and {len(flowing)} flowing points")
+        rows.append(statement(f"Fig. 5: at P_yy = {target:g}, γ̇ jumps from γ̇_c to 0", "a discontinuous jump", ours,
+                              bool(len(static) and len(flowing)
+                                   and flowing.gamma_dot.min() > 3 * static.gamma_dot.abs().max()),
+                              "static and flowing points, and the slowest flowing γ̇ > 3 × the fastest static |γ̇|"))
+    fit = rheology.get("mu_I_fit")
+    if fit and "mu_s" in fit:
+        rows.append(compare("μ(I) fit: μ_s against tan θ_r (beyond the paper)", fit["mu_s"], fit["mu_s_err"],
+                            fit["tan_theta_r_paper"], math.tan(math.radians(paper.THETA_R_STRESS + paper.THETA_R_STRESS_ERR))
+                            - fit["tan_theta_r_paper"], digits=3))
+    return rows
+
+
+def _stickslip(s: dict) -> list[Row]:
+    rise, collapse = s["rise"], s["collapse"]
+    holds = (s["n_slips"] >= 3 and s["n_slips_after_stick"] == s["n_slips"] and rise["mean"] is not None
+             and collapse["mean"] is not None and rise["mean"] > 2 * rise["sem"] and collapse["mean"] < -2 * collapse["sem"])
+    ours = (f"{s['n_slips']} slips ({s['n_slips_after_stick']} after a stick), period "
+            f"{_pm(s['period']['mean'], s['period']['std'], 1)}; rise {_pm(rise['mean'], rise['sem'], 3)} d, "
+            f"collapse {_pm(collapse['mean'], collapse['sem'], 3)} d" if s["n_slips"] else "no slips")
+    return [statement(f"Fig. 3: stick-slip at U_sp = {s['U_sp']:g}; the wall rises while sliding, collapses when sticking",
+                      "periodic slips; rise, then collapse", ours, holds,
+                      "≥ 3 slips, each after a stick; rise > 2 s.e. and collapse < −2 s.e. (s.e. over the slips)")]
+
+
+def _angles(angles: pd.DataFrame) -> list[Row]:
+    rows = []
+    for r in angles.itertuples():
+        if r.quantity == "theta_m" and "surface moves" in r.route:
+            rows.append(compare(f"θ_m, e = {r.e:g} ({r.route})", r.value, r.error, r.paper, r.paper_error, 1))
+        elif r.quantity == "theta_r" and "motion ceases" in r.route and "gaps 0.5" in r.route:
+            note = r.detail.split(":")[0] if not math.isfinite(r.value) else ""
+            rows.append(compare(f"θ_r, chute route, e = {r.e:g} ({r.route})", r.value, r.error, r.paper, r.paper_error,
+                                1, note))
+            if not math.isfinite(r.value) and r.detail.startswith("below"):
+                # an upper bound below the paper's range is a disagreement, not a missing result
+                lowest = float(r.detail.split()[1])
+                if lowest < r.paper - r.paper_error:
+                    rows[-1].verdict, rows[-1].test = DISAGREES, f"ours < {lowest:g} < {r.paper - r.paper_error:g}"
+        elif r.quantity == "theta_r" and r.route.startswith("stress") and r.e == 0.92 and isinstance(r.detail, str) \
+                and "t_shear" not in r.detail:
+            rows.append(compare(f"θ_r, stress route, e = {r.e:g} ({r.route})", r.value, r.error, r.paper,
+                                r.paper_error, 1))
+    return rows
+
+
+def build(tables: Path, collisions: Path, fig4_summary: Path, fig3_stickslip: Path | None) -> list[Row]:
+    tables = Path(tables)
+    rows = _restitution(pd.read_csv(collisions))
+    rows += _couette(json.loads(Path(fig4_summary).read_text()), pd.read_csv(tables / "stress_vs_U.csv"),
+                     json.loads((tables / "rheology.json").read_text()), pd.read_csv(tables / "flow_curves.csv"))
+    if fig3_stickslip is not None:
+        rows += _stickslip(json.loads(Path(fig3_stickslip).read_text()))
+    if (tables / "angles.csv").exists():
+        rows += _angles(pd.read_csv(tables / "angles.csv"))
+    return rows
+
+
+def markdown(rows: list[Row], title: str) -> str:
+    counts = {v: sum(r.verdict == v for r in rows) for v in (AGREES, DISAGREES, MISSING)}
+    lines = [f"# {title}", "",
+             f"{counts[AGREES]} of {len(rows)} agree, {counts[DISAGREES]} disagree, {counts[MISSING]} have no result.",
+             "", "A number agrees when ours lies within the paper's uncertainty or ours, whichever is larger. "
+             "Where the paper gives none, its uncertainty is half a unit of the last digit it quotes. "
+             "Our errors are standard errors (block averages over the steady state) unless a row says otherwise.",
+             "", "| what | paper | ours | verdict | test |", "|---|---|---|---|---|"]
+    cells = [[c.replace("|", "\\|") for c in (r.what, r.paper, r.ours, f"**{r.verdict}**", r.test)] for r in rows]
+    lines += ["| " + " | ".join(c) + " |" for c in cells]
+    return "\n".join(lines) + "\n"
+
+
+def write(out_md: Path, stress_table: Path, collisions: Path, fig4_summary: Path, fig3_stickslip: list[Path],
+          title: str = "granflow against Thompson & Grest (1991)") -> list[Row]:
+    """``stress_table`` names the tables' directory; ``fig3_stickslip`` holds the Fig. 3 run's
+    stickslip.json, or nothing if the profile has no stick-slip."""
+    rows = build(Path(stress_table).parent, collisions, fig4_summary, fig3_stickslip[0] if fig3_stickslip else None)
+    atomic.write_text(Path(out_md), markdown(rows, title))
+    atomic.to_csv(pd.DataFrame([asdict(r) for r in rows]), Path(out_md).with_suffix(".csv"))
+    return rows
