@@ -14,6 +14,27 @@ include: "workflow/rules/summary.smk"
 report: "workflow/report/workflow.rst"
 
 
+# seconds each: on a cluster they run on the submit host, not as jobs in the queue
+localrules:
+    all,
+    validation,
+    render,
+    render_validation,
+    validation_report,
+    validation_collisions,
+    mpi_check,
+    fig1,
+    fig1c,
+    fig3,
+    fig4,
+    stress_curves,
+    stress_figures,
+    angles,
+    chute_profiles,
+    stickslip_transition,
+    summary,
+
+
 rule all:
     input:
         all_summaries(),

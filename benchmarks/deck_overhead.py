@@ -54,7 +54,7 @@ if __name__ == "__main__":
     rates = {"production": [], "bare": []}
     for _ in range(args.repeats):
         for label, deck in (("bare", bare(production)), ("production", production)):
-            rates[label].append(shear_rate(work, deck, p.steps(p.t_settle)))
+            rates[label].append(shear_rate(work, deck, p.derived()["settle_steps"]))
     shutil.rmtree(work)
     n_atoms = p.N + 2 * p.n_wall
     for label, r in rates.items():

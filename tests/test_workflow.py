@@ -1,4 +1,5 @@
 """The Snakemake DAG: lint-clean, a real DAG for both profiles, bad config stopped up front."""
+import json
 import subprocess
 import sys
 from pathlib import Path
@@ -101,3 +102,48 @@ def test_a_missing_required_value_stops_snakemake_naming_it(tmp_path):
                          capture_output=True, text=True)
     assert out.returncode != 0
     assert "'seeds' is a required property" in out.stdout + out.stderr
+
+
+def test_a_killed_study_resumes_its_run_from_the_last_restart(tmp_path):
+    # one run through the DAG; kill Snakemake (and with it LAMMPS) once the run has written a
+    # restart file past its settling, then run Snakemake again: the run continues from there
+    import os
+    import shutil
+    import signal
+    import time
+
+    from granflow_wf.analysis import wall
+
+    fixed = {"N": 150, "L": 15, "U": 5, "t_settle": 1, "t_shear": 30, "t_restart": 1, "t_dump": 1}
+    config = {"profile": "killed", "profiles": {"killed": {"runs": {"couette": {"fixed": fixed, "sweep": {"e": [0.92]}}}}}}
+    path = tmp_path / "killed.yaml"
+    path.write_text(yaml.safe_dump(config))
+    p = study.runs(config)["couette/e0.92_P24_U5"]
+    run = ROOT / "results" / "killed" / "runs" / "couette" / "e0.92_P24_U5"
+    target = [str((run / "run.json").relative_to(ROOT)), "-j1", "--nolock", "--configfile", str(path)]
+    try:
+        proc = subprocess.Popen(SNAKEMAKE + target, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                                start_new_session=True)
+        # past the settling plus two restart intervals: a restart file of the run's own exists
+        past = p.derived()["settle_steps"] + 2 * p.derived()["restart_steps"]
+        deadline = time.time() + 120
+        while time.time() < deadline and proc.poll() is None:
+            if (run / "wall.dat").exists() and len(wall.read(run)) and wall.read(run).step.iloc[-1] > past:
+                break
+            time.sleep(0.05)
+        assert proc.poll() is None, "the run finished before it could be killed: make it longer"
+        os.killpg(proc.pid, signal.SIGKILL)
+        proc.wait()
+        assert not (run / "run.json").exists()
+        out = subprocess.run(SNAKEMAKE + target, capture_output=True, text=True)
+        assert out.returncode == 0, out.stdout + out.stderr
+        log = (ROOT / "results" / "killed" / "logs" / "simulate" / "runs" / "couette" / "e0.92_P24_U5.log").read_text()
+        resumed = json.loads((run / "run.json").read_text())["resumed_from"]
+        assert resumed and resumed["step"] >= past - p.derived()["restart_steps"]
+        assert f"resuming from {resumed['file']} at step {resumed['step']}" in log
+        # nothing lost and nothing twice: one line a window, to the end of the run
+        series = wall.read(run)
+        assert series.step.diff().nunique() == 1
+        assert len(series) == (p.derived()["settle_steps"] + p.derived()["shear_steps"]) // p.derived()["sample_steps"]
+    finally:
+        shutil.rmtree(ROOT / "results" / "killed", ignore_errors=True)

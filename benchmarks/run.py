@@ -1,0 +1,167 @@
+"""Every benchmark in one command, written as a markdown table: granflow's speed, side by side.
+
+    .venv/bin/python benchmarks/run.py            # the full set, about 10 min on one core
+    .venv/bin/python benchmarks/run.py --fast     # tiny sizes: keeps the code paths alive (CI)
+
+Writes ``benchmarks/results.md`` (``--out`` to change). Nothing here asserts a time: these
+machines are noisy, so what is compared is measured in the same process, alternately, and
+reported as ratios. Run it on an idle machine; the table records the machine.
+
+1. Deck overhead: the shear stage of the production 750-grain Couette deck (dumps, the wall
+   series, restarts) against the bare deck of the same physics, and against the production deck
+   with its wall series sampled every 10th step instead of every step.
+2. Analysis: MDAnalysis's read throughput on our dump, and the cost of reducing a run's dumps to
+   profiles (granflow analyze) against the cost of simulating it.
+3. The reference DEM's steps/s on the 750-grain cell, next to LAMMPS's.
+4. Scaling: cost per atom-step of the bare deck for N from 10^3 to 10^5 grains (wider cells, the
+   same height), and 1 against 2 MPI ranks at the largest N.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import re
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).parent))
+
+from deck_overhead import bare, shear_rate  # noqa: E402
+
+from granflow_wf import engine, params, render  # noqa: E402
+
+#: grains per d of cell length in the paper's cell (750 in L = 30)
+GRAINS_PER_LENGTH = 25
+
+
+def sampled_every(deck: str, k: int) -> str:
+    """The production deck with the wall series sampling every k-th step of each window."""
+    def repl(m):
+        n = int(m.group(1))
+        return f"ave/time {k} {n // k} {n}"
+    return re.sub(r"ave/time 1 (\d+) \1", repl, deck)
+
+
+def deck_overhead(repeats: int, t_shear: float) -> list[tuple]:
+    p = params.Couette.parse({"U": 10, "t_settle": 5, "t_shear": t_shear})
+    work = Path(tempfile.mkdtemp())
+    render.render(p, work)
+    production = (work / "in.lammps").read_text()
+    decks = {"bare": bare(production), "production": production, "production, series every 10th step":
+             sampled_every(production, 10)}
+    rates = {k: [] for k in decks}
+    for _ in range(repeats):
+        for label, deck in decks.items():
+            rates[label].append(shear_rate(work, deck, p.derived()["settle_steps"]))
+    atoms = p.N + 2 * p.n_wall
+    base = statistics.median(rates["bare"])
+    return [(f"deck: {label}", f"{statistics.median(r):,.0f} steps/s", f"{statistics.median(r) * atoms / 1e6:.2f}",
+             f"{statistics.median(r) / base:.3f} of bare") for label, r in rates.items()]
+
+
+def analysis_cost(t_shear: float) -> list[tuple]:
+    """Simulate one 750-grain run with its dumps, then reduce it; MDAnalysis reads its dump."""
+    from granflow_wf.analysis import couette
+    from granflow_wf.analysis.profiles import universe
+
+    p = params.Couette.parse({"U": 10, "t_settle": 5, "t_shear": t_shear, "t_dump": 0.5})
+    work = render.render(p, Path(tempfile.mkdtemp()))
+    sim = engine.run(work, screen=False)["wall_seconds"]
+    start = time.perf_counter()
+    u = universe(work)
+    for _ in u.trajectory:
+        pass
+    read = time.perf_counter() - start
+    size = (work / "dump.lammpstrj").stat().st_size / 1e6
+    start = time.perf_counter()
+    couette.write(work)
+    reduce = time.perf_counter() - start
+    return [("MDAnalysis: read the grain dump", f"{len(u.trajectory) / read:,.0f} frames/s", "",
+             f"{size / read:.1f} MB/s ({len(u.trajectory)} frames, {size:.1f} MB)"),
+            ("analysis: profiles, stresses, boundary (granflow analyze)", f"{reduce:.1f} s", "",
+             f"{reduce / sim:.1%} of the simulation ({sim:.0f} s)")]
+
+
+def reference_speed(steps: int) -> list[tuple]:
+    rows = []
+    for name in ("reference", "lammps"):
+        p = params.Couette.parse({"U": 10, "t_settle": steps * params.Couette.dt / 2, "t_sample": 0.005,
+                                  "t_shear": steps * params.Couette.dt / 2, "t_dump": 1.0})
+        work = render.render(p, Path(tempfile.mkdtemp()))
+        r = engine.run(work, screen=False, engine=name)
+        atoms = p.N + 2 * p.n_wall
+        rows.append((f"750-grain cell on {name}", f"{r['steps_per_second']:,.1f} steps/s",
+                     f"{r['steps_per_second'] * atoms / 1e6:.4f}", ""))
+    ratio = float(rows[1][1].split()[0].replace(",", "")) / float(rows[0][1].split()[0].replace(",", ""))
+    rows[0] = rows[0][:3] + (f"LAMMPS is {ratio:,.0f}x faster",)
+    return rows
+
+
+def _bare_cell(n: int) -> tuple[Path, str, int, int]:
+    p = params.Couette.parse({"N": n, "L": n / GRAINS_PER_LENGTH, "U": 10, "t_settle": 0.1, "t_shear": 0.1,
+                              "t_sample": 0.01})
+    work = render.render(p, Path(tempfile.mkdtemp()))
+    return work, bare((work / "in.lammps").read_text()), p.derived()["settle_steps"], p.N + 2 * p.n_wall
+
+
+def scaling(sizes: list[int], mpi_n: int) -> list[tuple]:
+    rows, per_atom = [], {}
+    for n in sizes:
+        work, deck, settle, atoms = _bare_cell(n)
+        rate = shear_rate(work, deck, settle)
+        per_atom[n] = 1e6 / (rate * atoms)
+        rows.append((f"bare deck, N = {n:,} (L = {n / GRAINS_PER_LENGTH:g} d)", f"{rate:,.0f} steps/s",
+                     f"{rate * atoms / 1e6:.2f}", f"{per_atom[n]:.3f} µs per atom-step"))
+    spread = max(per_atom.values()) / min(per_atom.values()) - 1
+    rows.append(("cost per atom-step, largest over smallest", "", "", f"+{spread:.0%}"))
+    # MPI: the same bare deck as a run directory, through the engine on 1 and on 2 ranks
+    work, deck, settle, atoms = _bare_cell(mpi_n)
+    (work / "in.lammps").write_text(deck)
+    speeds = {}
+    for ranks in (1, 2):
+        r = engine.run(work, screen=False, ranks=ranks)
+        speeds[ranks] = r["steps_per_second"]
+        rows.append((f"N = {mpi_n:,}, {ranks} MPI rank(s), whole run through the engine",
+                     f"{r['steps_per_second']:,.0f} steps/s", f"{r['steps_per_second'] * atoms / 1e6:.2f}",
+                     "" if ranks == 1 else f"speed-up {speeds[2] / speeds[1]:.2f}"))
+    return rows
+
+
+def machine() -> str:
+    cpu = next((l.split(":", 1)[1].strip() for l in Path("/proc/cpuinfo").read_text().splitlines()
+                if l.startswith("model name")), platform.processor())
+    load = os.getloadavg()[0]
+    return (f"{platform.node()}: {cpu}, {os.cpu_count()} cores, Python {platform.python_version()}, "
+            f"LAMMPS {engine.lammps_version()}; load average at the start {load:.2f}")
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--fast", action="store_true", help="tiny sizes: the code paths, not the numbers")
+    ap.add_argument("--out", default=str(Path(__file__).with_name("results.md")))
+    args = ap.parse_args()
+    fast = args.fast
+    header = machine()
+    start = time.perf_counter()
+    rows = deck_overhead(repeats=1 if fast else 3, t_shear=0.5 if fast else 20)
+    rows += analysis_cost(t_shear=2 if fast else 60)
+    rows += reference_speed(steps=20 if fast else 200)
+    rows += scaling([1000, 2000] if fast else [1000, 10_000, 100_000], mpi_n=2000 if fast else 50_000)
+    lines = [f"# granflow benchmarks{' (--fast: sizes too small to mean anything)' if fast else ''}", "",
+             f"Machine: {header}. Took {(time.perf_counter() - start) / 60:.1f} min.", "",
+             "| what | speed | Matom-step/s | compared |", "|---|---|---|---|"]
+    lines += ["| " + " | ".join(r) + " |" for r in rows]
+    text = "\n".join(lines) + "\n"
+    Path(args.out).write_text(text)
+    print(text)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
