@@ -40,12 +40,12 @@ from granflow_wf import engine, params, render  # noqa: E402
 GRAINS_PER_LENGTH = 25
 
 
-def sampled_every(deck: str, k: int) -> str:
-    """The production deck with the wall series sampling every k-th step of each window."""
-    def repl(m):
-        n = int(m.group(1))
-        return f"ave/time {k} {n // k} {n}"
-    return re.sub(r"ave/time 1 (\d+) \1", repl, deck)
+def sampled_every(deck: str, k: int) -> tuple[str, int]:
+    """The production deck with the wall series sampling every j-th step of each window, j the
+    divisor of the window nearest k (LAMMPS needs the window to be a multiple of it); and j."""
+    n = int(re.search(r"ave/time 1 (\d+) \1", deck).group(1))
+    j = min((d for d in range(2, 4 * k) if n % d == 0), key=lambda d: abs(d - k), default=1)
+    return re.sub(r"ave/time 1 (\d+) \1", f"ave/time {j} {n // j} {n}", deck), j
 
 
 def deck_overhead(repeats: int, t_shear: float) -> list[tuple]:
@@ -53,8 +53,8 @@ def deck_overhead(repeats: int, t_shear: float) -> list[tuple]:
     work = Path(tempfile.mkdtemp())
     render.render(p, work)
     production = (work / "in.lammps").read_text()
-    decks = {"bare": bare(production), "production": production, "production, series every 10th step":
-             sampled_every(production, 10)}
+    sampled, j = sampled_every(production, 10)
+    decks = {"bare": bare(production), "production": production, f"production, series every {j}th step": sampled}
     rates = {k: [] for k in decks}
     for _ in range(repeats):
         for label, deck in decks.items():
@@ -65,12 +65,12 @@ def deck_overhead(repeats: int, t_shear: float) -> list[tuple]:
              f"{statistics.median(r) / base:.3f} of bare") for label, r in rates.items()]
 
 
-def analysis_cost(t_shear: float) -> list[tuple]:
+def analysis_cost(t_shear: float, t_dump: float) -> list[tuple]:
     """Simulate one 750-grain run with its dumps, then reduce it; MDAnalysis reads its dump."""
     from granflow_wf.analysis import couette
     from granflow_wf.analysis.profiles import universe
 
-    p = params.Couette.parse({"U": 10, "t_settle": 5, "t_shear": t_shear, "t_dump": 0.5})
+    p = params.Couette.parse({"U": 10, "t_settle": 5, "t_shear": t_shear, "t_dump": t_dump})
     work = render.render(p, Path(tempfile.mkdtemp()))
     sim = engine.run(work, screen=False)["wall_seconds"]
     start = time.perf_counter()
@@ -150,7 +150,7 @@ def main() -> int:
     header = machine()
     start = time.perf_counter()
     rows = deck_overhead(repeats=1 if fast else 3, t_shear=0.5 if fast else 20)
-    rows += analysis_cost(t_shear=2 if fast else 60)
+    rows += analysis_cost(t_shear=4 if fast else 60, t_dump=0.1 if fast else 0.5)
     rows += reference_speed(steps=20 if fast else 200)
     rows += scaling([1000, 2000] if fast else [1000, 10_000, 100_000], mpi_n=2000 if fast else 50_000)
     lines = [f"# granflow benchmarks{' (--fast: sizes too small to mean anything)' if fast else ''}", "",

@@ -280,11 +280,13 @@ def _execute_mpi(run_dir: Path, args: list[str], before: list[str], deck: str, r
     """Run the deck under ``mpi -n ranks`` with this module's ``__main__`` on every rank. The
     LAMMPS output passes through to ours; the last step and any error come back as tagged lines."""
     launcher = shlex.split(mpi)
-    if not launcher or shutil.which(launcher[0]) is None and not (Path(sys.executable).parent / launcher[0]).exists():
+    # the launcher beside this interpreter first: the mpich wheel's mpiexec, which matches the
+    # wheel's libmpi (a system mpiexec, e.g. OpenMPI's, cannot start it)
+    found = launcher and (shutil.which(launcher[0], path=str(Path(sys.executable).parent)) or shutil.which(launcher[0]))
+    if not found:
         raise RuntimeError(f"ranks = {ranks} needs the MPI launcher {mpi!r}, which is not on PATH "
                            "(the mpich wheel of the lammps[mpi] extra installs mpiexec)")
-    if shutil.which(launcher[0]) is None:
-        launcher[0] = str(Path(sys.executable).parent / launcher[0])
+    launcher[0] = found
     job = json.dumps(dict(run_dir=str(run_dir), args=args, before=before, deck=deck))
     cmd = [*launcher, "-n", str(ranks), sys.executable, "-m", "granflow_wf.engine", job]
     steps, error = None, None
