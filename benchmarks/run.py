@@ -104,7 +104,9 @@ def reference_speed(steps: int) -> list[tuple]:
 
 
 def _bare_cell(n: int) -> tuple[Path, str, int, int]:
-    p = params.Couette.parse({"N": n, "L": n / GRAINS_PER_LENGTH, "U": 10, "t_settle": 0.1, "t_shear": 0.1,
+    # the measured stage starts after LAMMPS's first spatial sort of the atoms (every 1000
+    # steps): the data file lists a wide cell row by row, so neighbours start far apart in memory
+    p = params.Couette.parse({"N": n, "L": n / GRAINS_PER_LENGTH, "U": 10, "t_settle": 0.15, "t_shear": 0.1,
                               "t_sample": 0.01})
     work = render.render(p, Path(tempfile.mkdtemp()))
     return work, bare((work / "in.lammps").read_text()), p.derived()["settle_steps"], p.N + 2 * p.n_wall
@@ -151,7 +153,7 @@ def main() -> int:
     start = time.perf_counter()
     rows = deck_overhead(repeats=1 if fast else 3, t_shear=0.5 if fast else 20)
     rows += analysis_cost(t_shear=4 if fast else 60, t_dump=0.1 if fast else 0.5)
-    rows += reference_speed(steps=20 if fast else 200)
+    rows += reference_speed(steps=20 if fast else 2000)
     rows += scaling([1000, 2000] if fast else [1000, 10_000, 100_000], mpi_n=2000 if fast else 50_000)
     lines = [f"# granflow benchmarks{' (--fast: sizes too small to mean anything)' if fast else ''}", "",
              f"Machine: {header}. Took {(time.perf_counter() - start) / 60:.1f} min.", "",
