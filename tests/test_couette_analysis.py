@@ -27,6 +27,17 @@ def test_no_boundary_when_everything_flows():
     assert all(math.isnan(v) for v in couette.boundary(y, 0.5 + y, np.full_like(y, 0.8)))
 
 
+def test_no_boundary_when_only_the_top_layer_slides():
+    # the top wall drags its neighbouring layer over a static packing (small U): one flowing
+    # bin, so no shear-rate profile and no phase boundary (a line through it once gave y_b < 0)
+    y = np.arange(0.125, 25, 0.25)
+    nu = np.where(y < 22.75, 0.85, 0.0)
+    v_x = np.where(y < 22.5, 0.002 * np.sin(5 * y), 0.14)
+    v_x[nu == 0] = np.nan
+    v_x[y > 22.75] = 0.5  # a few grains above the packing, in bins that are mostly empty
+    assert all(math.isnan(v) for v in couette.boundary(y, v_x, nu))
+
+
 @pytest.fixture(scope="module")
 def analyzed(tmp_path_factory):
     # 30 layers of crystal: enough load on the bottom wall that it holds (N = 300 slid there)

@@ -54,8 +54,15 @@ def boundary(y: np.ndarray, v_x: np.ndarray, nu: np.ndarray) -> tuple[float, flo
         return math.nan, math.nan  # nothing flows at the top, or nothing is static below
     first = inside[static[-1] + 1]
     fit = (y >= y[first]) & (y <= y[first] + BOUNDARY_FIT) & np.isfinite(v_x)
+    if fit.sum() < 3:
+        return math.nan, math.nan  # one layer slides over the static packing: no profile to fit
     slope, intercept = np.polyfit(y[fit], v_x[fit], 1)
-    return float(-intercept / slope), float(slope)
+    y_b = -intercept / slope
+    # the boundary lies near the fitted window, between the static bins and the flowing ones;
+    # a line that reaches V_x = 0 far from it does not describe one
+    if slope <= 0 or not y[inside[static[-1]]] - BOUNDARY_FIT <= y_b <= y[first] + BOUNDARY_FIT:
+        return math.nan, math.nan
+    return float(y_b), float(slope)
 
 
 def flowing_layers(y_centres: np.ndarray, n_frames: int, y_b: float, L: float) -> float:
