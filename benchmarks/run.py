@@ -9,7 +9,7 @@ reported as ratios. Run it on an idle machine; the table records the machine.
 
 1. Deck overhead: the shear stage of the production 750-grain Couette deck (dumps, the wall
    series, restarts) against the bare deck of the same physics, and against the production deck
-   with its wall series sampled every 10th step instead of every step.
+   with ``series_stride = 10`` (the wall series averaged over every 10th step).
 2. Analysis: MDAnalysis's read throughput on our dump, and the cost of reducing a run's dumps to
    profiles (granflow analyze) against the cost of simulating it.
 3. The reference DEM's steps/s on the 750-grain cell, next to LAMMPS's.
@@ -19,12 +19,9 @@ reported as ratios. Run it on an idle machine; the table records the machine.
 from __future__ import annotations
 
 import argparse
-import json
 import os
 import platform
-import re
 import statistics
-import subprocess
 import sys
 import tempfile
 import time
@@ -40,25 +37,19 @@ from granflow_wf import engine, params, render  # noqa: E402
 GRAINS_PER_LENGTH = 25
 
 
-def sampled_every(deck: str, k: int) -> tuple[str, int]:
-    """The production deck with the wall series sampling every j-th step of each window, j the
-    divisor of the window nearest k (LAMMPS needs the window to be a multiple of it); and j."""
-    n = int(re.search(r"ave/time 1 (\d+) \1", deck).group(1))
-    j = min((d for d in range(2, 4 * k) if n % d == 0), key=lambda d: abs(d - k), default=1)
-    return re.sub(r"ave/time 1 (\d+) \1", f"ave/time {j} {n // j} {n}", deck), j
-
-
 def deck_overhead(repeats: int, t_shear: float) -> list[tuple]:
     p = params.Couette.parse({"U": 10, "t_settle": 5, "t_shear": t_shear})
+    strided = p.replace(series_stride=10)
     work = Path(tempfile.mkdtemp())
-    render.render(p, work)
-    production = (work / "in.lammps").read_text()
-    sampled, j = sampled_every(production, 10)
-    decks = {"bare": bare(production), "production": production, f"production, series every {j}th step": sampled}
+    production = (render.render(p, work / "production") / "in.lammps").read_text()
+    decks = {"bare": (work / "production", bare(production), p),
+             "production": (work / "production", production, p),
+             "production, series_stride = 10": (render.render(strided, work / "strided"),
+                                                (work / "strided" / "in.lammps").read_text(), strided)}
     rates = {k: [] for k in decks}
     for _ in range(repeats):
-        for label, deck in decks.items():
-            rates[label].append(shear_rate(work, deck, p.derived()["settle_steps"]))
+        for label, (d, deck, q) in decks.items():
+            rates[label].append(shear_rate(d, deck, q.derived()["settle_steps"]))
     atoms = p.N + 2 * p.n_wall
     base = statistics.median(rates["bare"])
     return [(f"deck: {label}", f"{statistics.median(r):,.0f} steps/s", f"{statistics.median(r) * atoms / 1e6:.2f}",

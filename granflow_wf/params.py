@@ -270,6 +270,8 @@ class Walls(Params):
                          unit="(d/g)^1/2")
     t_dump: float = _f(1.0, "interval between dumps of the grains", lo=0.0, lo_open=True, unit="(d/g)^1/2")
     t_restart: float = _f(20.0, "interval between restart files", lo=0.0, lo_open=True, unit="(d/g)^1/2")
+    series_stride: int = _f(1, "the time series averages every this many steps of its window (1: every step; "
+                               "the window is rounded to a whole number of strides)", lo=1, hi=1000)
 
     #: measured (SPEC.md): d_w = 2 walls need gaps to hold the crystal; touching d_w = 1 walls hold
     DEFAULT_WALL_GAP: ClassVar[dict[float, float]] = {2.0: 0.5, 1.0: 0.0}
@@ -303,6 +305,14 @@ class Walls(Params):
     def wall_spacing(self) -> float:
         return self.L / self.n_wall
 
+    @property
+    def sample_steps(self) -> int:
+        """Steps in a window of the series: a whole number of strides (LAMMPS's ave/time
+        needs it). Evaluating the series' variables costs 17% of a run at every step (measured:
+        benchmarks/run.py), which a stride of about 10 removes."""
+        stride = self.series_stride
+        return stride * max(1, round(self.steps(self.t_sample) / stride))
+
     def derived(self) -> dict[str, Any]:
         out = super().derived()
         out.update(
@@ -311,12 +321,12 @@ class Walls(Params):
             wall_spacing=self.wall_spacing,
             # whole windows of the series, so that a run started from a shared settled
             # packing continues the packing's series without a broken window
-            settle_steps=self.steps(self.t_sample) * round(self.t_settle / self.t_sample),
-            sample_steps=self.steps(self.t_sample),
+            settle_steps=self.sample_steps * round(self.t_settle / self.t_sample),
+            sample_steps=self.sample_steps,
             dump_steps=self.steps(self.t_dump),
             # whole windows of the time series between restarts, so that a resumed run
             # continues the series without a broken window
-            restart_steps=self.steps(self.t_sample) * max(1, round(self.t_restart / self.t_sample)),
+            restart_steps=self.sample_steps * max(1, round(self.t_restart / self.t_sample)),
         )
         return out
 

@@ -85,3 +85,36 @@ def test_a_truncated_dump_is_an_error_not_a_thinner_profile(tmp_path):
     series.write_bytes(text[: len(text) - 20])  # the last line loses its last columns
     with pytest.raises(wall.SeriesError, match="incomplete"):
         wall.read(out)
+
+
+def test_a_series_stride_samples_the_series_without_touching_the_trajectory(tmp_path):
+    # the stride only thins the samples of each window: the dumps stay identical to the last
+    # digit, the series keeps one line a window, and a line's time is the mean of its samples
+    import numpy as np
+
+    from granflow_wf.analysis import wall
+
+    # a window of 1000 steps, a whole number of strides: the settling (whole windows) and so
+    # the start of the shear are the same step in both runs
+    base = params.Couette.parse(dict(N=60, L=10, M_w=10, U=5, t_settle=1.12, t_sample=0.112, t_shear=2, t_dump=0.5))
+    strided = base.replace(series_stride=10)
+    n = strided.derived()["sample_steps"]
+    assert n == base.derived()["sample_steps"] == 1000
+    # otherwise the window is rounded to whole strides
+    assert params.Couette.parse(dict(series_stride=10)).derived()["sample_steps"] == 890
+    runs = {}
+    for name, p in (("every", base), ("strided", strided)):
+        d = render.render(p, tmp_path / name)
+        engine.run(d, screen=False)
+        runs[name] = d
+    every, thin = wall.read(runs["every"]), wall.read(runs["strided"])
+    assert thin.step.diff().dropna().eq(n).all()
+    # samples at the window's last step and every 10th before it
+    samples = thin.step.to_numpy()[:, None] - 10 * np.arange(n // 10)[None, :]
+    assert np.allclose(thin.t, (samples * strided.dt).mean(axis=1), rtol=0, atol=1e-9)
+    # the same physics: where both dump, the frames agree to the last digit
+    frames = {name: (d / "dump.lammpstrj").read_text().split("ITEM: TIMESTEP\n")[1:] for name, d in runs.items()}
+    same = {f.split("\n", 1)[0]: f for f in frames["every"]}
+    shared = [f for f in frames["strided"] if f.split("\n", 1)[0] in same]
+    assert shared and all(same[f.split("\n", 1)[0]] == f for f in shared)
+    assert len(every) == len(thin)

@@ -106,8 +106,8 @@ def _couette(fig4: dict, stress: pd.DataFrame, rheology: dict, flow: pd.DataFram
                               c["drop_ratio"] + 2 * c["drop_ratio_err"] < 0.5, "below half of the plateau by > 2σ"))
     # the critical shear rate grows with P_ext and falls with e, at the Fig. 4 shear
     at = stress[(stress.U == stress.U.max()) & (stress.d_w == 2)].set_index(["e", "P_ext"])
-    for label, a, b in ((f"γ̇_c grows with P_ext (e = 0.92, P_ext 12 → 24)", (0.92, 12.0), (0.92, 24.0)),
-                        (f"γ̇_c falls with e (P_ext = 24, e 0.82 → 0.92)", (0.82, 24.0), (0.92, 24.0))):
+    for label, a, b in (("γ̇_c grows with P_ext (e = 0.92, P_ext 12 → 24)", (0.92, 12.0), (0.92, 24.0)),
+                        ("γ̇_c falls with e (P_ext = 24, e 0.82 → 0.92)", (0.82, 24.0), (0.92, 24.0))):
         if a in at.index and b in at.index:
             ra, rb = at.loc[[a]].iloc[0], at.loc[[b]].iloc[0]
             d, s = rb.gamma_c - ra.gamma_c, math.hypot(rb.gamma_c_err, ra.gamma_c_err)
