@@ -92,9 +92,8 @@ def mpi_check(config: dict) -> dict:
     check = spec.get("mpi_check")
     if not check:
         return dict(runs={}, ranks={}, t_steady=0.0, base=None)
-    geometry = check.get("geometry", "couette")
-    base = _parse(geometry_class(geometry), check.get("fixed") or {}, f"profile {profile!r}, mpi_check")
-    keys = {f"{geometry}/{base.name(extra=('N', 'L'))}_ranks{n}": n for n in check["ranks"]}
+    base = _parse(geometry_class("couette"), check.get("fixed") or {}, f"profile {profile!r}, mpi_check")
+    keys = {f"couette/{base.name(extra=('N', 'L'))}_ranks{n}": n for n in check["ranks"]}
     return dict(runs={k: base for k in keys}, ranks=keys, t_steady=float(check["t_steady"]), base=base)
 
 
