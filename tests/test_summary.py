@@ -21,3 +21,18 @@ def test_the_markdown_counts_verdicts_and_keeps_its_table_whole():
     # a | inside a cell is escaped, so every row has the header's five columns
     table = [line for line in text.splitlines() if line.startswith("| ")]
     assert all(line.replace("\\|", "").count("|") == 6 for line in table)
+
+
+def test_the_pxx_row_reads_the_papers_smoothed_profile_near_the_boundary():
+    import numpy as np
+    import pandas as pd
+
+    y = np.arange(0.125, 30, 0.25)
+    nu = np.where(y < 25, 0.85, 0.0)
+    fig4 = {"y_b": {"value": 16.0, "error": 0.1}}
+    flat = pd.DataFrame(dict(y=y, nu=nu, P_xx=np.full_like(y, 50.0), P_xx_err=np.full_like(y, 3.0)))
+    assert summary._pxx_enhancement(fig4, flat).verdict == summary.DISAGREES
+    peaked = flat.assign(P_xx=50.0 + 70.0 * np.exp(-((y - 15.0) ** 2) / 0.5))
+    row = summary._pxx_enhancement(fig4, peaked)
+    assert row.verdict == summary.AGREES and "crystal's middle 50" in row.ours
+    assert summary._pxx_enhancement({"y_b": {"value": None, "error": None}}, peaked).verdict == summary.MISSING

@@ -116,12 +116,6 @@ def _couette(fig4: dict, stress: pd.DataFrame, rheology: dict, flow: pd.DataFram
                                   f"{_pm(ra.gamma_c, ra.gamma_c_err)} → {_pm(rb.gamma_c, rb.gamma_c_err)}",
                                   None if not math.isfinite(d) else bool(want and abs(d) > 2 * s),
                                   "the change has the paper's sign and exceeds 2σ"))
-    (pxx, pxx_err), (pyy, pyy_err) = _measured(fig4, "P_xx_b"), _measured(fig4, "P_yy_b")
-    resolved = math.isfinite(pxx) and math.isfinite(pxx_err) and pxx_err < abs(pxx)
-    rows.append(statement("P_xx enhanced at the phase boundary (Fig. 4c)", "enhanced",
-                          f"P_xx = {_pm(pxx, pxx_err, 1)}, P_yy = {_pm(pyy, pyy_err, 1)} mg/d",
-                          pxx > pyy if resolved else None,
-                          "P_xx > P_yy at the boundary; no result when P_xx's error exceeds it"))
     for target, c in flow.groupby("P_yy_target"):
         static, flowing = c[c.gamma_dot < FLOWING_CURVE_POINT], c[c.gamma_dot >= FLOWING_CURVE_POINT]
         ours = (f"{len(static)} static points, |γ̇| ≤ {static.gamma_dot.abs().max():.2f}; {len(flowing)} flowing, "
@@ -137,6 +131,27 @@ def _couette(fig4: dict, stress: pd.DataFrame, rheology: dict, flow: pd.DataFram
                             fit["tan_theta_r_paper"], math.tan(math.radians(paper.THETA_R_STRESS + paper.THETA_R_STRESS_ERR))
                             - fit["tan_theta_r_paper"], digits=3))
     return rows
+
+
+def _pxx_enhancement(fig4: dict, profile: pd.DataFrame) -> Row:
+    """Fig. 4c in the paper's protocol (bins by centre, Gaussian of 0.5 d): P_xx's peak within
+    1.5 d below the boundary against the crystal's middle (3 d above the wall to 3 d below the
+    boundary). The exact profile is no test here: it spikes at every crystal row."""
+    y_b, _ = _measured(fig4, "y_b")
+    what, paper_text = "P_xx enhanced near the phase boundary (Fig. 4c, the paper's smoothed bins)", "enhanced"
+    test = "the peak exceeds the crystal's median by > 3 of the peak's errors"
+    if not math.isfinite(y_b):
+        return statement(what, paper_text, "no phase boundary", None, test)
+    filled = profile[profile.nu > 0.3]
+    near = filled[(filled.y >= y_b - 1.5) & (filled.y <= y_b + 0.5)]
+    crystal = filled[(filled.y >= filled.y.min() + 3) & (filled.y <= y_b - 3)]
+    if near.empty or crystal.empty:
+        return statement(what, paper_text, "too few bins", None, test)
+    peak = near.loc[near.P_xx.idxmax()]
+    middle = float(crystal.P_xx.median())
+    return statement(what, paper_text, f"peak {peak.P_xx:.0f} ± {peak.P_xx_err:.0f} mg/d at y = {peak.y:.1f} d "
+                     f"(y_b = {y_b:.1f}); crystal's middle {middle:.0f} (median over {crystal.y.min():.0f}–"
+                     f"{crystal.y.max():.0f} d)", bool(peak.P_xx - middle > 3 * peak.P_xx_err), test)
 
 
 def _stickslip(s: dict) -> list[Row]:
@@ -175,8 +190,10 @@ def _angles(angles: pd.DataFrame) -> list[Row]:
 def build(tables: Path, collisions: Path, fig4_summary: Path, fig3_stickslip: Path | None) -> list[Row]:
     tables = Path(tables)
     rows = _restitution(pd.read_csv(collisions))
-    rows += _couette(json.loads(Path(fig4_summary).read_text()), pd.read_csv(tables / "stress_vs_U.csv"),
-                     json.loads((tables / "rheology.json").read_text()), pd.read_csv(tables / "flow_curves.csv"))
+    fig4 = json.loads(Path(fig4_summary).read_text())
+    rows += _couette(fig4, pd.read_csv(tables / "stress_vs_U.csv"), json.loads((tables / "rheology.json").read_text()),
+                     pd.read_csv(tables / "flow_curves.csv"))
+    rows.append(_pxx_enhancement(fig4, pd.read_csv(Path(fig4_summary).with_name("profiles_paper.csv"))))
     if fig3_stickslip is not None:
         rows += _stickslip(json.loads(Path(fig3_stickslip).read_text()))
     if (tables / "angles.csv").exists():

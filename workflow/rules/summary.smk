@@ -7,6 +7,8 @@ rule summary:
         angles=all_tables(),
         collisions=rules.validation_collisions.output.csv,
         fig4=rules.fig4.input.summary,
+        # beside it: Fig. 4c's smoothed P_xx
+        fig4_profiles=[f.replace("summary.json", "profiles_paper.csv") for f in rules.fig4.input.summary],
         fig3=[f"{ROOT}/runs/{name}/stickslip.json" for name in FIGURES.get("fig3", [])[:1]],
     output:
         md=report(f"{ROOT}/summary.md", caption="../report/summary.rst", category="0. Summary"),
