@@ -80,17 +80,15 @@ def analysis_cost(t_shear: float, t_dump: float) -> list[tuple]:
 
 
 def reference_speed(steps: int) -> list[tuple]:
-    rows = []
+    rows, speed = [], {}
     for name in ("reference", "lammps"):
         p = params.Couette.parse({"U": 10, "t_settle": steps * params.Couette.dt / 2, "t_sample": 0.005,
                                   "t_shear": steps * params.Couette.dt / 2, "t_dump": 1.0})
         work = render.render(p, Path(tempfile.mkdtemp()))
-        r = engine.run(work, screen=False, engine=name)
+        speed[name] = engine.run(work, screen=False, engine=name)["steps_per_second"]
         atoms = p.N + 2 * p.n_wall
-        rows.append((f"750-grain cell on {name}", f"{r['steps_per_second']:,.1f} steps/s",
-                     f"{r['steps_per_second'] * atoms / 1e6:.4f}", ""))
-    ratio = float(rows[1][1].split()[0].replace(",", "")) / float(rows[0][1].split()[0].replace(",", ""))
-    rows[0] = rows[0][:3] + (f"LAMMPS is {ratio:,.0f}x faster",)
+        rows.append((f"750-grain cell on {name}", f"{speed[name]:,.1f} steps/s", f"{speed[name] * atoms / 1e6:.4f}", ""))
+    rows[0] = rows[0][:3] + (f"LAMMPS is {speed['lammps'] / speed['reference']:,.0f}x faster",)
     return rows
 
 

@@ -160,8 +160,7 @@ class Params:
     def name(self, extra: tuple[str, ...] = ()) -> str:
         """A run directory name built from the parameters, e.g. e0.92_P24_U33.5; ``extra``
         adds keys that a sweep varies beyond the geometry's usual ones."""
-        keys = list(self.name_keys) + [k for k in extra if k not in self.name_keys]
-        return "_".join(f"{SHORT_KEYS.get(k, k)}{_fmt(getattr(self, k))}" for k in keys)
+        return _label(self, list(self.name_keys) + [k for k in extra if k not in self.name_keys])
 
     def as_dict(self) -> dict[str, Any]:
         return dataclasses.asdict(self)
@@ -175,12 +174,16 @@ class Params:
         """A readable name, plus a hash of every field, so that two packings never share one."""
         p = self.packing()
         digest = hashlib.sha256(json.dumps(p.as_dict(), sort_keys=True).encode()).hexdigest()[:8]
-        keys = [k for k in self.name_keys if k not in self.PROTOCOL] + list(self.packing_keys)
-        return "_".join([f"{SHORT_KEYS.get(k, k)}{_fmt(getattr(p, k))}" for k in keys] + [digest])
+        return f"{_label(p, [k for k in self.name_keys if k not in self.PROTOCOL] + list(self.packing_keys))}_{digest}"
 
 
 #: how a run's name abbreviates a key
 SHORT_KEYS = {"P_ext": "P", "theta": "th", "U_sp": "Usp"}
+
+
+def _label(p: Params, keys: list[str]) -> str:
+    """``e0.92_P24_U33.5``: each key, abbreviated, with its value."""
+    return "_".join(f"{SHORT_KEYS.get(k, k)}{_fmt(getattr(p, k))}" for k in keys)
 
 
 def _fmt(value) -> str:

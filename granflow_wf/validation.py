@@ -131,17 +131,17 @@ def report(spec: dict, run_dirs: list[str], table_path: str) -> None:
 def ranks_report(check: dict, run_dirs: list[str], table_path: str) -> None:
     """The MPI check: the same run (one shared packing) on 1 rank and on more, compared as
     statistics, since the ranks change the order of the force sums and so the trajectory."""
-    by_ranks = {n: [Path(d) for d in run_dirs if Path(d).name.endswith(f"_ranks{n}")] for n in sorted(set(check["ranks"].values()))}
-    labels = {n: f"ranks{n}" for n in by_ranks}
-    (n1, d1), (n2, d2) = list(by_ranks.items())[:2]
-    table, _ = compare_couette(check["base"], {labels[n1]: d1, labels[n2]: d2}, check["t_steady"], errors="blocks")
+    by_ranks = {n: [Path(d) for d in run_dirs if Path(d).name.endswith(f"_ranks{n}")] for n in sorted(check["ranks"].values())}
+    (n1, d1), (n2, d2) = by_ranks.items()
+    labels = (f"ranks{n1}", f"ranks{n2}")
+    table, _ = compare_couette(check["base"], dict(zip(labels, (d1, d2))), check["t_steady"], errors="blocks")
     p = check["base"]
     speeds = {n: json.loads((d[0] / "run.json").read_text())["steps_per_second"] for n, d in by_ranks.items()}
     title = (f"Couette cell on {n1} and {n2} MPI ranks, the same packing: N = {p.N}, L = {p.L:g}, U = {p.U:g}, "
              f"P_ext = {p.P_ext:g}, e = {p.e:g}; {p.t_shear - check['t_steady']:g} (d/g)^1/2 of steady shear, "
              f"errors from blocks. Speed: " + ", ".join(f"{n} rank(s) {v:,.0f} steps/s" for n, v in speeds.items()))
     table_path = Path(table_path)
-    atomic.write_text(table_path, markdown(table, title, (labels[n1], labels[n2])))
+    atomic.write_text(table_path, markdown(table, title, labels))
     atomic.to_csv(table, table_path.with_suffix(".csv"))
 
 
