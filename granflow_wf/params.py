@@ -311,8 +311,8 @@ class Walls(Params):
     @property
     def sample_steps(self) -> int:
         """Steps in a window of the series: a whole number of strides (LAMMPS's ave/time
-        needs it). Evaluating the series' variables costs 17% of a run at every step (measured:
-        benchmarks/run.py), which a stride of about 10 removes."""
+        needs it). Evaluating the series' variables at every step leaves the deck at 0.82 of the
+        bare one; a stride of 10 brings it to 0.93 (measured: benchmarks/run.py)."""
         stride = self.series_stride
         return stride * max(1, round(self.steps(self.t_sample) / stride))
 
