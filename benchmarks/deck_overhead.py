@@ -1,8 +1,9 @@
-"""Steps/s of the production 750-grain Couette deck against a bare deck of the same physics.
+"""Steps/s of a production 750-grain deck against a bare deck of the same physics.
 
-The bare deck is the production deck with its outputs removed (dumps, the wall time series,
-restarts) and progress lines every 10^6 steps. Both run the same shear stage from the same
-settled state, alternately and repeated, in one process, so machine noise hits both alike.
+The bare deck is the production deck with its outputs removed (dumps, the time series,
+restarts) and progress lines every 10^6 steps. Both run the same stage after the settling from
+the same settled state, alternately and repeated, in one process, so machine noise hits both
+alike.
 
     .venv/bin/python benchmarks/deck_overhead.py [--repeats 3] [--t_shear 20]
 """
@@ -18,7 +19,7 @@ from pathlib import Path
 
 from granflow_wf import engine, params, render
 
-OUTPUT_LINES = re.compile(r"^(dump|dump_modify|restart|write_restart|fix\s+wall_series|compute\s+contact_\w+)\b")
+OUTPUT_LINES = re.compile(r"^(dump|dump_modify|restart|write_restart|fix\s+(wall|chute)_series|compute\s+contact_\w+)\b")
 
 
 def bare(deck: str) -> str:
@@ -27,15 +28,15 @@ def bare(deck: str) -> str:
 
 
 def shear_rate(run_dir: Path, deck: str, settle_steps: int) -> float:
-    """Steps/s of the shear stage alone: the deck's second run command."""
+    """Steps/s of what follows the settling: the deck's run commands after the first."""
     (run_dir / "in.lammps").write_text(deck)
     lmp = engine.lammps_module().lammps(cmdargs=["-log", "none", "-screen", "none", "-nocite"])
     try:
         with engine._inside(run_dir):
-            head, shear = deck.rsplit("\nvelocity", 1)
-            lmp.commands_string(head)
+            settle = deck.index("\n", deck.index(f'then "run {settle_steps} upto"'))
+            lmp.commands_string(deck[:settle])
             start = time.perf_counter()
-            lmp.commands_string("velocity" + shear)
+            lmp.commands_string(deck[settle:])
             return (lmp.extract_global("ntimestep") - settle_steps) / (time.perf_counter() - start)
     finally:
         lmp.close()

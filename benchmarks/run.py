@@ -7,9 +7,10 @@ Writes ``benchmarks/results.md`` (``--out`` to change). Nothing here asserts a t
 machines are noisy, so what is compared is measured in the same process, alternately, and
 reported as ratios. Run it on an idle machine; the table records the machine.
 
-1. Deck overhead: the shear stage of the production 750-grain Couette deck (dumps, the wall
-   series, restarts) against the bare deck of the same physics, and against the production deck
-   with ``series_stride = 10`` (the wall series averaged over every 10th step).
+1. Deck overhead: for the Couette, stick-slip and chute decks (750 grains), the stage after the
+   settling of the production deck (dumps, the time series, restarts) against the bare deck of
+   the same physics, and against the production deck with its series sampled at every step
+   (``series_stride = 1``; the default averages over every 10th step).
 2. Analysis: MDAnalysis's read throughput on our dump, and the cost of reducing a run's dumps to
    profiles (granflow analyze) against the cost of simulating it.
 3. The reference DEM's steps/s on the 750-grain cell, next to LAMMPS's.
@@ -37,23 +38,36 @@ from granflow_wf import engine, params, render  # noqa: E402
 GRAINS_PER_LENGTH = 25
 
 
-def deck_overhead(repeats: int, t_shear: float) -> list[tuple]:
-    p = params.Couette.parse({"U": 10, "t_settle": 5, "t_shear": t_shear})
-    strided = p.replace(series_stride=10)
-    work = Path(tempfile.mkdtemp())
-    production = (render.render(p, work / "production") / "in.lammps").read_text()
-    decks = {"bare": (work / "production", bare(production), p),
-             "production": (work / "production", production, p),
-             "production, series_stride = 10": (render.render(strided, work / "strided"),
-                                                (work / "strided" / "in.lammps").read_text(), strided)}
-    rates = {k: [] for k in decks}
-    for _ in range(repeats):
-        for label, (d, deck, q) in decks.items():
-            rates[label].append(shear_rate(d, deck, q.derived()["settle_steps"]))
-    atoms = p.N + 2 * p.n_wall
-    base = statistics.median(rates["bare"])
-    return [(f"deck: {label}", f"{statistics.median(r):,.0f} steps/s", f"{statistics.median(r) * atoms / 1e6:.2f}",
-             f"{statistics.median(r) / base:.3f} of bare") for label, r in rates.items()]
+#: each geometry's stage after the settling, at the paper's state points
+DECKS = {"Couette": (params.Couette, {"U": 10}),
+         "stick-slip": (params.StickSlip, {"U_pre": 10, "t_pre": 0.2}),
+         "chute": (params.Chute, {"d_w": 2, "theta": 35, "theta_end": 20, "t_hold": 1, "t_ramp": 1})}
+
+
+def deck_overhead(repeats: int, t_run: float) -> list[tuple]:
+    """For each geometry: the production deck (default series_stride), the same with the series
+    sampled at every step (series_stride = 1), and the bare deck, alternately in one process."""
+    rows = []
+    for geometry, (cls, state) in DECKS.items():
+        length = {"t_run": t_run + 2} if cls is params.Chute else {"t_shear": t_run}
+        p = cls.parse({**state, **length, "t_settle": 2})
+        every = p.replace(series_stride=1)
+        work = Path(tempfile.mkdtemp())
+        production = (render.render(p, work / "production") / "in.lammps").read_text()
+        decks = {"bare": (work / "production", bare(production), p),
+                 f"production (series_stride = {p.series_stride})": (work / "production", production, p),
+                 "production, series at every step (series_stride = 1)": (
+                     render.render(every, work / "every"), (work / "every" / "in.lammps").read_text(), every)}
+        rates = {k: [] for k in decks}
+        for _ in range(repeats):
+            for label, (d, deck, q) in decks.items():
+                rates[label].append(shear_rate(d, deck, q.derived()["settle_steps"]))
+        atoms = p.N + 2 * p.n_wall
+        base = statistics.median(rates["bare"])
+        rows += [(f"{geometry} deck: {label}", f"{statistics.median(r):,.0f} steps/s",
+                  f"{statistics.median(r) * atoms / 1e6:.2f}", f"{statistics.median(r) / base:.3f} of bare")
+                 for label, r in rates.items()]
+    return rows
 
 
 def analysis_cost(t_shear: float, t_dump: float) -> list[tuple]:
@@ -140,7 +154,7 @@ def main() -> int:
     fast = args.fast
     header = machine()
     start = time.perf_counter()
-    rows = deck_overhead(repeats=1 if fast else 3, t_shear=0.5 if fast else 20)
+    rows = deck_overhead(repeats=1 if fast else 3, t_run=0.5 if fast else 10)
     rows += analysis_cost(t_shear=4 if fast else 60, t_dump=0.1 if fast else 0.5)
     rows += reference_speed(steps=20 if fast else 2000)
     rows += scaling([1000, 2000] if fast else [1000, 10_000, 100_000], mpi_n=2000 if fast else 50_000)

@@ -31,7 +31,14 @@ profiles:
         # slides uniformly over the top layer instead (the second block, drawn in grey in Fig. 3).
         - fixed: {N: 750, L: 30, d_w: 2, e: 0.82, P_ext: 21, k_sp: 20, t_settle: 20, t_shear: 200, t_pre: 20}
           sweep:
-            U_sp: [0.45, 0.6, 0.8, 1, 2, 3.5, 5, 10]
+            U_sp: [0.45, 0.6, 0.8]
+            U_pre: [10]
+        # above the transition: no stick in 180 (d/g)^1/2 at U_sp = 1-10 (measured). A period
+        # scales as 1/U_sp, since the spring reloads at k_sp U_sp: 24 at 0.45 (measured), so
+        # about 11 at 1, and 80 of drive after the pre-shear still hold 7 or more
+        - fixed: {N: 750, L: 30, d_w: 2, e: 0.82, P_ext: 21, k_sp: 20, t_settle: 20, t_shear: 100, t_pre: 20}
+          sweep:
+            U_sp: [1, 2, 3.5, 5, 10]
             U_pre: [10]
         - fixed: {N: 750, L: 30, d_w: 2, e: 0.82, P_ext: 21, k_sp: 20, t_settle: 20, t_shear: 200}
           sweep:
@@ -39,12 +46,16 @@ profiles:
             U_pre: [0]
       chute:
         # theta_m: the settled crystal on the touching d_w = 1 wall (Fig. 5 caption), theta
-        # raised from 26 to 38 degrees at two rates
-        - fixed: {N: 750, L: 30, d_w: 1, t_settle: 10, theta: 26, theta_end: 38}
+        # raised from 26 degrees at 0.2 and 0.1 degree per (d/g)^1/2. The surface has always
+        # moved by 31 (measured), so each run stops at the end of its ramp, at 34
+        - fixed: {N: 750, L: 30, d_w: 1, t_settle: 10, theta: 26, theta_end: 34, t_run: 40}
           sweep:
             e: [0.92, 0.82]
-            t_ramp: [60, 120]
-            t_run: [120]
+            t_ramp: [40]
+        - fixed: {N: 750, L: 30, d_w: 1, t_settle: 10, theta: 26, theta_end: 34, t_run: 80}
+          sweep:
+            e: [0.92, 0.82]
+            t_ramp: [80]
         # theta_r and steady flow: fixed angles on the d_w = 2 wall of Fig. 1c, each reached from
         # a flowing start (35 degrees for 3, then 2 to theta_end) and held for 75. A slow
         # lowering from 35 degrees does not measure theta_r: the flow it starts is too fast to

@@ -273,8 +273,8 @@ class Walls(Params):
                          unit="(d/g)^1/2")
     t_dump: float = _f(1.0, "interval between dumps of the grains", lo=0.0, lo_open=True, unit="(d/g)^1/2")
     t_restart: float = _f(20.0, "interval between restart files", lo=0.0, lo_open=True, unit="(d/g)^1/2")
-    series_stride: int = _f(1, "the time series averages every this many steps of its window (1: every step; "
-                               "the window is rounded to a whole number of strides)", lo=1, hi=1000)
+    series_stride: int = _f(10, "the time series averages every this many steps of its window (1: every step; "
+                                "the window is rounded to a whole number of strides)", lo=1, hi=1000)
 
     #: measured (SPEC.md): d_w = 2 walls need gaps to hold the crystal; touching d_w = 1 walls hold
     DEFAULT_WALL_GAP: ClassVar[dict[float, float]] = {2.0: 0.5, 1.0: 0.0}
@@ -311,8 +311,10 @@ class Walls(Params):
     @property
     def sample_steps(self) -> int:
         """Steps in a window of the series: a whole number of strides (LAMMPS's ave/time
-        needs it). Evaluating the series' variables at every step leaves the deck at 0.82 of the
-        bare one; a stride of 10 brings it to 0.93 (measured: benchmarks/run.py)."""
+        needs it). Evaluating the series' variables at every step left the Couette deck at 0.82
+        of the bare one and the chute's at 0.37 (its per-atom variables); the default stride of
+        10 brings them to 0.93 and 0.79 (measured: benchmarks/run.py). Ten steps still sample a
+        collision (44 steps) four times."""
         stride = self.series_stride
         return stride * max(1, round(self.steps(self.t_sample) / stride))
 

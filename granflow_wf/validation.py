@@ -34,8 +34,6 @@ WALL_CASES = {
     "oblique, sticking regime": dict(x1=-1.52, y1=0.1, vx1=2.0, vy1=0.2, w1=1.0),
 }
 
-#: a difference within this many combined standard errors counts as agreement
-K_SIGMA = 3.0
 WALL_QUANTITIES = ("Pxy_top", "Pxy_bottom", "Pyy_top", "h")
 
 
@@ -103,7 +101,7 @@ def compare_couette(p: Couette, dirs: dict[str, list[Path]], t_steady: float, bi
         diff = x[0] - y[0]
         sigma = float(np.hypot(x[1], y[1]))
         return {"quantity": name, la: x[0], f"{la}_err": x[1], lb: y[0], f"{lb}_err": y[1], "difference": diff,
-                "sigmas": abs(diff) / sigma if sigma > 0 else np.inf, "agree": stats.agree(x[0], x[1], y[0], y[1], K_SIGMA)}
+                "sigmas": abs(diff) / sigma if sigma > 0 else np.inf}
 
     rows = [_row(q, a[q], b[q]) for q in WALL_QUANTITIES]
     y = a["y"][0]
@@ -111,7 +109,13 @@ def compare_couette(p: Couette, dirs: dict[str, list[Path]], t_steady: float, bi
     ok = np.isfinite(a["V_x"][0]) & np.isfinite(b["V_x"][0]) & (a["nu"][0] > 0.3) & (b["nu"][0] > 0.3)
     for i in np.nonzero(ok)[0]:
         rows.append(_row(f"V_x(y={y[i]:.2f})", (a["V_x"][0][i], a["V_x"][1][i]), (b["V_x"][0][i], b["V_x"][1][i])))
-    return pd.DataFrame(rows), comb
+    table = pd.DataFrame(rows)
+    # agreement: no more than a 1% chance that any row of the table differs this much by chance
+    n = [len(ds) if errors == "seeds" else stats.N_BLOCKS for ds in dirs.values()]
+    table["dof"] = stats.welch_dof(table[f"{la}_err"], n[0], table[f"{lb}_err"], n[1])
+    table["critical"] = [stats.critical_z(len(table), dof) for dof in table.dof]
+    table["agree"] = table.sigmas <= table.critical
+    return table, comb
 
 
 def report(spec: dict, run_dirs: list[str], table_path: str) -> None:
@@ -208,9 +212,13 @@ def collisions_report(out: Path, table_path: Path) -> None:
 
 def markdown(table: pd.DataFrame, title: str, labels: tuple[str, str] = engine.ENGINES) -> str:
     a, b = labels
-    lines = [f"# {title}", "", f"| quantity | {a} | {b} | difference / combined error | agree (3σ) |",
-             "|---|---|---|---|---|"]
+    lines = [f"# {title}", "",
+             "A row agrees when the difference is within the bound that any of the "
+             f"{len(table)} rows exceeds by chance with 1% probability: Student's t, with the Welch degrees of "
+             "freedom of the two errors, Bonferroni over the rows (`stats.critical_z`).", "",
+             "| quantity | {a} | {b} | difference / combined error | bound | agree |".format(a=a, b=b),
+             "|---|---|---|---|---|---|"]
     for r in table.to_dict("records"):
         lines.append(f"| {r['quantity']} | {r[a]:.4g} ± {r[f'{a}_err']:.2g} | {r[b]:.4g} ± {r[f'{b}_err']:.2g} "
-                     f"| {r['sigmas']:.2f} | {'yes' if r['agree'] else 'NO'} |")
+                     f"| {r['sigmas']:.2f} | {r['critical']:.2f} | {'yes' if r['agree'] else 'NO'} |")
     return "\n".join(lines) + "\n"

@@ -26,9 +26,10 @@ def render_and_run(p, out):
 
 def window_means(p, function, series):
     """``function`` of time averaged over each line's window of steps, as the deck's series
-    are (each line is the mean over the sample_steps steps that end at its step)."""
+    are (each line is the mean over every series_stride-th of the sample_steps steps that end at
+    its step)."""
     import numpy as np
 
-    n = p.derived()["sample_steps"]
-    steps = series.step.to_numpy()[:, None] - np.arange(n)[None, :]
+    n, stride = p.derived()["sample_steps"], p.series_stride
+    steps = series.step.to_numpy()[:, None] - stride * np.arange(n // stride)[None, :]
     return function(steps * p.dt).mean(axis=1)

@@ -7,12 +7,11 @@ import pytest
 
 from conftest import render_and_run, window_means
 from granflow_wf import params
-from granflow_wf.analysis import chute
+from granflow_wf.analysis import chute, stats
 
 # a small pile on the touching d_w = 1 wall: settle 2, then 6 at theta = 10 degrees. e = 0.82,
 # because at 0.92 the crystal rings for longer than the run and its stresses are noisy
 CELL = dict(N=60, L=10, d_w=1, e=0.82, theta=10, theta_end=10, t_settle=2, t_run=6, t_dump=0.1)
-K_SIGMA = 3.0
 
 
 @pytest.fixture(scope="module")
@@ -73,5 +72,5 @@ def test_bulk_stress_profiles_close_the_force_balance(pile):
     assert bulk.sum() >= 10
     tan = math.tan(math.radians(p.theta))
     z = (t.P_xy - tan * t.P_yy)[bulk] / np.hypot(t.P_xy_err, tan * t.P_yy_err)[bulk]
-    assert np.all(np.abs(z) < K_SIGMA), np.round(z, 2)
+    assert np.all(np.abs(z) < stats.critical_z(bulk.sum())), np.round(z, 2)
     assert summary["bulk_Pxy_over_Pyy"] == pytest.approx(tan, rel=0.02)

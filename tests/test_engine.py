@@ -96,7 +96,8 @@ def test_a_series_stride_samples_the_series_without_touching_the_trajectory(tmp_
 
     # a window of 1000 steps, a whole number of strides: the settling (whole windows) and so
     # the start of the shear are the same step in both runs
-    base = params.Couette.parse(dict(N=60, L=10, M_w=10, U=5, t_settle=1.12, t_sample=0.112, t_shear=2, t_dump=0.5))
+    base = params.Couette.parse(dict(N=60, L=10, M_w=10, U=5, t_settle=1.12, t_sample=0.112, t_shear=2, t_dump=0.5,
+                                    series_stride=1))
     strided = base.replace(series_stride=10)
     n = strided.derived()["sample_steps"]
     assert n == base.derived()["sample_steps"] == 1000

@@ -1,6 +1,7 @@
 """Cross-check (c): a small Couette cell on both engines. The dynamics is chaotic, so the
 engines are compared statistically: steady-state wall stresses, wall spacing and the V_x
-profile must agree within 3 combined standard errors. The errors come from six independent
+profile must agree within the bound that any row exceeds by chance with 1% probability
+(stats.critical_z: Student's t with Welch's degrees of freedom, Bonferroni). The errors come from six independent
 seeds an engine: the blocks of a single run of this small cell underestimate them (slow modes
 of the flowing layer; one seed gave 3.4 sigma at one bin while six seeds agree to 1.1 sigma)."""
 import pytest

@@ -3,17 +3,17 @@
 In a steady Couette flow, x momentum crosses every horizontal plane at the same rate, so the
 exact (line-integral) P_xy(y) must equal the shear traction measured on the top wall at every
 height. And P_yy(y) must carry the load on the top wall plus the weight of the grains above y.
-Both are compared bin by bin within 3 combined standard errors (block averages)."""
+Both are compared bin by bin, in combined standard errors from block averages, against the bound
+that any bin exceeds by chance with 1% probability (stats.critical_z)."""
 import numpy as np
 import pytest
 
 from granflow_wf import build, engine, model, params, render
-from granflow_wf.analysis import wall
+from granflow_wf.analysis import stats, wall
 from granflow_wf.analysis.profiles import CouetteProfiles, frame_steps, universe
 
 CELL = dict(N=150, L=15, U=5, t_settle=5, t_shear=20, t_dump=0.1)
 T_STEADY = 5.0
-K_SIGMA = 3.0
 
 
 @pytest.fixture(scope="module")
@@ -34,6 +34,12 @@ def steady(tmp_path_factory):
     return p, prof, wall.summary(wall.read(out), t0), weight_above
 
 
+def _bound(profile_err, wall_err):
+    """Each bin's bound: both errors from block averages, compared over every bin at once."""
+    dof = stats.welch_dof(profile_err, stats.N_BLOCKS, wall_err, stats.N_BLOCKS)
+    return np.array([stats.critical_z(len(profile_err), k) for k in dof])
+
+
 def _inside(prof):
     return prof.nu > 0.3  # bins inside the packing
 
@@ -44,7 +50,7 @@ def test_shear_stress_profile_equals_wall_traction(steady):
     assert ok.sum() >= 15
     mean, err = w["Pxy_top"]
     z = (prof.P_xy[ok] - mean) / np.hypot(prof.P_xy_err[ok], err)
-    assert np.all(np.abs(z) < K_SIGMA), np.round(z, 2)
+    assert np.all(np.abs(z) < _bound(prof.P_xy_err[ok], err)), np.round(z, 2)
 
 
 def test_normal_stress_profile_is_hydrostatic(steady):
@@ -52,9 +58,9 @@ def test_normal_stress_profile_is_hydrostatic(steady):
     ok = _inside(prof)
     mean, err = w["Pyy_top"]
     z = (prof.P_yy[ok] - (mean + weight_above[ok])) / np.hypot(prof.P_yy_err[ok], err)
-    assert np.all(np.abs(z) < K_SIGMA), np.round(z, 2)
+    assert np.all(np.abs(z) < _bound(prof.P_yy_err[ok], err)), np.round(z, 2)
     # and the load itself: the wall carries P_ext plus its own weight
-    assert mean == pytest.approx(p.P_ext + p.M_w * model.G / p.L, abs=K_SIGMA * err)
+    assert mean == pytest.approx(p.P_ext + p.M_w * model.G / p.L, abs=stats.critical_z(1) * err)
 
 
 def test_both_binnings_carry_the_same_total_stress(steady):

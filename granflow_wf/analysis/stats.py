@@ -7,6 +7,7 @@ the spread of the block means over the square root of their number.
 from __future__ import annotations
 
 import numpy as np
+from scipy import stats as _scipy_stats
 
 #: blocks per series unless told otherwise: enough for a spread, few enough to be long
 N_BLOCKS = 10
@@ -25,6 +26,21 @@ def mean_sem(x: np.ndarray, n_blocks: int = N_BLOCKS) -> tuple[np.ndarray, np.nd
     """Mean along axis 0 and its standard error from block means."""
     b = block_means(x, n_blocks)
     return b.mean(axis=0), b.std(axis=0, ddof=1) / np.sqrt(n_blocks)
+
+
+def critical_z(n_compared: int, dof: float = N_BLOCKS - 1, alpha: float = 0.01) -> float:
+    """The |difference| / combined error that any of ``n_compared`` comparisons exceeds by chance
+    with probability ``alpha`` when nothing is wrong. An error from n blocks (or seeds) is itself
+    uncertain, so the ratio follows Student's t with ``dof`` degrees of freedom (n - 1 for one
+    error; :func:`welch_dof` for two), not a Gaussian; Bonferroni over the comparisons. A flat
+    3 over 17 bins with 10 blocks would raise a false alarm 23% of the time."""
+    return float(_scipy_stats.t.isf(alpha / (2 * n_compared), dof))
+
+
+def welch_dof(sa, na: int, sb, nb: int):
+    """Welch-Satterthwaite degrees of freedom of hypot(sa, sb), errors from na and nb samples."""
+    sa, sb = np.asarray(sa, float) ** 2, np.asarray(sb, float) ** 2
+    return (sa + sb) ** 2 / (sa**2 / (na - 1) + sb**2 / (nb - 1))
 
 
 def agree(a: float, sa: float, b: float, sb: float, k: float = 3.0) -> bool:
