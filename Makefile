@@ -1,11 +1,19 @@
-# Two commands do all of the set-up: `make study` and `make test` each create .venv when it is
-# missing, install the project into it (idempotent), then run the study or the tests.
+# Two commands do all of the set-up: `make study` and `make test` each install LIGGGHTS when it
+# is missing, create .venv when it is missing, install the project into it (idempotent), then
+# run the study or the tests.
 VENV   ?= .venv
 PYTHON ?= python3
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.granflow-installed
 
-.PHONY: study smoke test install
+.PHONY: study smoke test install liggghts
+
+# LIGGGHTS 3.8, the second engine, from Debian's packages (it has no PyPI wheel); sudo unless root
+SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
+
+liggghts:
+	@command -v liggghts >/dev/null || { $(SUDO) apt-get update -qq && \
+	  $(SUDO) env DEBIAN_FRONTEND=noninteractive apt-get install -y -qq liggghts; }
 
 $(STAMP): pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
@@ -13,16 +21,16 @@ $(STAMP): pyproject.toml
 	$(BIN)/python -m pip install --quiet -e '.[test]'
 	touch $(STAMP)
 
-install: $(STAMP)
+install: liggghts $(STAMP)
 
 ## the whole study on both cores
-study: $(STAMP)
+study: liggghts $(STAMP)
 	$(BIN)/snakemake -j2
 
 ## the same DAG on tiny cells, in about a minute
-smoke: $(STAMP)
+smoke: liggghts $(STAMP)
 	$(BIN)/snakemake -j2 --config profile=smoke
 
 ## the test suite; the long validation runs are in the study (snakemake validation)
-test: $(STAMP)
+test: liggghts $(STAMP)
 	$(BIN)/python -m pytest

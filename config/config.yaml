@@ -1,8 +1,9 @@
 # The study. `snakemake -j2` runs the `paper` profile; `snakemake -j2 --config profile=smoke`
 # runs the same DAG on tiny cells. A profile has `runs` (for each geometry, `fixed` settings and
-# a `sweep` whose product gives the runs) and `validation` (state points run on both engines,
-# LAMMPS and the reference DEM, once a seed). `granflow keys GEOMETRY` lists every key with what
-# it allows.
+# a `sweep` whose product gives the runs) and `validation` (state points run on each of its
+# `engines`, LAMMPS, LIGGGHTS and the reference DEM, once a seed). `granflow keys GEOMETRY` lists
+# every key with what it allows. `engine: liggghts` here would run the whole study on LIGGGHTS,
+# into results/PROFILE-liggghts; `engine` in a block's `fixed` or `sweep` chooses it for its runs.
 profile: paper
 
 profiles:
@@ -85,6 +86,7 @@ profiles:
       couette:
         fixed: {N: 750, L: 30, d_w: 2, e: 0.92, P_ext: 24, U: 10, t_settle: 20, t_shear: 60}
         seeds: [1, 2]
+        engines: [lammps, liggghts, reference]
         t_steady: 10
         errors: blocks
   smoke:
@@ -121,5 +123,6 @@ profiles:
       couette:
         fixed: {N: 60, L: 10, M_w: 10, e: 0.92, P_ext: 24, U: 5, t_settle: 2, t_shear: 4, t_dump: 0.2}
         seeds: [1, 2]
+        engines: [lammps, liggghts, reference]
         t_steady: 1
         errors: blocks

@@ -15,7 +15,12 @@ from . import engine, params, render
 
 def _render(args) -> int:
     cls = params.geometry_class(args.geometry)
-    p = cls.parse(params.parse_sets(args.set))
+    sets = params.parse_sets(args.set)
+    if args.dialect is not None:
+        if sets.get("engine", args.dialect) != args.dialect:
+            raise params.ParamError(f"--dialect {args.dialect} and --set engine={sets['engine']} disagree: give one")
+        sets["engine"] = args.dialect
+    p = cls.parse(sets)
     out = render.render(p, Path(args.out) if args.out else Path("results/runs") / p.geometry / p.name())
     print(f"rendered {p.geometry} {p.name()} -> {out}")
     return 0
@@ -95,16 +100,20 @@ def parser() -> argparse.ArgumentParser:
     r.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                    help="override a parameter (repeatable); `granflow keys GEOMETRY` lists them")
     r.add_argument("--out", help="run directory (default results/runs/GEOMETRY/NAME)")
+    r.add_argument("--dialect", choices=params.Params.__dataclass_fields__["engine"].metadata["choices"],
+                   help="the engine to write the deck for: lammps (default) or liggghts (the same as --set engine=...)")
     r.set_defaults(func=_render)
 
-    x = sub.add_parser("run", help="run a rendered directory with LAMMPS, in-process",
-                       description="Run DIR/in.lammps through the lammps Python module. Progress lines show "
+    x = sub.add_parser("run", help="run a rendered directory with LAMMPS (in-process) or LIGGGHTS",
+                       description="Run DIR/in.lammps through the lammps Python module, or a LIGGGHTS deck with "
+                                   "the liggghts executable. Progress lines show "
                                    "simulated time, steps/s and the time left (CPULeft); run.json marks a finished run.")
     x.add_argument("run_dir")
     x.add_argument("--quiet", action="store_true", help="keep LAMMPS's screen output in log.lammps only")
-    x.add_argument("--engine", choices=engine.ENGINES, default="lammps",
-                   help="lammps (default), or reference: the pure-Python DEM with the paper's Gear "
-                        "integrator, on the same run directory (progress in reference.log)")
+    x.add_argument("--engine", choices=engine.ENGINES, default=None,
+                   help="the engine the deck is written for (default: lammps, in-process, or liggghts, the "
+                        "executable), or reference: the pure-Python DEM with the paper's Gear integrator, on "
+                        "the same run directory (progress in reference.log)")
     x.add_argument("--packing", metavar="PACKING_DIR",
                    help="start from this finished settle-only run (the same fields, drive off) instead of settling")
     x.add_argument("--ranks", type=int, default=1, help="MPI ranks for LAMMPS (default 1: in this process)")

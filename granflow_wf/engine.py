@@ -1,4 +1,5 @@
-"""Run a rendered deck in-process through the ``lammps`` Python module.
+"""Run a rendered deck: in-process through the ``lammps`` Python module, or with the
+``liggghts`` executable for a deck in the LIGGGHTS dialect (LIGGGHTS has no Python module).
 
 The PyPI wheel's ``liblammps.so`` needs ``libmpi.so.12``, which the ``mpich`` wheel installs
 in ``<venv>/lib``, outside the loader's search path. :func:`lammps_module` preloads it with
@@ -21,6 +22,7 @@ import json
 import os
 import shlex
 import shutil
+import signal
 import subprocess
 import sys
 import time
@@ -101,9 +103,11 @@ def is_done(run_dir: Path) -> bool:
     return (Path(run_dir) / DONE).exists()
 
 
-def restart_step(path: Path) -> int | None:
-    """The step a restart file holds, or None if LAMMPS cannot read it (a file cut short by a
-    kill while it was written)."""
+def restart_step(path: Path, dialect: str = "lammps") -> int | None:
+    """The step a restart file holds, or None if the engine cannot read it (a file cut short by
+    a kill while it was written)."""
+    if dialect == "liggghts":
+        return _liggghts_restart_step(path)
     lmp = lammps_module().lammps(cmdargs=["-log", "none", "-screen", "none", "-nocite"])
     try:
         with _inside(path.parent):
@@ -129,11 +133,12 @@ def resume_point(run_dir: Path) -> tuple[str, int] | None:
     run_dir = Path(run_dir)
     if not (run_dir / RESUME_DECK).exists():
         return None
+    dialect = load_params(run_dir)["params"].get("engine", "lammps")
     recorded = run_dir / DECK_HASH
     if not recorded.exists() or recorded.read_text().strip() != deck_hash(run_dir):
         return None
     found = [(step, name) for name in RESTARTS if (run_dir / name).exists()
-             and (step := restart_step(run_dir / name)) is not None]
+             and (step := restart_step(run_dir / name, dialect)) is not None]
     if not found:
         return None
     step, name = max(found)
@@ -173,7 +178,8 @@ def _rewind_outputs(run_dir: Path, step: int) -> None:
                 os.truncate(path, _offset_after(path, step, record_step))
 
 
-ENGINES = ("lammps", "reference")
+#: what runs a run directory: the engine its deck is written for, or the reference DEM
+ENGINES = ("lammps", "liggghts", "reference")
 #: the state a settle-only run leaves: every run that shares the packing starts from it
 PACKING_STATE = "final.restart"
 
@@ -197,19 +203,20 @@ def _start_from_packing(run_dir: Path, packing: Path, record: dict) -> tuple[str
     for name in SERIES:
         if (packing / name).exists():
             shutil.copyfile(packing / name, run_dir / name)
-    step = restart_step(run_dir / RESTARTS[0])
+    step = restart_step(run_dir / RESTARTS[0], record["params"].get("engine", "lammps"))
     if step is None:
         raise RunError(run_dir, f"LAMMPS cannot read {packing / PACKING_STATE}", record.get("params"))
     return RESTARTS[0], step
 
 
-def run(run_dir: Path, screen: bool = True, engine: str = "lammps", packing: Path | None = None,
+def run(run_dir: Path, screen: bool = True, engine: str | None = None, packing: Path | None = None,
         ranks: int = 1, mpi: str = "mpiexec") -> dict:
-    """Run ``run_dir/in.lammps`` with LAMMPS, or the same run directory on the reference DEM;
-    write ``run.json`` (timings) when it finishes. A LAMMPS run that was interrupted continues
-    from its last restart file; a fresh one starts from ``packing``, a finished settle-only run
-    of the same fields, if one is given. ``ranks`` > 1 runs LAMMPS under ``mpi -n ranks``."""
-    if engine not in ENGINES:
+    """Run ``run_dir/in.lammps`` with the engine it is written for (LAMMPS, or LIGGGHTS), or the
+    same run directory on the reference DEM (``engine="reference"``); write ``run.json``
+    (timings) when it finishes. A run that was interrupted continues from its last restart
+    file; a fresh one starts from ``packing``, a finished settle-only run of the same fields, if
+    one is given. ``ranks`` > 1 runs LAMMPS under ``mpi -n ranks``."""
+    if engine is not None and engine not in ENGINES:
         raise RunError(run_dir, f"unknown engine {engine!r}: choose one of {', '.join(ENGINES)}")
     if not isinstance(ranks, int) or ranks < 1:
         raise RunError(run_dir, f"ranks = {ranks!r} is not allowed: ranks must be a whole number ≥ 1")
@@ -225,6 +232,14 @@ def run(run_dir: Path, screen: bool = True, engine: str = "lammps", packing: Pat
     if not (run_dir / DECK).exists():
         raise RunError(run_dir, f"no {DECK} here: render the run first (granflow render ...)")
     record = load_params(run_dir)
+    dialect = record["params"].get("engine", "lammps")
+    if engine not in (None, dialect):
+        raise RunError(run_dir, f"this deck is written for {dialect}, not {engine}: render it with "
+                                f"engine={engine} (granflow render --dialect {engine}), or run it with {dialect}",
+                       record.get("params"))
+    if dialect == "liggghts" and ranks > 1:
+        raise RunError(run_dir, f"ranks = {ranks} is not allowed for a LIGGGHTS deck: granflow runs LIGGGHTS "
+                                "on one rank (README, 'The LIGGGHTS dialect')", record.get("params"))
     (run_dir / DONE).unlink(missing_ok=True)
     resume = resume_point(run_dir)
     started_from = None
@@ -237,22 +252,27 @@ def run(run_dir: Path, screen: bool = True, engine: str = "lammps", packing: Pat
         atomic.write_text(run_dir / DECK_HASH, deck_hash(run_dir) + "\n")
     screen_args = [] if screen else ["-screen", "none"]
     if resume is None:
-        args, deck, before = ["-log", str(run_dir / LOG), "-nocite"] + screen_args, DECK, []
+        args, deck, said = ["-log", str(run_dir / LOG), "-nocite"] + screen_args, DECK, []
     else:
         # the restart file's name is one of ours, never user text
         _rewind_outputs(run_dir, resume[1])
         args, deck = ["-log", "none", "-nocite", "-var", "restart", resume[0]] + screen_args, RESUME_DECK
         how = "starting from the settled packing" if started_from else "resuming from"
-        before = [f"log {LOG} append", f'print "granflow: {how} {resume[0]} at step {resume[1]}"']
+        said = [f'print "granflow: {how} {resume[0]} at step {resume[1]}"']
+    before = ([f"log {LOG} append"] if resume else []) + said
     start = time.perf_counter()
     try:
-        steps = _execute(run_dir, args, before, deck) if ranks == 1 else _execute_mpi(run_dir, args, before, deck,
-                                                                                       ranks, mpi)
-    except Exception as err:  # the lammps module raises its own exception with LAMMPS's text
+        if dialect == "liggghts":
+            steps = _execute_liggghts(run_dir, resume, said, deck, screen)
+        elif ranks == 1:
+            steps = _execute(run_dir, args, before, deck)
+        else:
+            steps = _execute_mpi(run_dir, args, before, deck, ranks, mpi)
+    except Exception as err:  # the engine's own message: the lammps module's exception, LIGGGHTS's ERROR line
         raise RunError(run_dir, str(err).strip(), record.get("params")) from err
     wall = time.perf_counter() - start
     first = resume[1] if resume else 0
-    result = dict(engine="lammps", ranks=ranks, steps=int(steps), wall_seconds=wall,
+    result = dict(engine=dialect, ranks=ranks, steps=int(steps), wall_seconds=wall,
                   steps_per_second=(steps - first) / wall,
                   resumed_from=dict(file=resume[0], step=resume[1]) if resume and not started_from else None,
                   packing=dict(dir=str(Path(packing).resolve()), step=started_from[1]) if started_from else None)
@@ -270,6 +290,71 @@ def _execute(run_dir: Path, args: list[str], before: list[str], deck: str) -> in
             return int(lmp.extract_global("ntimestep"))
     finally:
         lmp.close()
+
+
+#: LIGGGHTS runs as a subprocess of a small deck that opens the log, says where it starts,
+#: includes the run's deck and reports the last step
+LAUNCH_DECK = "launch.liggghts"
+_LIGGGHTS_STEPS = "granflow-liggghts: last step "
+
+
+def liggghts_executable() -> str:
+    found = shutil.which("liggghts")
+    if not found:
+        raise RuntimeError("a LIGGGHTS deck needs the liggghts executable, which is not on PATH "
+                           "(Debian and Ubuntu: apt-get install liggghts; README, 'The LIGGGHTS dialect')")
+    return found
+
+
+def _die_with_parent() -> None:
+    """In the child, before exec: a runner killed with SIGKILL must not leave LIGGGHTS writing
+    into the run directory that the next attempt resumes (Linux prctl PR_SET_PDEATHSIG)."""
+    ctypes.CDLL(None).prctl(1, signal.SIGKILL)
+
+
+def _liggghts(run_dir: Path, deck: str, variables: dict[str, str], screen: bool) -> tuple[int, list[str]]:
+    """Run ``liggghts -in deck`` in ``run_dir``; its return code and its screen lines. Unbuffered
+    (stdbuf), because LIGGGHTS's MPI_Abort on an ERROR throws away buffered output."""
+    cmd = [liggghts_executable(), "-in", deck, "-log", "none", "-echo", "none"]
+    for k, v in variables.items():
+        cmd += ["-var", k, v]
+    if shutil.which("stdbuf"):
+        cmd = ["stdbuf", "-o0", "-e0", *cmd]
+    lines = []
+    with subprocess.Popen(cmd, cwd=run_dir, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
+                          env={**os.environ, "OMP_NUM_THREADS": "1"}, preexec_fn=_die_with_parent) as proc:
+        for line in proc.stdout:
+            lines.append(line)
+            if screen:
+                print(line, end="", flush=True)
+    return proc.returncode, lines
+
+
+def _execute_liggghts(run_dir: Path, resume: tuple[str, int] | None, before: list[str], deck: str,
+                      screen: bool) -> int:
+    """Run the deck with the liggghts executable; the last step. LIGGGHTS's own ERROR line
+    becomes the error."""
+    launch = ["log             " + LOG + (" append" if resume else ""), *before, f"include         {deck}",
+              f'print           "{_LIGGGHTS_STEPS}$(step)"']
+    atomic.write_text(run_dir / LAUNCH_DECK, "\n".join(launch) + "\n")
+    code, lines = _liggghts(run_dir, LAUNCH_DECK, {"restart": resume[0]} if resume else {}, screen)
+    errors = [l.strip() for l in lines if l.startswith("ERROR")]
+    steps = [int(l[len(_LIGGGHTS_STEPS):]) for l in lines if l.startswith(_LIGGGHTS_STEPS)]
+    if code != 0 or errors or not steps:
+        raise RuntimeError(errors[0] if errors else f"liggghts exited with status {code} before its last step")
+    return steps[-1]
+
+
+def _liggghts_restart_step(path: Path) -> int | None:
+    """The step of a LIGGGHTS restart file: a tiny deck reads it and prints its step."""
+    probe = path.parent / ".restart_probe.liggghts"
+    atomic.write_text(probe, 'atom_modify map array\nread_restart ${file}\nprint "granflow-step $(step)"\n')
+    try:
+        code, lines = _liggghts(path.parent, probe.name, {"file": path.name}, screen=False)
+    finally:
+        probe.unlink(missing_ok=True)
+    steps = [int(l.split()[1]) for l in lines if l.startswith("granflow-step ")]
+    return steps[0] if code == 0 and steps else None
 
 
 _STEPS_LINE = "granflow-mpi: last step "

@@ -18,11 +18,12 @@ from .analysis.couette import snapshot  # noqa: E402
 from .analysis.rheology import mu_of_I  # noqa: E402
 
 ENGINE_STYLE = {"lammps": dict(color="C0", marker="o", label="LAMMPS (velocity Verlet)"),
+                "liggghts": dict(color="C2", marker="^", label="LIGGGHTS 3.8 (velocity Verlet)"),
                 "reference": dict(color="C3", marker="s", label="reference DEM (Gear)")}
 
 
 def validation_profiles(profiles: dict[str, dict], path: Path, title: str) -> None:
-    """V_x(y) and nu(y) of both engines overlaid, with their error bars."""
+    """V_x(y) and nu(y) of every engine overlaid, with their error bars."""
     fig, (ax_v, ax_n) = plt.subplots(1, 2, figsize=(9, 5), sharey=True)
     for engine, prof in profiles.items():
         y = prof["y"][0]

@@ -78,11 +78,18 @@ class Params:
     seed: int = _f(12345, "random seed of the initial configuration", lo=1, hi=2**31 - 1)
     t_thermo: float = _f(1.0, "interval of the progress lines (simulated time, steps/s, ETA)",
                          lo=0.0, lo_open=True, unit="(d/g)^1/2")
+    engine: str = _f("lammps", "the engine the deck is written for: 'lammps' (its Python module, in-process) or "
+                               "'liggghts' (LIGGGHTS 3.8, the liggghts executable, templates/dialects/liggghts.j2)",
+                     choices=("lammps", "liggghts"))
 
     # ---- construction -------------------------------------------------------------------
     def __post_init__(self):
         for f in dataclasses.fields(self):
             self._check(f, getattr(self, f.name))
+        if self.engine == "liggghts" and self.tangential != "eq1":
+            raise ParamError(f"tangential = {self.tangential!r} is not allowed with engine = 'liggghts': the LIGGGHTS "
+                             "dialect writes Eq. (1) only (tangential = 'eq1'); LIGGGHTS' own tangential history "
+                             "model is not LAMMPS's gran/hooke/history")
         if self.dt > (limit := model.max_time_step(self.gamma_n, self.k_n)):
             raise ParamError(
                 f"dt = {self.dt:g} does not resolve a collision: t_col = {self.t_col:.4g}, and dt must be "

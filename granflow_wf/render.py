@@ -62,10 +62,14 @@ class Token(str):
         return super().__new__(cls, value)
 
 
+#: the grain dump's per-atom columns (analysis.profiles.universe maps the extra ones)
+DUMP_COLUMNS = Token("id type x y z vx vy vz omegaz radius mass fx fy")
+
+
 def _finalize(value):
     if isinstance(value, jinja2.Undefined):
         str(value)  # StrictUndefined raises here, naming the missing value
-    if isinstance(value, Token):
+    if isinstance(value, (Token, Trusted)):
         return value
     if isinstance(value, (bool, np.bool_)):
         return "1" if value else "0"
@@ -133,6 +137,41 @@ def pair_table(p: Params, species: dict[int, dict]) -> dict:
                 subs=[dict(k_n=s[0], k_t=s[1], gamma_n=s[2], gamma_t=s[3], mu=s[4]) for s in subs])
 
 
+def absolute_damping_table(p: Params, species: dict[int, dict]) -> dict:
+    """Eq. (1) for LIGGGHTS: one matrix a property over every pair of atom types. With
+    ``absolute_damping on`` the damping force is gamma_abs v_n with no mass factor, so
+    gamma_abs = gamma_n m/2 is Eq. (1) for every pair, walls included: no pair needs the
+    rescaling that LAMMPS's m_eff asks for (measured in docs/liggghts-notes.md)."""
+    if p.tangential != "eq1":
+        raise RenderError("the LIGGGHTS dialect writes Eq. (1) only (tangential = eq1)")
+    n = len(species)
+    half_m = model.reduced_mass()
+    values = dict(kn=p.k_n, kt=0.0, gamman_abs=p.gamma_n * half_m, gammat_abs=p.gamma_s * half_m,
+                  coefficientFriction=p.mu)
+    return dict(n_types=n, properties=[dict(name=Token(k), matrix=[v] * (n * n)) for k, v in values.items()],
+                excluded=pair_table(p, species)["excluded"])
+
+
+class Trusted(str):
+    """Deck text that a dialect macro wrote: every value in it has already passed ``_finalize``."""
+
+
+class Dialect:
+    """The engine's macros (templates/dialects/ENGINE.j2), as the templates call them. A string
+    argument must be a :class:`Token`; what a macro returns is :class:`Trusted` deck text."""
+
+    def __init__(self, module):
+        self._module = module
+
+    def __getattr__(self, name):
+        macro = getattr(self._module, name)
+
+        def call(*args):
+            return Trusted(macro(*(a if isinstance(a, Trusted) or not isinstance(a, str) else Token(a)
+                                   for a in args)))
+        return call
+
+
 def git_revision() -> str:
     """The project's git revision, with "+dirty" when the tree has changes; "unknown" outside git."""
     import subprocess
@@ -180,11 +219,21 @@ def render(p: Params, out: Path) -> Path:
         deck=Token(DECK),
         # the chute's surface layer: grains within this of the highest (two layers)
         surface=2.0 * model.D,
+        # the per-atom columns of the grain dump, which the analysis reads
+        dump_columns=DUMP_COLUMNS,
     )
-    template = environment().get_template(f"{p.geometry}.lmp.j2")
-    decks = {DECK: template.render(**context, resume=False)}
+    if p.engine == "liggghts":
+        context["contact"] = absolute_damping_table(p, species)
+    env = environment()
+    template = env.get_template(f"{p.geometry}.lmp.j2")
+
+    def deck(resume: bool) -> str:
+        here = dict(context, resume=resume)
+        return template.render(**here, dialect=Dialect(env.get_template(dialect_file(p.engine)).make_module(here)))
+
+    decks = {DECK: deck(resume=False)}
     if isinstance(p, Walls):  # the geometries that write restart files
-        decks[RESUME_DECK] = template.render(**context, resume=True)
+        decks[RESUME_DECK] = deck(resume=True)
     config.write(out / build.DATA_FILE, f"{p.geometry} {p.name()}")
     for name, text in decks.items():
         atomic.write_text(out / name, text)
@@ -197,16 +246,20 @@ def render(p: Params, out: Path) -> Path:
 _EXTENDS = re.compile(r"""{%-?\s*extends\s+["']([^"']+)["']""")
 
 
-def template_chain(geometry: str) -> list[Path]:
-    """The geometry's template and every template it extends: a change to any of them changes
-    the deck (the workflow renders again when one is newer)."""
+def dialect_file(engine: str) -> str:
+    return f"dialects/{engine}.j2"
+
+
+def template_chain(geometry: str, engine: str = "lammps") -> list[Path]:
+    """The geometry's template, every template it extends, and the engine's dialect: a change
+    to any of them changes the deck (the workflow renders again when one is newer)."""
     chain, name = [], f"{geometry}.lmp.j2"
     while name is not None:
         path = TEMPLATES / name
         chain.append(path)
         found = _EXTENDS.search(path.read_text())
         name = found.group(1) if found else None
-    return chain
+    return chain + [TEMPLATES / dialect_file(engine)]
 
 
 def load_params(run_dir: Path) -> dict:

@@ -27,15 +27,28 @@ def _parse(cls, settings: dict, where: str) -> Params:
         raise ParamError(f"config {where}: {err}") from None
 
 
+def engine(config: dict) -> str:
+    """The engine of the whole study (``engine:`` beside ``profile:``): lammps unless told; a
+    block's ``fixed`` or ``sweep`` may still choose another for its runs."""
+    return config.get("engine", "lammps")
+
+
+def root(config: dict) -> str:
+    """Where a profile writes: ``results/PROFILE``, or ``results/PROFILE-ENGINE`` for a study on
+    another engine, so that its runs never mix with LAMMPS's."""
+    return f"results/{config['profile']}" + ("" if engine(config) == "lammps" else f"-{engine(config)}")
+
+
 def _expand(config: dict):
     """Every run of the profile as (key, params, block), in the config's order."""
     profile, spec = _profile(config)
+    study_engine = {} if engine(config) == "lammps" else {"engine": engine(config)}
     seen: set[str] = set()
     for geometry, blocks in (spec.get("runs") or {}).items():
         cls = geometry_class(geometry)
         # a geometry holds one block of fixed settings and sweeps, or a list of them
         for g in blocks if isinstance(blocks, list) else [blocks]:
-            fixed, sweep = g.get("fixed") or {}, g.get("sweep") or {}
+            fixed, sweep = {**study_engine, **(g.get("fixed") or {})}, g.get("sweep") or {}
             if both := sorted(set(fixed) & set(sweep)):
                 raise ParamError(f"config profile {profile!r}, {geometry}: {', '.join(both)} is both fixed and swept; "
                                  "give it in one of the two")
@@ -70,17 +83,24 @@ def packings(runs: dict[str, Params]) -> dict[str, Params]:
     return {packing_key(p): p.packing() for p in runs.values()}
 
 
+#: the engines of a validation block unless it names them: LAMMPS and the reference DEM
+VALIDATION_ENGINES = ("lammps", "reference")
+
+
 def validation(config: dict) -> dict[str, dict]:
-    """``{"couette": {"runs": {"seed1": Couette(...), ...}, "t_steady": 10.0}}``."""
+    """``{"couette": {"runs": {"lammps/seed1": Couette(...), ...}, "t_steady": 10.0, ...}}``: each
+    seed on each of the block's ``engines``. The reference DEM runs a LAMMPS deck's directory."""
     profile, spec = _profile(config)
     out = {}
     for geometry, v in (spec.get("validation") or {}).items():
         cls = geometry_class(geometry)
         where = f"profile {profile!r}, validation {geometry}"
         base = _parse(cls, v.get("fixed") or {}, where)
-        out[geometry] = dict(runs={f"seed{s}": _parse(cls, {**(v.get("fixed") or {}), "seed": s}, where)
-                                   for s in v["seeds"]},
-                             t_steady=float(v["t_steady"]), errors=v["errors"], base=base)
+        engines = tuple(v.get("engines", VALIDATION_ENGINES))
+        runs = {f"{e}/seed{s}": _parse(cls, {**(v.get("fixed") or {}), "seed": s,
+                                            "engine": "liggghts" if e == "liggghts" else "lammps"}, where)
+                for e in engines for s in v["seeds"]}
+        out[geometry] = dict(runs=runs, engines=engines, t_steady=float(v["t_steady"]), errors=v["errors"], base=base)
     return out
 
 

@@ -118,18 +118,32 @@ def compare_couette(p: Couette, dirs: dict[str, list[Path]], t_steady: float, bi
     return table, comb
 
 
+#: the engine pairs that the Couette validation compares, each where both engines ran
+PAIRS = (("lammps", "reference"), ("liggghts", "reference"), ("lammps", "liggghts"))
+
+
 def report(spec: dict, run_dirs: list[str], table_path: str) -> None:
-    """The validation table (markdown and csv) and the overlaid profiles, from the runs."""
+    """The validation tables (markdown and csv), one for each pair of the engines that ran, and
+    the overlaid profiles, from the runs."""
     dirs = {name: sorted(Path(d) for d in run_dirs if Path(d).parent.name == name) for name in engine.ENGINES}
-    table, comb = compare_couette(spec["base"], dirs, spec["t_steady"], errors=spec["errors"])
-    table_path = Path(table_path)
+    dirs = {k: v for k, v in dirs.items() if v}
     p = spec["base"]
-    title = (f"Couette cell, LAMMPS against the reference DEM: N = {p.N}, L = {p.L:g}, U = {p.U:g}, "
-             f"P_ext = {p.P_ext:g}, e = {p.e:g}; {len(dirs['lammps'])} seeds an engine, "
-             f"{p.t_shear - spec['t_steady']:g} (d/g)^1/2 of steady shear each, errors from {spec['errors']}")
-    atomic.write_text(table_path, markdown(table, title))
-    atomic.to_csv(table, table_path.with_suffix(".csv"))
-    figures.validation_profiles(comb, table_path.with_name(table_path.stem + "_profiles.png"), title)
+    head = (f"N = {p.N}, L = {p.L:g}, U = {p.U:g}, P_ext = {p.P_ext:g}, e = {p.e:g}; {len(next(iter(dirs.values())))} "
+            f"seeds an engine, {p.t_shear - spec['t_steady']:g} (d/g)^1/2 of steady shear each, errors from "
+            f"{spec['errors']}")
+    sections, tables, comb = [], [], {}
+    for a, b in PAIRS:
+        if a in dirs and b in dirs:
+            table, c = compare_couette(p, {a: dirs[a], b: dirs[b]}, spec["t_steady"], errors=spec["errors"])
+            comb.update(c)
+            sections.append(markdown(table, f"Couette cell, {a} against {b}: {head}", (a, b)))
+            tables.append(table.rename(columns={a: "first", f"{a}_err": "first_err", b: "second",
+                                                f"{b}_err": "second_err"}).assign(first_engine=a, second_engine=b))
+    table_path = Path(table_path)
+    atomic.write_text(table_path, "\n".join(sections))
+    atomic.to_csv(pd.concat(tables, ignore_index=True), table_path.with_suffix(".csv"))
+    figures.validation_profiles(comb, table_path.with_name(table_path.stem + "_profiles.png"),
+                                f"Couette cell on {', '.join(comb)}: {head}")
 
 
 def ranks_report(check: dict, run_dirs: list[str], table_path: str) -> None:
@@ -150,8 +164,11 @@ def ranks_report(check: dict, run_dirs: list[str], table_path: str) -> None:
 
 
 def collision_outcome(settings: dict, engine_name: str, out: Path) -> dict:
-    """Run one collision on an engine; return its contact (see analysis.collision)."""
+    """Run one collision on an engine (lammps, liggghts or reference); return its contact (see
+    analysis.collision)."""
     p = Collision.parse(settings)
+    if engine_name == "liggghts":  # a deck in the LIGGGHTS dialect
+        p = p.replace(engine="liggghts")
     d = render.render(p, out)
     engine.run(d, screen=False, engine=engine_name)
     d2 = p.d_w if p.target == "wall" else 1.0
@@ -164,18 +181,19 @@ def speed_scale(c: dict) -> float:
     return max(v, abs(c["w1_in"]) * model.D / 2, abs(c["w2_in"]) * model.D / 2)
 
 
-def engine_difference(lmp: dict, ref: dict, d2: float) -> float:
+def engine_difference(lmp: dict, other: dict, d2: float) -> float:
     """Largest difference of the post-collision velocities and surface speeds of the spins,
     over the collision's speed scale."""
-    diffs = [np.abs(ref[k] - lmp[k]).max() for k in ("v1_out", "v2_out")]
-    diffs += [abs(ref["w1_out"] - lmp["w1_out"]) * model.D / 2, abs(ref["w2_out"] - lmp["w2_out"]) * d2 / 2]
+    diffs = [np.abs(other[k] - lmp[k]).max() for k in ("v1_out", "v2_out")]
+    diffs += [abs(other["w1_out"] - lmp["w1_out"]) * model.D / 2, abs(other["w2_out"] - lmp["w2_out"]) * d2 / 2]
     return float(max(diffs) / speed_scale(lmp))
 
 
 def collisions_report(out: Path, table_path: Path) -> None:
-    """Every cross-check collision on both engines at the paper's dt and at dt/8: e, contact
-    time against the analytic Eq. (1), and the engines' largest difference."""
+    """Every cross-check collision on every engine at the paper's dt and at dt/8: e, contact
+    time against the analytic Eq. (1), and the largest difference of each engine from LAMMPS."""
     rows = []
+    others = [k for k in engine.ENGINES if k != "lammps"]
     for target, cases in (("grain", GRAIN_CASES), ("wall", WALL_CASES)):
         for case, settings in cases.items():
             for e in (0.92, 0.82):
@@ -186,31 +204,36 @@ def collisions_report(out: Path, table_path: Path) -> None:
                     mu_r = model.M if target == "wall" else model.reduced_mass()
                     duration, e_exact = model.normal_collision(model.gamma_n(e), mu_r)
                     head_on = case == "head-on"
-                    rows.append(dict(target=target, case=case, e=e, dt=label,
-                                     e_lammps=res["lammps"]["e"] if head_on else np.nan,
-                                     e_reference=res["reference"]["e"] if head_on else np.nan,
-                                     e_exact=e_exact if head_on else np.nan,
-                                     t_lammps=res["lammps"]["duration"] / duration if head_on else np.nan,
-                                     t_reference=res["reference"]["duration"] / duration if head_on else np.nan,
-                                     engine_difference=engine_difference(res["lammps"], res["reference"],
-                                                                         2.0 if target == "wall" else 1.0)))
+                    row = dict(target=target, case=case, e=e, dt=label, e_exact=e_exact if head_on else np.nan)
+                    for k in engine.ENGINES:
+                        row[f"e_{k}"] = res[k]["e"] if head_on else np.nan
+                        row[f"t_{k}"] = res[k]["duration"] / duration if head_on else np.nan
+                    for k in others:
+                        row[f"{k}_vs_lammps"] = engine_difference(res["lammps"], res[k], 2.0 if target == "wall" else 1.0)
+                    rows.append(row)
     t = pd.DataFrame(rows)
     atomic.to_csv(t, Path(table_path).with_suffix(".csv"))
-    lines = ["# Binary collisions: LAMMPS (velocity Verlet) and the reference DEM (Gear) against Eq. (1)", "",
-             "e and the contact time (over the analytic one) for head-on collisions; for every case, the largest "
-             "difference between the engines' post-collision velocities and spin surface speeds over the "
+    names = {"lammps": "LAMMPS", "liggghts": "LIGGGHTS", "reference": "reference"}
+    lines = ["# Binary collisions: LAMMPS and LIGGGHTS (velocity Verlet) and the reference DEM (Gear) against Eq. (1)",
+             "", "e and the contact time (over the analytic one) for head-on collisions; for every case, the largest "
+             "difference of each engine's post-collision velocities and spin surface speeds from LAMMPS's, over the "
              "collision's speed scale.", "",
-             "| target | case | e | dt | e LAMMPS | e reference | e exact | t/t_exact LAMMPS | t/t_exact reference | engines differ by |",
-             "|---|---|---|---|---|---|---|---|---|---|"]
-    for r in t.itertuples():
-        def f(x, fmt):
-            return "" if not np.isfinite(x) else format(x, fmt)
-        lines.append(f"| {r.target} | {r.case} | {r.e:g} | {r.dt} | {f(r.e_lammps, '.5f')} | {f(r.e_reference, '.5f')} "
-                     f"| {f(r.e_exact, '.5f')} | {f(r.t_lammps, '.5f')} | {f(r.t_reference, '.5f')} | {r.engine_difference:.1e} |")
+             "| target | case | e | dt | " + " | ".join(f"e {names[k]}" for k in engine.ENGINES) + " | e exact | "
+             + " | ".join(f"t/t_exact {names[k]}" for k in engine.ENGINES) + " | "
+             + " | ".join(f"{names[k]} − LAMMPS" for k in others) + " |",
+             "|---|---|---|---|" + "---|" * (2 * len(engine.ENGINES) + 1 + len(others))]
+
+    def f(x, fmt):
+        return "" if not np.isfinite(x) else format(x, fmt)
+    for r in t.to_dict("records"):
+        lines.append(f"| {r['target']} | {r['case']} | {r['e']:g} | {r['dt']} | "
+                     + " | ".join(f(r[f"e_{k}"], ".5f") for k in engine.ENGINES) + f" | {f(r['e_exact'], '.5f')} | "
+                     + " | ".join(f(r[f"t_{k}"], ".5f") for k in engine.ENGINES) + " | "
+                     + " | ".join(f"{r[f'{k}_vs_lammps']:.1e}" for k in others) + " |")
     atomic.write_text(Path(table_path), "\n".join(lines) + "\n")
 
 
-def markdown(table: pd.DataFrame, title: str, labels: tuple[str, str] = engine.ENGINES) -> str:
+def markdown(table: pd.DataFrame, title: str, labels: tuple[str, str] = ("lammps", "reference")) -> str:
     a, b = labels
     lines = [f"# {title}", "",
              "A row agrees when the difference is within the bound that any of the "

@@ -1,4 +1,5 @@
-"""A short Couette run through LAMMPS: the walls behave as the paper's rigid walls."""
+"""A short Couette run through each MD engine (LAMMPS, LIGGGHTS): the walls behave as the
+paper's rigid walls, the top one at U exactly under the load."""
 import numpy as np
 import pandas as pd
 import pytest
@@ -19,9 +20,10 @@ def _frames(path):
     return frames
 
 
-@pytest.fixture(scope="module")
-def couette_run(tmp_path_factory):
-    p = params.Couette.parse({"N": 150, "L": 15, "U": 7.5, "t_settle": 1.0, "t_shear": 1.0, "t_dump": 0.1})
+@pytest.fixture(scope="module", params=["lammps", "liggghts"])
+def couette_run(request, tmp_path_factory):
+    p = params.Couette.parse({"N": 150, "L": 15, "U": 7.5, "t_settle": 1.0, "t_shear": 1.0, "t_dump": 0.1,
+                              "engine": request.param})
     out = render.render(p, tmp_path_factory.mktemp("couette"))
     engine.run(out, screen=False)
     return p, out

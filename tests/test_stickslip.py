@@ -1,5 +1,6 @@
 """The spring-driven top wall (Fig. 3): the spring force is exactly k_sp (x_stage(t) - X_w),
-continuous across run commands and across a SIGKILL and resume; slips are found where they are."""
+continuous across run commands and across a SIGKILL and resume, on LAMMPS and on LIGGGHTS; slips
+are found where they are."""
 import os
 import signal
 import subprocess
@@ -28,9 +29,9 @@ def _spring_checks(p, series):
     assert (steps == p.derived()["sample_steps"]).all()
 
 
-@pytest.fixture(scope="module")
-def uninterrupted(tmp_path_factory):
-    p = params.StickSlip.parse(CELL)
+@pytest.fixture(scope="module", params=["lammps", "liggghts"])
+def uninterrupted(request, tmp_path_factory):
+    p = params.StickSlip.parse({**CELL, "engine": request.param})
     return p, render_and_run(p, tmp_path_factory.mktemp("whole"))
 
 

@@ -3,6 +3,7 @@
 In a steady Couette flow, x momentum crosses every horizontal plane at the same rate, so the
 exact (line-integral) P_xy(y) must equal the shear traction measured on the top wall at every
 height. And P_yy(y) must carry the load on the top wall plus the weight of the grains above y.
+On LAMMPS and on LIGGGHTS, whose contact dumps differ in how they are made.
 Both are compared bin by bin, in combined standard errors from block averages, against the bound
 that any bin exceeds by chance with 1% probability (stats.critical_z)."""
 import numpy as np
@@ -16,9 +17,9 @@ CELL = dict(N=150, L=15, U=5, t_settle=5, t_shear=20, t_dump=0.1)
 T_STEADY = 5.0
 
 
-@pytest.fixture(scope="module")
-def steady(tmp_path_factory):
-    p = params.Couette.parse(CELL)
+@pytest.fixture(scope="module", params=["lammps", "liggghts"])
+def steady(request, tmp_path_factory):
+    p = params.Couette.parse({**CELL, "engine": request.param})
     out = render.render(p, tmp_path_factory.mktemp("stress"))
     engine.run(out, screen=False)
     u = universe(out)

@@ -17,18 +17,20 @@ PACKINGS = study.packings(RUNS)
 VALIDATION = study.validation(config)
 FIGURES = study.figures(config)
 # each profile writes to its own directory, so that profiles never share a run
-ROOT = f"results/{config['profile']}"
+ROOT = study.root(config)
 
 
 wildcard_constraints:
     kind="runs|packings",
     geometry="[a-z]+",
     name="[A-Za-z0-9_.+-]+",
-    engine="lammps|reference",
+    engine="lammps|liggghts|reference",
 
 
 def template_files(wildcards):
-    return [os.path.relpath(t) for t in render.template_chain(wildcards.geometry)]
+    """The templates a run's deck comes from, its engine's dialect included."""
+    p = validation_params(wildcards) if hasattr(wildcards, "engine") else run_params(wildcards)
+    return [os.path.relpath(t) for t in render.template_chain(wildcards.geometry, p.engine)]
 
 
 def run_params(wildcards):
@@ -53,16 +55,11 @@ def run_ranks(wildcards):
 
 
 def validation_params(wildcards):
-    return VALIDATION[wildcards.geometry]["runs"][wildcards.name]
+    return VALIDATION[wildcards.geometry]["runs"][f"{wildcards.engine}/{wildcards.name}"]
 
 
 def validation_runs(wildcards):
-    runs = VALIDATION[wildcards.geometry]["runs"]
-    return [
-        f"{ROOT}/validation/runs/{wildcards.geometry}/{engine}/{name}/run.json"
-        for engine in ("lammps", "reference")
-        for name in runs
-    ]
+    return [f"{ROOT}/validation/runs/{wildcards.geometry}/{key}/run.json" for key in VALIDATION[wildcards.geometry]["runs"]]
 
 
 def all_summaries(wildcards=None):

@@ -1,5 +1,6 @@
-# The LAMMPS decks against the reference DEM: the same run directory on both engines, once a
-# seed, then a table and a figure in results/validation/.
+# The engines against each other: LAMMPS's deck on LAMMPS and on the reference DEM (the same run
+# directory), the LIGGGHTS deck of the same state point on LIGGGHTS, once a seed; then a table of
+# each pair and a figure in results/PROFILE/validation/.
 
 
 rule render_validation:
@@ -53,6 +54,9 @@ rule validation_report:
 
 
 rule validation_collisions:
+    input:
+        # the collision deck on every engine: a changed template or dialect runs them again
+        templates=[os.path.relpath(t) for e in ("lammps", "liggghts") for t in render.template_chain("collision", e)],
     output:
         table=f"{ROOT}/validation/collisions.md",
         csv=report(f"{ROOT}/validation/collisions.csv", caption="../report/collisions.rst", category="4. Validation"),

@@ -32,6 +32,11 @@ properties:
     type: string
     pattern: "^[A-Za-z0-9_]+$"
     description: which entry of `profiles` to run
+  engine:
+    enum: [lammps, liggghts]
+    description: >
+      the engine of every run of the study (default lammps); a study on LIGGGHTS writes to
+      results/PROFILE-liggghts. A block's fixed or sweep may choose the engine of its runs.
   profiles:
     type: object
     additionalProperties:
@@ -93,6 +98,12 @@ properties:
                 minItems: 2
                 items: {type: integer, minimum: 1}
               t_steady: {type: number, minimum: 0}
+              engines:
+                description: the engines that run each seed (default lammps and reference)
+                type: array
+                minItems: 2
+                uniqueItems: true
+                items: {enum: [lammps, liggghts, reference]}
               errors:
                 enum: [seeds, blocks]
                 description: >

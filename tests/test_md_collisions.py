@@ -1,8 +1,29 @@
-"""Eq. (1) through the real LAMMPS engine: binary collisions against the model's analytic numbers."""
+"""Eq. (1) through the real MD engines, LAMMPS and LIGGGHTS: binary collisions against the
+model's analytic numbers. Every test runs on both; none skips when LIGGGHTS is missing."""
 import numpy as np
 import pytest
 
-from granflow_wf import model
+from granflow_wf import model, params, validation
+
+
+@pytest.fixture(params=["lammps", "liggghts"])
+def collide(request, run_collision):
+    """run_collision on each MD engine: (engine, params, contact)."""
+    def _run(**settings):
+        return (request.param, *run_collision(request.param, **settings))
+
+    return _run
+
+
+def torque_arm(engine, c, contact_distance):
+    """The lever arm of grain 1's tangential force at each step of the contact. Eq. (1) and LAMMPS
+    take the radius, LIGGGHTS the contact point's distance r - delta/2 (docs/liggghts-notes.md)."""
+    s = c["during"]
+    if engine == "lammps":
+        return np.full(len(s), model.D / 2)
+    overlap = contact_distance - np.hypot(s.x1 - s.x2, s.y1 - s.y2).to_numpy()
+    return model.D / 2 - overlap / 2
+
 
 # velocity Verlet at dt = t_col/44 resolves a collision to a few parts in 1e3: the issue asks
 # for e within 1% and the contact time within 2% of the analytic values
@@ -10,8 +31,8 @@ E_TOL, T_TOL = 0.01, 0.02
 
 
 @pytest.mark.parametrize("e", [0.92, 0.82])
-def test_head_on_grains_restitution_and_duration(run_collision, e):
-    p, c = run_collision(e=e)
+def test_head_on_grains_restitution_and_duration(collide, e):
+    _, p, c = collide(e=e)
     assert c["e"] == pytest.approx(e, rel=E_TOL)
     assert c["duration"] == pytest.approx(model.t_col(p.gamma_n), rel=T_TOL)
     # momentum is exchanged between equal masses: the total is kept
@@ -20,11 +41,12 @@ def test_head_on_grains_restitution_and_duration(run_collision, e):
 
 @pytest.mark.parametrize("e", [0.92, 0.82])
 @pytest.mark.parametrize("m_w", [1.0, 2.5, 1000.0])
-def test_grain_falling_on_wall_rebounds_with_eq1_restitution(run_collision, e, m_w):
+def test_grain_falling_on_wall_rebounds_with_eq1_restitution(collide, e, m_w):
     # the grain drops from rest 0.5 d above a fixed wall grain; whatever mass LAMMPS sees for the
-    # wall grain (its m_eff), the deck compensates, so Eq. (1)'s m/2 damping acts on a reduced
-    # mass m: e_wall = 0.943 / 0.869, not the 0.889 / 0.753 of an uncompensated frozen wall
-    p, c = run_collision(e=e, target="wall", d_w=2.0, m_w=m_w, g=1.0, x1=0.0, y1=2.0, x2=0.0, y2=0.0,
+    # wall grain (its m_eff), the deck compensates (LIGGGHTS's absolute damping needs none), so
+    # Eq. (1)'s m/2 damping acts on a reduced mass m: e_wall = 0.943 / 0.869, not the
+    # 0.889 / 0.753 of an uncompensated frozen wall
+    _, p, c = collide(e=e, target="wall", d_w=2.0, m_w=m_w, g=1.0, x1=0.0, y1=2.0, x2=0.0, y2=0.0,
                          vx1=0.0, t_run=1.1)
     duration, e_wall = model.normal_collision(p.gamma_n, mu_r=model.M)
     assert c["e"] == pytest.approx(e_wall, rel=E_TOL)
@@ -44,27 +66,27 @@ def _force_decomposition(c):
     return f_n, f_t
 
 
-def test_oblique_sliding_collision_is_capped_at_mu_fn(run_collision):
+def test_oblique_sliding_collision_is_capped_at_mu_fn(collide):
     # a grazing grain with a fast spin: the relative surface velocity is far above what the
     # viscous force can carry, so the tangential force sits on the Coulomb cap mu|F.n|
-    p, c = run_collision(vx1=0.2, vy1=0.3, w1=40.0, t_run=0.3)
+    _, p, c = collide(vx1=0.2, vy1=0.3, w1=40.0, t_run=0.3)
     f_n, f_t = _force_decomposition(c)
     assert np.abs(f_t) == pytest.approx(p.mu * np.abs(f_n), rel=1e-9)
 
 
-def test_oblique_slow_collision_stays_below_the_cap(run_collision):
+def test_oblique_slow_collision_stays_below_the_cap(collide):
     # a fast, nearly head-on grain: at peak compression the viscous force is well below mu|F.n|
-    p, c = run_collision(vx1=2.0, vy1=0.1, w1=0.0)
+    _, p, c = collide(vx1=2.0, vy1=0.1, w1=0.0)
     f_n, f_t = _force_decomposition(c)
     peak = np.argmax(np.abs(f_n))
     assert np.abs(f_t[peak]) < 0.5 * p.mu * np.abs(f_n[peak])
     assert np.all(np.abs(f_t) <= p.mu * np.abs(f_n) * (1 + 1e-9))
 
 
-def test_grain_mass_is_m_and_inertia_is_m_d2_over_8(run_collision):
+def test_grain_mass_is_m_and_inertia_is_m_d2_over_8(collide):
     # velocity Verlet: v and omega change by the trapezoid sum of force and torque over the
     # steps, so Delta v = sum F dt / m and Delta omega = sum tau dt / I hold to rounding
-    p, c = run_collision(target="wall", d_w=2.0, x1=-1.52, y1=0.1, x2=0.0, vx1=1.0, vy1=0.5, w1=5.0)
+    engine, p, c = collide(target="wall", d_w=2.0, x1=-1.52, y1=0.1, x2=0.0, vx1=1.0, vy1=0.5, w1=5.0)
     s = c["during"]
     dt = p.dt
     # include the free-flight samples on both sides, where the force is zero
@@ -75,18 +97,18 @@ def test_grain_mass_is_m_and_inertia_is_m_d2_over_8(run_collision):
     np.testing.assert_allclose(mass, model.M, rtol=1e-9)
 
     f_n, f_t = _force_decomposition(c)
-    torque = np.concatenate([[0.0], -model.D / 2 * f_t, [0.0]])  # LAMMPS: arm = the grain's radius
+    torque = np.concatenate([[0.0], -torque_arm(engine, c, (model.D + p.d_w) / 2) * f_t, [0.0]])
     angular_impulse = np.sum(torque[1:] + torque[:-1]) * dt / 2
     inertia = angular_impulse / (c["w1_out"] - c["w1_in"])
     assert inertia == pytest.approx(model.disk_inertia(), rel=1e-9)
 
 
 @pytest.mark.parametrize("e", [0.92, 0.82])
-def test_normal_force_turns_attractive_at_the_end_as_eq1_says(run_collision, e):
+def test_normal_force_turns_attractive_at_the_end_as_eq1_says(collide, e):
     # Eq. (1) has no clip: once the overlap shrinks fast enough the damping term makes F.n
     # negative. Some LAMMPS sources clip it at zero ("if (ccel < 0.0) ccel = 0.0"), which would
     # raise e; the pinned wheel does not. Grain 1 comes from the left, so attraction is +x.
-    p, c = run_collision(e=e)
+    _, p, c = collide(e=e)
     f_n = -c["during"].fx1.to_numpy()
     assert f_n[len(f_n) // 2] > 0 and f_n[-1] < 0
 
@@ -96,3 +118,27 @@ def test_tangential_history_option_runs_and_keeps_the_normal_restitution(run_col
     # the normal part of Eq. (1) must be untouched by it
     p, c = run_collision(e=0.92, tangential="history")
     assert c["e"] == pytest.approx(0.92, rel=E_TOL)
+
+
+def test_liggghts_refuses_the_tangential_history_option():
+    # LIGGGHTS's "tangential history" is its own spring law, not gran/hooke/history's
+    with pytest.raises(params.ParamError, match="tangential = 'history' is not allowed with engine = 'liggghts'"):
+        params.Collision.parse(dict(tangential="history", engine="liggghts"))
+
+
+CASES = [("grain", case, s) for case, s in validation.GRAIN_CASES.items()] + \
+        [("wall", case, {**validation.WALL, **s}) for case, s in validation.WALL_CASES.items()]
+
+
+@pytest.mark.parametrize("e", [0.92, 0.82])
+@pytest.mark.parametrize("target, case, settings", CASES, ids=[f"{t}: {c}" for t, c, _ in CASES])
+def test_liggghts_and_lammps_agree_collision_by_collision(run_collision, target, case, settings, e):
+    # the same force law and the same integrator: head-on, where no torque acts, the two agree
+    # to rounding; with a tangential force they differ only by LIGGGHTS's lever arm r - delta/2
+    # (at most delta/2 = 0.16% of d at these speeds), which must stay below the 1e-3 of the speed
+    # scale that the reference DEM is held to
+    _, lmp = run_collision("lammps", e=e, **settings)
+    _, lig = run_collision("liggghts", e=e, **settings)
+    d2 = settings.get("d_w", 1.0) if target == "wall" else 1.0
+    bound = 1e-12 if case == "head-on" else 1e-3
+    assert validation.engine_difference(lmp, lig, d2) <= bound
