@@ -13,7 +13,7 @@ reported as ratios. Run it on an idle machine; the table records the machine.
    (``series_stride = 1``; the default averages over every 10th step).
 2. Analysis: MDAnalysis's read throughput on our dump, and the cost of reducing a run's dumps to
    profiles (granflow analyze) against the cost of simulating it.
-3. The reference DEM's steps/s on the 750-grain cell, next to LAMMPS's.
+3. The steps/s of the 750-grain cell on the reference DEM and on LIGGGHTS, next to LAMMPS's.
 4. Scaling: cost per atom-step of the bare deck for N from 10^3 to 10^5 grains (wider cells, the
    same height), and 1 against 2 MPI ranks at the largest N.
 """
@@ -93,17 +93,18 @@ def analysis_cost(t_shear: float, t_dump: float) -> list[tuple]:
              f"{reduce / sim:.1%} of the simulation ({sim:.0f} s)")]
 
 
-def reference_speed(steps: int) -> list[tuple]:
-    rows, speed = [], {}
-    for name in ("reference", "lammps"):
+def engine_speeds(steps: int) -> list[tuple]:
+    """The same 750-grain Couette run on every engine: LAMMPS, LIGGGHTS and the reference DEM."""
+    speed, atoms = {}, 0
+    for name in ("lammps", "liggghts", "reference"):
         p = params.Couette.parse({"U": 10, "t_settle": steps * params.Couette.dt / 2, "t_sample": 0.005,
-                                  "t_shear": steps * params.Couette.dt / 2, "t_dump": 1.0})
+                                  "t_shear": steps * params.Couette.dt / 2, "t_dump": 1.0,
+                                  "engine": "liggghts" if name == "liggghts" else "lammps"})
         work = render.render(p, Path(tempfile.mkdtemp()))
         speed[name] = engine.run(work, screen=False, engine=name)["steps_per_second"]
         atoms = p.N + 2 * p.n_wall
-        rows.append((f"750-grain cell on {name}", f"{speed[name]:,.1f} steps/s", f"{speed[name] * atoms / 1e6:.4f}", ""))
-    rows[0] = rows[0][:3] + (f"LAMMPS is {speed['lammps'] / speed['reference']:,.0f}x faster",)
-    return rows
+    return [(f"750-grain cell on {name}", f"{v:,.1f} steps/s", f"{v * atoms / 1e6:.4f}", f"{v / speed['lammps']:.3f} of LAMMPS")
+            for name, v in speed.items()]
 
 
 def _bare_cell(n: int) -> tuple[Path, str, int, int]:
@@ -156,7 +157,7 @@ def main() -> int:
     start = time.perf_counter()
     rows = deck_overhead(repeats=1 if fast else 3, t_run=0.5 if fast else 10)
     rows += analysis_cost(t_shear=4 if fast else 60, t_dump=0.1 if fast else 0.5)
-    rows += reference_speed(steps=20 if fast else 2000)
+    rows += engine_speeds(steps=20 if fast else 2000)
     rows += scaling([1000, 2000] if fast else [1000, 10_000, 100_000], mpi_n=2000 if fast else 50_000)
     lines = [f"# granflow benchmarks{' (--fast: sizes too small to mean anything)' if fast else ''}", "",
              f"Machine: {header}. Took {(time.perf_counter() - start) / 60:.1f} min.", "",

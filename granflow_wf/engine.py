@@ -50,6 +50,10 @@ class RunError(RuntimeError):
         self.run_dir, self.lammps_message, self.params = Path(run_dir), message, params or {}
         shown = ", ".join(f"{k}={v}" for k, v in self.params.items())
         super().__init__(f"run {self.run_dir} failed: {message}\n  parameters: {shown}\n  see {self.run_dir / log}")
+        self._log = log
+
+    def __reduce__(self):  # crosses process pools whole
+        return RunError, (self.run_dir, self.lammps_message, self.params, self._log)
 
 
 def _mpi_library() -> Path | None:

@@ -44,19 +44,21 @@ def _run_one(job: tuple[str, str]) -> str:
     return run_dir
 
 
-def run_ensemble(p: Couette, seeds: list[int], out: Path, workers: int = 2) -> dict[str, list[Path]]:
-    """Render ``p`` for each seed and run every directory on both engines, ``workers`` at a time.
+def run_ensemble(p: Couette, seeds: list[int], out: Path, workers: int = 2,
+                 engines: tuple[str, ...] = ("lammps", "reference")) -> dict[str, list[Path]]:
+    """Render ``p`` for each seed and run every directory on each engine, ``workers`` at a time
+    (LIGGGHTS gets a deck in its dialect; the reference DEM runs a LAMMPS deck's directory).
 
     Independent seeds, not blocks of one run, give the error bars: a small sheared cell has slow
     modes (the height of the flowing layer, its layering) that outlive any block of one run."""
     out = Path(out)
-    dirs: dict[str, list[Path]] = {name: [] for name in engine.ENGINES}
+    dirs: dict[str, list[Path]] = {name: [] for name in engines}
     for seed in seeds:
         ps = p.replace(seed=seed)
-        for name in engine.ENGINES:
+        for name in engines:
             d = out / f"seed{seed}" / name
             if not (d / "params.json").exists():
-                render.render(ps, d)
+                render.render(ps.replace(engine="liggghts") if name == "liggghts" else ps, d)
             dirs[name].append(d)
     jobs = [(str(d), name) for name, ds in dirs.items() for d in ds]
     with ProcessPoolExecutor(max_workers=workers, mp_context=get_context("spawn")) as pool:

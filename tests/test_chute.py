@@ -14,9 +14,9 @@ from granflow_wf.analysis import chute, stats
 CELL = dict(N=60, L=10, d_w=1, e=0.82, theta=10, theta_end=10, t_settle=2, t_run=6, t_dump=0.1)
 
 
-@pytest.fixture(scope="module")
-def pile(tmp_path_factory):
-    p = params.Chute.parse(CELL)
+@pytest.fixture(scope="module", params=["lammps", "liggghts"])
+def pile(request, tmp_path_factory):
+    p = params.Chute.parse({**CELL, "engine": request.param})
     return p, render_and_run(p, tmp_path_factory.mktemp("chute"))
 
 

@@ -15,8 +15,9 @@ def _lines(path):
     return [line for line in path.read_text().splitlines() if not line.startswith("#")]
 
 
-def test_a_run_from_a_shared_packing_is_the_run_that_settled_itself(tmp_path):
-    p = params.Couette.parse({**SMALL, "U": 5})
+@pytest.mark.parametrize("md_engine", ["lammps", "liggghts"])
+def test_a_run_from_a_shared_packing_is_the_run_that_settled_itself(tmp_path, md_engine):
+    p = params.Couette.parse({**SMALL, "U": 5, "engine": md_engine})
     pack = render.render(p.packing(), tmp_path / "packing")
     engine.run(pack, screen=False)
     shared = render.render(p, tmp_path / "shared")

@@ -33,3 +33,13 @@ def test_velocity_profile_agrees(comparison):
     prof = comparison[comparison.quantity.str.startswith("V_x")]
     assert len(prof) >= 4
     assert prof.agree.all(), prof.to_string()
+
+
+def test_liggghts_agrees_with_lammps_in_the_same_small_cell(tmp_path):
+    # the LIGGGHTS dialect of the same cell, the same six seeds: a different engine and different
+    # initial trajectories (LIGGGHTS's torque arm is r - delta/2), the same statistics
+    p = Couette.parse(SMALL)
+    dirs = validation.run_ensemble(p, SEEDS, tmp_path, engines=("lammps", "liggghts"))
+    table, _ = validation.compare_couette(p, dirs, T_STEADY)
+    print("\n" + validation.markdown(table, "Small Couette cell, LAMMPS against LIGGGHTS", ("lammps", "liggghts")))
+    assert table.agree.all(), table.to_string()
