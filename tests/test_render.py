@@ -79,4 +79,32 @@ def test_unknown_key_suggests_the_nearest():
 def test_a_template_brings_every_template_it_extends():
     # the workflow renders a run again when any of these is newer than its deck
     names = [t.name for t in render.template_chain("stickslip")]
-    assert names == ["stickslip.lmp.j2", "couette.lmp.j2", "base.lmp.j2"]
+    assert names == ["stickslip.lmp.j2", "couette.lmp.j2", "base.lmp.j2", "lammps.j2"]
+    assert render.template_chain("stickslip", "liggghts")[-1].name == "liggghts.j2"
+
+
+@pytest.mark.parametrize("e", [0.92, 0.82])
+def test_liggghts_deck_carries_eq1_for_every_pair_of_types(tmp_path, e):
+    # absolute damping: gamma m/2 is Eq. (1) for every pair, walls included, with no rescaling
+    p = params.Couette.parse({"e": e, "U": 5, "engine": "liggghts"})
+    deck = (render.render(p, tmp_path) / "in.lammps").read_text()
+    g = model.gamma_n(e)
+    expected = {"kn": model.K_N, "kt": 0.0, "gamman_abs": g * model.M / 2, "gammat_abs": g / 2 * model.M / 2,
+                "coefficientFriction": model.MU}
+    for name, value in expected.items():
+        line = next(l for l in deck.splitlines() if f"property/global {name} " in l).split()
+        assert line[5:7] == ["peratomtypepair", "3"]
+        assert [float(x) for x in line[7:]] == pytest.approx([value] * 9)
+    assert "hooke/stiffness tangential no_history absolute_damping on" in deck
+    assert "gran/hooke" not in deck and "ternary(" not in deck and "comm_modify" not in deck
+
+
+def test_the_dialect_flag_writes_a_liggghts_deck_and_must_agree_with_set(tmp_path, capsys):
+    from granflow_wf import cli
+
+    assert cli.main(["render", "collision", "--dialect", "liggghts", "--out", str(tmp_path / "a")]) == 0
+    assert "communicate     single vel yes" in (tmp_path / "a" / "in.lammps").read_text()
+    assert cli.main(["render", "collision", "--dialect", "liggghts", "--set", "engine=lammps",
+                     "--out", str(tmp_path / "b")]) == 2
+    assert "--dialect liggghts and --set engine=lammps disagree" in capsys.readouterr().err
+    assert not (tmp_path / "b").exists()

@@ -38,6 +38,25 @@ def test_dry_run_shows_render_simulate_chains(profile):
     assert out.stdout.count("rule simulate:") == len(runs) + len(packings)
 
 
+def test_engine_in_the_config_selects_the_engine_of_the_study_or_of_a_block():
+    # the whole study: every run on LIGGGHTS, into its own root; the MPI check and the
+    # validation keep their own engines
+    config = dict(_config(), profile="smoke", engine="liggghts")
+    assert study.root(config) == "results/smoke-liggghts"
+    assert {p.engine for p in study.runs(config).values()} == {"liggghts"}
+    assert {p.engine for p in study.mpi_check(config)["runs"].values()} == {"lammps"}
+    # one block: its fixed engine wins over the study's default
+    config = _config()
+    config["profiles"]["smoke"]["runs"]["couette"]["fixed"]["engine"] = "liggghts"
+    engines = {k.split("/")[0]: p.engine for k, p in study.runs(dict(config, profile="smoke")).items()}
+    assert engines == {"couette": "liggghts", "stickslip": "lammps", "chute": "lammps"}
+    assert study.root(dict(config, profile="smoke")) == "results/smoke"
+    # an engine that does not exist is named
+    config = dict(_config(), profile="smoke", engine="gromacs")
+    with pytest.raises(ParamError, match="engine = 'gromacs' is not allowed"):
+        study.runs(config)
+
+
 def test_bad_value_in_config_names_the_key():
     config = _config()
     config["profiles"]["paper"]["runs"]["couette"][0]["sweep"]["U"] = [5, -2]
