@@ -89,6 +89,16 @@ profiles:
         engines: [lammps, liggghts, reference]
         t_steady: 10
         errors: blocks
+  # theta_r on another engine: the paper profile's e = 0.82 fixed angles around its theta_r, the
+  # same runs (fields and seeds) as there. On LIGGGHTS:
+  #   snakemake -j2 --config profile=chute_check engine=liggghts -- results/chute_check-liggghts/tables/angles.csv
+  chute_check:
+    runs:
+      chute:
+        fixed: {N: 750, L: 30, d_w: 2, t_settle: 10, theta: 35, t_hold: 3, t_ramp: 2, t_run: 80, t_dump: 1}
+        sweep:
+          e: [0.82]
+          theta_end: [10, 11, 12, 13]
   smoke:
     runs:
       couette:
