@@ -96,9 +96,11 @@ def analysis_cost(t_shear: float, t_dump: float) -> list[tuple]:
 def engine_speeds(steps: int) -> list[tuple]:
     """The same 750-grain Couette run on every engine: LAMMPS, LIGGGHTS and the reference DEM."""
     speed, atoms = {}, 0
-    for name in ("lammps", "liggghts", "reference"):
-        p = params.Couette.parse({"U": 10, "t_settle": steps * params.Couette.dt / 2, "t_sample": 0.005,
-                                  "t_shear": steps * params.Couette.dt / 2, "t_dump": 1.0,
+    # the MD engines run ten times longer, so that LIGGGHTS's start as a process (about 0.3 s)
+    # does not count against it
+    for name, n in (("lammps", 10 * steps), ("liggghts", 10 * steps), ("reference", steps)):
+        p = params.Couette.parse({"U": 10, "t_settle": n * params.Couette.dt / 2, "t_sample": 0.005,
+                                  "t_shear": n * params.Couette.dt / 2, "t_dump": 1.0,
                                   "engine": "liggghts" if name == "liggghts" else "lammps"})
         work = render.render(p, Path(tempfile.mkdtemp()))
         speed[name] = engine.run(work, screen=False, engine=name)["steps_per_second"]

@@ -29,6 +29,8 @@ Errors are standard errors of block averages over the frames.
 """
 from __future__ import annotations
 
+import re
+
 import json
 from pathlib import Path
 
@@ -89,8 +91,13 @@ def universe(run_dir: Path) -> mda.Universe:
 
 
 def frame_steps(u: mda.Universe) -> np.ndarray:
-    """The LAMMPS time step of every frame."""
-    return np.array([ts.data["step"] for ts in u.trajectory])
+    """The time step of every frame, from the dump's TIMESTEP lines: MDAnalysis would parse
+    every frame to give them, which took 40% of a Couette run's analysis."""
+    with open(u.trajectory.filename, "rb") as f:
+        steps = np.array([int(s) for s in re.findall(rb"ITEM: TIMESTEP\n(\d+)\n", f.read())])
+    if len(steps) != len(u.trajectory):
+        raise ValueError(f"{u.trajectory.filename}: {len(steps)} TIMESTEP lines for {len(u.trajectory)} frames")
+    return steps
 
 
 class CouetteProfiles(AnalysisBase):
@@ -127,10 +134,11 @@ class CouetteProfiles(AnalysisBase):
         self._area_fine = np.zeros((n, nf))
         self._contact = np.zeros((n, 3, nb))
         self._contact_fine = np.zeros((n, 3, nf))
+        self._steps = np.zeros(n, dtype=int)
 
     def _single_frame(self):
         i = self._frame_index
-        step = int(self._ts.data["step"])
+        step = self._steps[i] = int(self._ts.data["step"])
         pos = self.u.atoms.positions[:, :2].astype(float)
         pos[:, 1] += self.y0
         r = self._ts.data["radius"].astype(float)
@@ -165,7 +173,7 @@ class CouetteProfiles(AnalysisBase):
         res = self.results
         res.y = (self.edges[:-1] + self.edges[1:]) / 2
         res.n_frames = self.n_frames
-        res.steps = frame_steps(self.u)[self.start:self.stop:self.step]
+        res.steps = self._steps
         area = self.bin_width * self.L
         _fill(res, self._kin, self._contact, self._area, area, self.n_blocks, smooth=None)
         paper = Results()
