@@ -15,6 +15,16 @@ def run_collision(tmp_path):
     return _run
 
 
+#: the MD engines that every physics test runs on
+MD_ENGINES = ["lammps", "liggghts"]
+
+
+def run_on_engine(request, tmp_path_factory, cls, settings, name):
+    """For a fixture parametrised over MD_ENGINES: ``settings`` rendered for its engine and run."""
+    p = cls.parse({**settings, "engine": request.param})
+    return p, render_and_run(p, tmp_path_factory.mktemp(name))
+
+
 def render_and_run(p, out):
     """Render ``p`` into ``out`` and run it on LAMMPS; the run directory."""
     from granflow_wf import engine, render

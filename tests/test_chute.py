@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from conftest import render_and_run, window_means
+from conftest import MD_ENGINES, run_on_engine, window_means
 from granflow_wf import params
 from granflow_wf.analysis import chute, stats
 
@@ -14,10 +14,9 @@ from granflow_wf.analysis import chute, stats
 CELL = dict(N=60, L=10, d_w=1, e=0.82, theta=10, theta_end=10, t_settle=2, t_run=6, t_dump=0.1)
 
 
-@pytest.fixture(scope="module", params=["lammps", "liggghts"])
+@pytest.fixture(scope="module", params=MD_ENGINES)
 def pile(request, tmp_path_factory):
-    p = params.Chute.parse({**CELL, "engine": request.param})
-    return p, render_and_run(p, tmp_path_factory.mktemp("chute"))
+    return run_on_engine(request, tmp_path_factory, params.Chute, CELL, "chute")
 
 
 def test_angle_follows_the_protocol(pile):

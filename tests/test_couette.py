@@ -4,6 +4,8 @@ import numpy as np
 import pandas as pd
 import pytest
 
+from conftest import MD_ENGINES
+
 from granflow_wf import build, engine, params, render
 
 
@@ -20,7 +22,7 @@ def _frames(path):
     return frames
 
 
-@pytest.fixture(scope="module", params=["lammps", "liggghts"])
+@pytest.fixture(scope="module", params=MD_ENGINES)
 def couette_run(request, tmp_path_factory):
     p = params.Couette.parse({"N": 150, "L": 15, "U": 7.5, "t_settle": 1.0, "t_shear": 1.0, "t_dump": 0.1,
                               "engine": request.param})

@@ -3,10 +3,12 @@ model's analytic numbers. Every test runs on both; none skips when LIGGGHTS is m
 import numpy as np
 import pytest
 
+from conftest import MD_ENGINES
+
 from granflow_wf import model, params, validation
 
 
-@pytest.fixture(params=["lammps", "liggghts"])
+@pytest.fixture(params=MD_ENGINES)
 def collide(request, run_collision):
     """run_collision on each MD engine: (engine, params, contact)."""
     def _run(**settings):

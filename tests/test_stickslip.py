@@ -11,7 +11,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from conftest import render_and_run, window_means
+from conftest import MD_ENGINES, render_and_run, run_on_engine, window_means
 from granflow_wf import engine, params, render
 from granflow_wf.analysis import stickslip, wall
 
@@ -29,10 +29,9 @@ def _spring_checks(p, series):
     assert (steps == p.derived()["sample_steps"]).all()
 
 
-@pytest.fixture(scope="module", params=["lammps", "liggghts"])
+@pytest.fixture(scope="module", params=MD_ENGINES)
 def uninterrupted(request, tmp_path_factory):
-    p = params.StickSlip.parse({**CELL, "engine": request.param})
-    return p, render_and_run(p, tmp_path_factory.mktemp("whole"))
+    return run_on_engine(request, tmp_path_factory, params.StickSlip, CELL, "whole")
 
 
 def test_spring_force_is_k_times_stretch_across_run_commands(uninterrupted):

@@ -9,6 +9,8 @@ that any bin exceeds by chance with 1% probability (stats.critical_z)."""
 import numpy as np
 import pytest
 
+from conftest import MD_ENGINES
+
 from granflow_wf import build, engine, model, params, render
 from granflow_wf.analysis import stats, wall
 from granflow_wf.analysis.profiles import CouetteProfiles, frame_steps, universe
@@ -17,7 +19,7 @@ CELL = dict(N=150, L=15, U=5, t_settle=5, t_shear=20, t_dump=0.1)
 T_STEADY = 5.0
 
 
-@pytest.fixture(scope="module", params=["lammps", "liggghts"])
+@pytest.fixture(scope="module", params=MD_ENGINES)
 def steady(request, tmp_path_factory):
     p = params.Couette.parse({**CELL, "engine": request.param})
     out = render.render(p, tmp_path_factory.mktemp("stress"))
