@@ -72,9 +72,11 @@ profiles:
             e: [0.92, 0.82]
             theta_end: [10, 12, 14, 16, 18]
             wall_gap: [0.75]
-    # the MPI check: a cell ten times wider (7,500 grains) on 1 and on 2 ranks, the same rule
+    # the MPI check: a cell ten times wider (7,500 grains) on 1 and on 2 ranks, the same rule.
+    # h decorrelates in 3-4 (d/g)^1/2 here (measured), so 85 of steady shear give blocks of two
+    # correlation times; with 25, h differed by 5.2 block errors between the ranks, with 85 by 2.9
     mpi_check:
-      fixed: {N: 7500, L: 300, d_w: 2, e: 0.92, P_ext: 24, U: 10, t_settle: 20, t_shear: 40, t_dump: 1}
+      fixed: {N: 7500, L: 300, d_w: 2, e: 0.92, P_ext: 24, U: 10, t_settle: 20, t_shear: 100, t_dump: 1}
       ranks: [1, 2]
       t_steady: 15
     figures:
