@@ -101,7 +101,7 @@ def engine_speeds(steps: int) -> list[tuple]:
     for name, n in (("lammps", 10 * steps), ("liggghts", 10 * steps), ("reference", steps)):
         p = params.Couette.parse({"U": 10, "t_settle": n * params.Couette.dt / 2, "t_sample": 0.005,
                                   "t_shear": n * params.Couette.dt / 2, "t_dump": 1.0,
-                                  "engine": "liggghts" if name == "liggghts" else "lammps"})
+                                  "engine": params.deck_engine(name)})
         work = render.render(p, Path(tempfile.mkdtemp()))
         speed[name] = engine.run(work, screen=False, engine=name)["steps_per_second"]
         atoms = p.N + 2 * p.n_wall

@@ -50,6 +50,12 @@ def _allowed(meta) -> str:
 _TOKEN = re.compile(r"^[A-Za-z0-9_]+$")
 
 
+def deck_engine(runner: str) -> str:
+    """The dialect of the deck that a runner (lammps, liggghts or reference) runs: the reference
+    DEM runs a LAMMPS deck's directory."""
+    return "liggghts" if runner == "liggghts" else "lammps"
+
+
 @dataclass(frozen=True)
 class Params:
     """Fields every geometry shares: the contact model of Eq. (1) and the run control."""

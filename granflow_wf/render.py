@@ -141,15 +141,13 @@ def absolute_damping_table(p: Params, species: dict[int, dict]) -> dict:
     """Eq. (1) for LIGGGHTS: one matrix a property over every pair of atom types. With
     ``absolute_damping on`` the damping force is gamma_abs v_n with no mass factor, so
     gamma_abs = gamma_n m/2 is Eq. (1) for every pair, walls included: no pair needs the
-    rescaling that LAMMPS's m_eff asks for (measured in docs/liggghts-notes.md)."""
-    if p.tangential != "eq1":
-        raise RenderError("the LIGGGHTS dialect writes Eq. (1) only (tangential = eq1)")
+    rescaling that LAMMPS's m_eff asks for (measured in docs/liggghts-notes.md). Params allows
+    only tangential = eq1 with LIGGGHTS."""
     n = len(species)
     half_m = model.reduced_mass()
     values = dict(kn=p.k_n, kt=0.0, gamman_abs=p.gamma_n * half_m, gammat_abs=p.gamma_s * half_m,
                   coefficientFriction=p.mu)
-    return dict(n_types=n, properties=[dict(name=Token(k), matrix=[v] * (n * n)) for k, v in values.items()],
-                excluded=pair_table(p, species)["excluded"])
+    return dict(n_types=n, properties=[dict(name=Token(k), matrix=[v] * (n * n)) for k, v in values.items()])
 
 
 class Trusted(str):

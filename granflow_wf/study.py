@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import itertools
 
-from .params import ParamError, Params, geometry_class
+from .params import ParamError, Params, deck_engine, geometry_class
 
 
 def _profile(config: dict) -> tuple[str, dict]:
@@ -98,7 +98,7 @@ def validation(config: dict) -> dict[str, dict]:
         base = _parse(cls, v.get("fixed") or {}, where)
         engines = tuple(v.get("engines", VALIDATION_ENGINES))
         runs = {f"{e}/seed{s}": _parse(cls, {**(v.get("fixed") or {}), "seed": s,
-                                            "engine": "liggghts" if e == "liggghts" else "lammps"}, where)
+                                            "engine": deck_engine(e)}, where)
                 for e in engines for s in v["seeds"]}
         out[geometry] = dict(runs=runs, engines=engines, t_steady=float(v["t_steady"]), errors=v["errors"], base=base)
     return out

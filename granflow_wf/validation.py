@@ -17,7 +17,7 @@ import pandas as pd
 from . import atomic, engine, figures, model, render
 from .analysis import collision, stats, wall
 from .analysis.profiles import CouetteProfiles, universe
-from .params import Collision, Couette
+from .params import Collision, Couette, deck_engine
 
 #: binary collisions of the cross-check: settings of the collision geometry, grain on grain
 GRAIN_CASES = {
@@ -58,7 +58,7 @@ def run_ensemble(p: Couette, seeds: list[int], out: Path, workers: int = 2,
         for name in engines:
             d = out / f"seed{seed}" / name
             if not (d / "params.json").exists():
-                render.render(ps.replace(engine="liggghts") if name == "liggghts" else ps, d)
+                render.render(ps.replace(engine=deck_engine(name)), d)
             dirs[name].append(d)
     jobs = [(str(d), name) for name, ds in dirs.items() for d in ds]
     with ProcessPoolExecutor(max_workers=workers, mp_context=get_context("spawn")) as pool:
@@ -168,9 +168,7 @@ def ranks_report(check: dict, run_dirs: list[str], table_path: str) -> None:
 def collision_outcome(settings: dict, engine_name: str, out: Path) -> dict:
     """Run one collision on an engine (lammps, liggghts or reference); return its contact (see
     analysis.collision)."""
-    p = Collision.parse(settings)
-    if engine_name == "liggghts":  # a deck in the LIGGGHTS dialect
-        p = p.replace(engine="liggghts")
+    p = Collision.parse(settings).replace(engine=deck_engine(engine_name))
     d = render.render(p, out)
     engine.run(d, screen=False, engine=engine_name)
     d2 = p.d_w if p.target == "wall" else 1.0
