@@ -100,7 +100,7 @@ def parser() -> argparse.ArgumentParser:
     r.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                    help="override a parameter (repeatable); `granflow keys GEOMETRY` lists them")
     r.add_argument("--out", help="run directory (default results/runs/GEOMETRY/NAME)")
-    r.add_argument("--dialect", choices=params.Params.__dataclass_fields__["engine"].metadata["choices"],
+    r.add_argument("--dialect", choices=params.DECK_ENGINES,
                    help="the engine to write the deck for: lammps (default) or liggghts (the same as --set engine=...)")
     r.set_defaults(func=_render)
 

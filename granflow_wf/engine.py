@@ -107,6 +107,11 @@ def is_done(run_dir: Path) -> bool:
     return (Path(run_dir) / DONE).exists()
 
 
+def deck_dialect(record: dict) -> str:
+    """The engine a run directory's deck is written for (params.json; older runs: LAMMPS)."""
+    return record["params"].get("engine", "lammps")
+
+
 def restart_step(path: Path, dialect: str = "lammps") -> int | None:
     """The step a restart file holds, or None if the engine cannot read it (a file cut short by
     a kill while it was written)."""
@@ -137,7 +142,7 @@ def resume_point(run_dir: Path) -> tuple[str, int] | None:
     run_dir = Path(run_dir)
     if not (run_dir / RESUME_DECK).exists():
         return None
-    dialect = load_params(run_dir)["params"].get("engine", "lammps")
+    dialect = deck_dialect(load_params(run_dir))
     recorded = run_dir / DECK_HASH
     if not recorded.exists() or recorded.read_text().strip() != deck_hash(run_dir):
         return None
@@ -207,7 +212,7 @@ def _start_from_packing(run_dir: Path, packing: Path, record: dict) -> tuple[str
     for name in SERIES:
         if (packing / name).exists():
             shutil.copyfile(packing / name, run_dir / name)
-    step = restart_step(run_dir / RESTARTS[0], record["params"].get("engine", "lammps"))
+    step = restart_step(run_dir / RESTARTS[0], deck_dialect(record))
     if step is None:
         raise RunError(run_dir, f"LAMMPS cannot read {packing / PACKING_STATE}", record.get("params"))
     return RESTARTS[0], step
@@ -236,7 +241,7 @@ def run(run_dir: Path, screen: bool = True, engine: str | None = None, packing: 
     if not (run_dir / DECK).exists():
         raise RunError(run_dir, f"no {DECK} here: render the run first (granflow render ...)")
     record = load_params(run_dir)
-    dialect = record["params"].get("engine", "lammps")
+    dialect = deck_dialect(record)
     if engine not in (None, dialect):
         raise RunError(run_dir, f"this deck is written for {dialect}, not {engine}: render it with "
                                 f"engine={engine} (granflow render --dialect {engine}), or run it with {dialect}",

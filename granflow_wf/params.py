@@ -50,6 +50,10 @@ def _allowed(meta) -> str:
 _TOKEN = re.compile(r"^[A-Za-z0-9_]+$")
 
 
+#: the engines a deck can be written for (templates/dialects/ENGINE.j2)
+DECK_ENGINES = ("lammps", "liggghts")
+
+
 def deck_engine(runner: str) -> str:
     """The dialect of the deck that a runner (lammps, liggghts or reference) runs: the reference
     DEM runs a LAMMPS deck's directory."""
@@ -86,7 +90,7 @@ class Params:
                          lo=0.0, lo_open=True, unit="(d/g)^1/2")
     engine: str = _f("lammps", "the engine the deck is written for: 'lammps' (its Python module, in-process) or "
                                "'liggghts' (LIGGGHTS 3.8, the liggghts executable, templates/dialects/liggghts.j2)",
-                     choices=("lammps", "liggghts"))
+                     choices=DECK_ENGINES)
 
     # ---- construction -------------------------------------------------------------------
     def __post_init__(self):

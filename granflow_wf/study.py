@@ -48,7 +48,9 @@ def _expand(config: dict):
         cls = geometry_class(geometry)
         # a geometry holds one block of fixed settings and sweeps, or a list of them
         for g in blocks if isinstance(blocks, list) else [blocks]:
-            fixed, sweep = {**study_engine, **(g.get("fixed") or {})}, g.get("sweep") or {}
+            sweep = g.get("sweep") or {}
+            # the study's engine is a default: a block's fixed or sweep overrides it
+            fixed = {**{k: v for k, v in study_engine.items() if k not in sweep}, **(g.get("fixed") or {})}
             if both := sorted(set(fixed) & set(sweep)):
                 raise ParamError(f"config profile {profile!r}, {geometry}: {', '.join(both)} is both fixed and swept; "
                                  "give it in one of the two")
@@ -100,7 +102,7 @@ def validation(config: dict) -> dict[str, dict]:
         runs = {f"{e}/seed{s}": _parse(cls, {**(v.get("fixed") or {}), "seed": s,
                                             "engine": deck_engine(e)}, where)
                 for e in engines for s in v["seeds"]}
-        out[geometry] = dict(runs=runs, engines=engines, t_steady=float(v["t_steady"]), errors=v["errors"], base=base)
+        out[geometry] = dict(runs=runs, t_steady=float(v["t_steady"]), errors=v["errors"], base=base)
     return out
 
 

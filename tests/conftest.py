@@ -16,7 +16,7 @@ def run_collision(tmp_path):
 
 
 #: the MD engines that every physics test runs on
-MD_ENGINES = ["lammps", "liggghts"]
+MD_ENGINES = list(params.DECK_ENGINES)
 
 
 def run_on_engine(request, tmp_path_factory, cls, settings, name):

@@ -15,7 +15,7 @@ def _lines(path):
     return [line for line in path.read_text().splitlines() if not line.startswith("#")]
 
 
-@pytest.mark.parametrize("md_engine", ["lammps", "liggghts"])
+@pytest.mark.parametrize("md_engine", params.DECK_ENGINES)
 def test_a_run_from_a_shared_packing_is_the_run_that_settled_itself(tmp_path, md_engine):
     p = params.Couette.parse({**SMALL, "U": 5, "engine": md_engine})
     pack = render.render(p.packing(), tmp_path / "packing")

@@ -51,6 +51,10 @@ def test_engine_in_the_config_selects_the_engine_of_the_study_or_of_a_block():
     engines = {k.split("/")[0]: p.engine for k, p in study.runs(dict(config, profile="smoke")).items()}
     assert engines == {"couette": "liggghts", "stickslip": "lammps", "chute": "lammps"}
     assert study.root(dict(config, profile="smoke")) == "results/smoke"
+    # a block that sweeps the engine keeps its sweep under a study-wide engine
+    config = dict(_config(), profile="smoke", engine="liggghts")
+    config["profiles"]["smoke"]["runs"]["couette"]["sweep"]["engine"] = ["lammps", "liggghts"]
+    assert {p.engine for k, p in study.runs(config).items() if k.startswith("couette/")} == {"lammps", "liggghts"}
     # an engine that does not exist is named
     config = dict(_config(), profile="smoke", engine="gromacs")
     with pytest.raises(ParamError, match="engine = 'gromacs' is not allowed"):

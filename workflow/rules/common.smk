@@ -5,6 +5,7 @@ import sys
 from snakemake.utils import validate
 
 from granflow_wf import render, study
+from granflow_wf.params import DECK_ENGINES
 
 
 validate(config, "../schemas/config.schema.yaml")

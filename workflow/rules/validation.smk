@@ -56,7 +56,7 @@ rule validation_report:
 rule validation_collisions:
     input:
         # the collision deck on every engine: a changed template or dialect runs them again
-        templates=[os.path.relpath(t) for e in ("lammps", "liggghts") for t in render.template_chain("collision", e)],
+        templates=[os.path.relpath(t) for e in DECK_ENGINES for t in render.template_chain("collision", e)],
     output:
         table=f"{ROOT}/validation/collisions.md",
         csv=report(f"{ROOT}/validation/collisions.csv", caption="../report/collisions.rst", category="4. Validation"),
