@@ -37,11 +37,11 @@ localrules:
 
 rule all:
     input:
-        all_summaries(),
+        all_analyses(),
         all_figures(),
         all_tables(),
         all_validation(),
-        rules.summary.output,
+        rules.summary.output if "fig4" in FIGURES else [],
     default_target: True
 
 

@@ -17,7 +17,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from granflow_wf import engine, params, render
+from granflow_wf import engine, geometries, render
 
 OUTPUT_LINES = re.compile(r"^(dump|dump_modify|restart|write_restart|fix\s+(wall|chute)_series|compute\s+contact_\w+)\b")
 
@@ -48,7 +48,7 @@ if __name__ == "__main__":
     ap.add_argument("--t_shear", type=float, default=20.0)
     ap.add_argument("--t_settle", type=float, default=5.0)
     args = ap.parse_args()
-    p = params.Couette.parse({"U": 10, "t_settle": args.t_settle, "t_shear": args.t_shear})
+    p = geometries.Couette.parse({"U": 10, "t_settle": args.t_settle, "t_shear": args.t_shear})
     work = Path(tempfile.mkdtemp())
     render.render(p, work)
     production = (work / "in.lammps").read_text()

@@ -18,11 +18,12 @@ from pathlib import Path
 
 import numpy as np
 
-from granflow_wf import engine, params, render
-from granflow_wf.analysis import stats, wall
+from granflow_wf import engine, geometries, render
+from granflow_wf.analysis import stats
+from granflow_wf.rundir import RunDir
 
 if __name__ == "__main__":
-    p = params.Couette.parse(dict(N=150, L=15, U=5, t_settle=2, t_shear=20, t_restart=2, t_dump=1))
+    p = geometries.Couette.parse(dict(N=150, L=15, U=5, t_settle=2, t_shear=20, t_restart=2, t_dump=1))
     work = Path(tempfile.mkdtemp())
     whole, killed = render.render(p, work / "whole"), render.render(p, work / "killed")
     engine.run(whole, screen=False)
@@ -34,7 +35,7 @@ if __name__ == "__main__":
     os.kill(proc.pid, signal.SIGKILL)
     proc.wait()
     step = engine.run(killed, screen=False)["resumed_from"]["step"]
-    a, b = wall.read(whole), wall.read(killed)
+    a, b = RunDir(whole).series(), RunDir(killed).series()
     before, after = a.step <= step, a.step > step
     print(f"resumed at step {step} of {a.step.iloc[-1]}; series identical up to it: {a[before].equals(b[before])}")
     for col in ("Pxy_top", "h"):

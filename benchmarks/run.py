@@ -32,16 +32,16 @@ sys.path.insert(0, str(Path(__file__).parent))
 
 from deck_overhead import bare, shear_rate  # noqa: E402
 
-from granflow_wf import engine, params, render  # noqa: E402
+from granflow_wf import engine, geometries, params, render  # noqa: E402
 
 #: grains per d of cell length in the paper's cell (750 in L = 30)
 GRAINS_PER_LENGTH = 25
 
 
 #: each geometry's stage after the settling, at the paper's state points
-DECKS = {"Couette": (params.Couette, {"U": 10}),
-         "stick-slip": (params.StickSlip, {"U_pre": 10, "t_pre": 0.2}),
-         "chute": (params.Chute, {"d_w": 2, "theta": 35, "theta_end": 20, "t_hold": 1, "t_ramp": 1})}
+DECKS = {"Couette": (geometries.Couette, {"U": 10}),
+         "stick-slip": (geometries.StickSlip, {"U_pre": 10, "t_pre": 0.2}),
+         "chute": (geometries.Chute, {"d_w": 2, "theta": 35, "theta_end": 20, "t_hold": 1, "t_ramp": 1})}
 
 
 def deck_overhead(repeats: int, t_run: float) -> list[tuple]:
@@ -49,7 +49,7 @@ def deck_overhead(repeats: int, t_run: float) -> list[tuple]:
     sampled at every step (series_stride = 1), and the bare deck, alternately in one process."""
     rows = []
     for geometry, (cls, state) in DECKS.items():
-        length = {"t_run": t_run + 2} if cls is params.Chute else {"t_shear": t_run}
+        length = {"t_run": t_run + 2} if cls is geometries.Chute else {"t_shear": t_run}
         p = cls.parse({**state, **length, "t_settle": 2})
         every = p.replace(series_stride=1)
         work = Path(tempfile.mkdtemp())
@@ -73,19 +73,20 @@ def deck_overhead(repeats: int, t_run: float) -> list[tuple]:
 def analysis_cost(t_shear: float, t_dump: float) -> list[tuple]:
     """Simulate one 750-grain run with its dumps, then reduce it; MDAnalysis reads its dump."""
     from granflow_wf.analysis import couette
-    from granflow_wf.analysis.profiles import universe
+    from granflow_wf.rundir import RunDir
 
-    p = params.Couette.parse({"U": 10, "t_settle": 5, "t_shear": t_shear, "t_dump": t_dump})
+    p = geometries.Couette.parse({"U": 10, "t_settle": 5, "t_shear": t_shear, "t_dump": t_dump})
     work = render.render(p, Path(tempfile.mkdtemp()))
     sim = engine.run(work, screen=False)["wall_seconds"]
     start = time.perf_counter()
-    u = universe(work)
+    run = RunDir(work)
+    u = run.universe()
     for _ in u.trajectory:
         pass
     read = time.perf_counter() - start
     size = (work / "dump.lammpstrj").stat().st_size / 1e6
     start = time.perf_counter()
-    couette.write(work)
+    couette.write(run)
     reduce = time.perf_counter() - start
     return [("MDAnalysis: read the grain dump", f"{len(u.trajectory) / read:,.0f} frames/s", "",
              f"{size / read:.1f} MB/s ({len(u.trajectory)} frames, {size:.1f} MB)"),
@@ -99,8 +100,8 @@ def engine_speeds(steps: int) -> list[tuple]:
     # the MD engines run ten times longer, so that LIGGGHTS's start as a process (about 0.3 s)
     # does not count against it
     for name, n in (("lammps", 10 * steps), ("liggghts", 10 * steps), ("reference", steps)):
-        p = params.Couette.parse({"U": 10, "t_settle": n * params.Couette.dt / 2, "t_sample": 0.005,
-                                  "t_shear": n * params.Couette.dt / 2, "t_dump": 1.0,
+        p = geometries.Couette.parse({"U": 10, "t_settle": n * geometries.Couette.dt / 2, "t_sample": 0.005,
+                                  "t_shear": n * geometries.Couette.dt / 2, "t_dump": 1.0,
                                   "engine": params.deck_engine(name)})
         work = render.render(p, Path(tempfile.mkdtemp()))
         speed[name] = engine.run(work, screen=False, engine=name)["steps_per_second"]
@@ -112,7 +113,7 @@ def engine_speeds(steps: int) -> list[tuple]:
 def _bare_cell(n: int) -> tuple[Path, str, int, int]:
     # the measured stage starts after LAMMPS's first spatial sort of the atoms (every 1000
     # steps): the data file lists a wide cell row by row, so neighbours start far apart in memory
-    p = params.Couette.parse({"N": n, "L": n / GRAINS_PER_LENGTH, "U": 10, "t_settle": 0.15, "t_shear": 0.1,
+    p = geometries.Couette.parse({"N": n, "L": n / GRAINS_PER_LENGTH, "U": 10, "t_settle": 0.15, "t_shear": 0.1,
                               "t_sample": 0.01})
     work = render.render(p, Path(tempfile.mkdtemp()))
     return work, bare((work / "in.lammps").read_text()), p.derived()["settle_steps"], p.N + 2 * p.n_wall

@@ -84,6 +84,7 @@ profiles:
       fig1: [couette/e0.92_P24_U5, couette/e0.92_P24_U33.5]
       fig3: [stickslip/e0.82_P21_Usp0.45_U_pre10, stickslip/e0.82_P21_Usp0.45_U_pre0]
       fig1c: [chute/e0.92_d_w2_th35_theta_end15]
+      chute_profiles: {e: 0.92, d_w: 2, wall_gap: 0.5, theta: [12, 15, 18, 21, 24]}
     validation:
       couette:
         fixed: {N: 750, L: 30, d_w: 2, e: 0.92, P_ext: 24, U: 10, t_settle: 20, t_shear: 60}
@@ -131,6 +132,7 @@ profiles:
       fig1: [couette/e0.92_P24_U5, couette/e0.92_P24_U10]
       fig3: [stickslip/e0.82_P21_Usp0.45_U_pre5]
       fig1c: [chute/e0.92_d_w2_th40_theta_end20]
+      chute_profiles: {e: 0.92, d_w: 2, wall_gap: 0.5, theta: [5, 20]}
     validation:
       couette:
         fixed: {N: 60, L: 10, M_w: 10, e: 0.92, P_ext: 24, U: 5, t_settle: 2, t_shear: 4, t_dump: 0.2}

@@ -1,9 +1,9 @@
 """Initial configurations, written as LAMMPS data files (atom_style sphere).
 
 Atom types are species of the model: 1 is a free grain, 2 a fixed wall grain (the bottom wall,
-or a wall target), 3 a grain of the moving top wall. Masses are not taken from the data file:
-LAMMPS turns its density column into the mass of a *sphere*, also in 2D, so the deck sets the
-mass of each type explicitly from :func:`species`.
+or a wall target), 3 a grain of the top wall. Masses are not taken from the data file: LAMMPS
+turns its density column into the mass of a *sphere*, also in 2D, so the deck sets the mass of
+each type explicitly from the geometry's ``species()``.
 """
 from __future__ import annotations
 
@@ -13,12 +13,9 @@ from pathlib import Path
 import numpy as np
 
 from . import model
-from .params import Cell, Chute, Collision, Params
 
 GRAIN, FIXED_WALL, TOP_WALL = 1, 2, 3
 N_TYPES = 3
-#: the name of the data file in every run directory
-DATA_FILE = "initial.data"
 
 
 @dataclass
@@ -60,52 +57,10 @@ class Configuration:
         path.write_text("\n".join(lines) + "\n")
 
 
-def species(p: Params) -> dict[int, dict]:
-    """Diameter and mass of each atom type, and how it moves."""
-    grain = dict(name="grain", d=model.D, m=model.M, motion="free")
-    if isinstance(p, Cell):
-        return {
-            GRAIN: grain,
-            # a fixed wall grain never moves, so its mass only enters LAMMPS's m_eff (compensated)
-            FIXED_WALL: dict(name="bottom wall", d=p.d_w, m=model.M, motion="fixed"),
-            TOP_WALL: dict(name="top wall", d=p.d_w, m=p.m_wall_grain, motion="wall"),
-        }
-    if isinstance(p, Chute):
-        return {
-            GRAIN: grain,
-            FIXED_WALL: dict(name="bottom wall", d=p.d_w, m=model.M, motion="fixed"),
-            TOP_WALL: dict(name="unused", d=p.d_w, m=model.M, motion="fixed"),
-        }
-    if isinstance(p, Collision):
-        return {
-            GRAIN: grain,
-            FIXED_WALL: dict(name="wall target", d=p.d_w, m=p.m_w, motion="fixed"),
-            TOP_WALL: dict(name="unused", d=model.D, m=model.M, motion="fixed"),
-        }
-    raise TypeError(f"no species for {type(p).__name__}")
-
-
-def collision(p: Collision) -> Configuration:
-    t2 = GRAIN if p.target == "grain" else FIXED_WALL
-    d2 = model.D if p.target == "grain" else p.d_w
-    v2 = (p.vx2, p.vy2) if p.target == "grain" else (0.0, 0.0)
-    w2 = p.w2 if p.target == "grain" else 0.0
-    span = max(abs(p.x1), abs(p.x2), abs(p.y1), abs(p.y2)) + 2 * max(d2, model.D) + 2.0
-    return Configuration(
-        box=(-span, span, -span, span),
-        type=np.array([GRAIN, t2]),
-        diameter=np.array([model.D, d2]),
-        x=np.array([[p.x1, p.y1], [p.x2, p.y2]]),
-        v=np.array([[p.vx1, p.vy1], v2]),
-        omega=np.array([p.w1, w2]),
-        info={},
-    )
-
-
-def cell(p: Cell | Chute) -> Configuration:
+def cell(p, top: bool) -> Configuration:
     """Bottom wall centres on y = 0 (as in Fig. 4); the grains as a perfect triangular array
-    commensurate with L (the static assembly of monodisperse disks), the top wall of a cell
-    just above (a chute has none).
+    commensurate with L (the static assembly of monodisperse disks); a row of top-wall grains
+    just above when ``top``. ``p`` has the fields of ``params.Walls``.
 
     The array matters: a jittered, polycrystalline start let the whole crystal slide over the
     d_w = 2 bottom wall (V_x = 0.8 at U = 10, measured), while this one stays static. The
@@ -124,7 +79,6 @@ def cell(p: Cell | Chute) -> Configuration:
     gx = ((k % per_row) + 0.5 * (row % 2) + 0.25) * dx
     gy = y0 + row * row_gap
     y_top = gy.max() + model.D / 2 + p.d_w / 2 + 0.1
-    top = isinstance(p, Cell)
     n_top = n_w if top else 0
 
     parts = [np.column_stack([wall_x, np.zeros(n_w)]), np.column_stack([gx, gy])]
@@ -143,11 +97,3 @@ def cell(p: Cell | Chute) -> Configuration:
         box=(0.0, p.L, -p.d_w, info["y_max"]),
         type=typ, diameter=diam, x=np.concatenate(parts), v=v, omega=np.zeros(len(typ)), info=info,
     )
-
-
-#: the stick-slip cell and the chute start as the Couette cell does
-BUILDERS = {"collision": collision, "couette": cell, "stickslip": cell, "chute": cell}
-
-
-def build(p: Params) -> Configuration:
-    return BUILDERS[p.geometry](p)

@@ -11,10 +11,12 @@ import sys
 from pathlib import Path
 
 from . import engine, params, render
+from .geometries import GEOMETRIES, geometry_class
+from .rundir import RunDir, RunDirError
 
 
 def _render(args) -> int:
-    cls = params.geometry_class(args.geometry)
+    cls = geometry_class(args.geometry)
     sets = params.parse_sets(args.set)
     if args.dialect is not None:
         if sets.get("engine", args.dialect) != args.dialect:
@@ -34,56 +36,26 @@ def _run(args) -> int:
 
 
 def _analyze(args) -> int:
-    run_dir = Path(args.run_dir)
-    record = render.load_params(run_dir)
-    if record["geometry"] not in ("couette", "stickslip", "chute"):
-        raise params.ParamError(f"granflow analyze knows the couette, stickslip and chute geometries, not "
-                                f"{record['geometry']!r}")
-    if not engine.is_done(run_dir):
-        raise engine.RunError(run_dir, "the run has not finished (no run.json): its outputs are partial")
-    if record["geometry"] == "stickslip":
-        return _analyze_stickslip(run_dir)
-    if record["geometry"] == "chute":
-        from .analysis import chute
-
-        out = chute.write(run_dir)
-        print(", ".join(f"{k} = {v}" for k, v in out.items() if not isinstance(v, (list, dict))))
-        print(f"wrote {run_dir}/chute.json")
-        return 0
-    from .analysis import couette
-
-    s = couette.write(run_dir)
-
-    def show(key):
-        v = s.get(key)
-        if not v or v["value"] is None or v["value"] != v["value"]:
-            return f"{key} = none"
-        err = "" if v["error"] is None or v["error"] != v["error"] else f" ± {v['error']:.2g}"
-        return f"{key} = {v['value']:.4g}{err}"
-
-    print(f"steady from t = {s['t_steady']:.1f}; " + "; ".join(
-        show(k) for k in ("gamma_c", "y_b", "flowing_layers", "h", "dilatancy", "Pxy_top", "P_xy_b", "P_yy_b")))
-    print(f"wrote {run_dir}/profiles.csv, profiles_paper.csv, summary.json")
-    return 0
-
-
-def _analyze_stickslip(run_dir: Path) -> int:
-    from .analysis import stickslip
-
-    s = stickslip.write(run_dir)
-    parts = [f"{s['n_slips']} slips in {s['t_analysed']:.1f} (d/g)^1/2", f"f = {s['f_mean']:.3g} ± {s['f_std']:.2g}"]
-    for key in ("period", "force_drop", "slip_distance", "rise", "collapse"):
-        if s[key]["mean"] is not None:
-            parts.append(f"{key} = {s[key]['mean']:.3g} (spread {s[key]['std'] or 0:.2g})")
-    print("; ".join(parts))
-    print(f"wrote {run_dir}/stickslip.json, slips.csv")
+    run = RunDir(args.run_dir)
+    cls = run.geometry
+    if not cls.OUTPUTS:
+        raise params.ParamError(f"the {cls.geometry} geometry declares no analysis: granflow analyze knows "
+                                f"{', '.join(g for g, c in GEOMETRIES.items() if c.OUTPUTS)}")
+    run.result()  # refuses an unfinished run
+    result = cls.analyze(run)
+    print(cls.headline(result))
+    print(f"wrote {', '.join(str(run / name) for name in cls.OUTPUTS)}")
     return 0
 
 
 def _keys(args) -> int:
     import dataclasses
 
-    cls = params.geometry_class(args.geometry)
+    if args.geometry is None:
+        for name, cls in GEOMETRIES.items():
+            print(f"{name:10s} {(cls.__doc__ or '').strip().splitlines()[0]}")
+        return 0
+    cls = geometry_class(args.geometry)
     for f in dataclasses.fields(cls):
         unit = f" [{f.metadata['unit']}]" if f.metadata["unit"] else ""
         print(f"{f.name:14s} = {f.default!r:10}  {f.metadata['doc']}{unit}; allowed: {params._allowed(f.metadata)}")
@@ -96,7 +68,7 @@ def parser() -> argparse.ArgumentParser:
 
     r = sub.add_parser("render", help="write a run directory: in.lammps, the data file, params.json",
                        description="Render a geometry's template with validated parameters into a run directory.")
-    r.add_argument("geometry", help=f"one of: {', '.join(params.GEOMETRIES)}")
+    r.add_argument("geometry", help=f"one of: {', '.join(GEOMETRIES)}")
     r.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                    help="override a parameter (repeatable); `granflow keys GEOMETRY` lists them")
     r.add_argument("--out", help="run directory (default results/runs/GEOMETRY/NAME)")
@@ -120,15 +92,15 @@ def parser() -> argparse.ArgumentParser:
     x.add_argument("--mpi", default="mpiexec", help="the MPI launcher used when ranks > 1 (e.g. srun on SLURM)")
     x.set_defaults(func=_run)
 
-    a = sub.add_parser("analyze", help="reduce a finished Couette run to profiles.csv and summary.json",
-                       description="Profiles of nu, V_x and the stresses (exact and the paper's smoothed bins) "
-                                   "after the automatically detected steady state, and the boundary numbers "
-                                   "(gamma_c, flowing layers, stresses at the boundary, dilatancy) with errors.")
+    a = sub.add_parser("analyze", help="reduce a finished run to its geometry's profiles and numbers",
+                       description="Reduce a finished run with its geometry's analysis, into the run directory: "
+                                   + "; ".join(f"{g}: {', '.join(c.OUTPUTS)}" for g, c in GEOMETRIES.items() if c.OUTPUTS))
     a.add_argument("run_dir")
     a.set_defaults(func=_analyze)
 
-    k = sub.add_parser("keys", help="list a geometry's parameters, defaults and allowed values")
-    k.add_argument("geometry")
+    k = sub.add_parser("keys", help="list a geometry's parameters, defaults and allowed values (no geometry: "
+                                    "list the geometries)")
+    k.add_argument("geometry", nargs="?")
     k.set_defaults(func=_keys)
     return ap
 
@@ -137,7 +109,7 @@ def main(argv: list[str] | None = None) -> int:
     args = parser().parse_args(argv)
     try:
         return args.func(args)
-    except (params.ParamError, render.RenderError, engine.RunError) as err:
+    except (params.ParamError, render.RenderError, engine.RunError, RunDirError) as err:
         print(f"granflow {args.command}: {err}", file=sys.stderr)
         return 2
     except OSError as err:  # an unwritable or full output directory, a missing file

@@ -17,7 +17,6 @@ alone cannot tell that old restart files belong to another deck).
 from __future__ import annotations
 
 import ctypes
-import hashlib
 import json
 import os
 import shlex
@@ -31,16 +30,9 @@ from importlib import metadata
 from pathlib import Path
 
 from . import atomic
-from .render import DECK, RESTARTS, RESUME_DECK, load_params
+from .rundir import DECK, DECK_HASH, DONE, DUMPS, LOG, PACKING_STATE, RESTARTS, RESUME_DECK, RunDir, RunDirError
 
-LOG = "log.lammps"
-DONE = "run.json"
-#: the hash of the deck (and its data file) that the restart files in a run directory belong to
-DECK_HASH = "deck.sha256"
 _MPI_LIBRARY = "libmpi.so.12"
-#: outputs that a resumed run appends to: time series (one line a step) and dumps (frames)
-SERIES = ("wall.dat", "chute.dat")
-DUMPS = ("dump.lammpstrj", "contacts.dump")
 
 
 class RunError(RuntimeError):
@@ -104,12 +96,7 @@ def _inside(run_dir: Path):
 
 
 def is_done(run_dir: Path) -> bool:
-    return (Path(run_dir) / DONE).exists()
-
-
-def deck_dialect(record: dict) -> str:
-    """The engine a run directory's deck is written for (params.json; older runs: LAMMPS)."""
-    return record["params"].get("engine", "lammps")
+    return RunDir(run_dir).is_done()
 
 
 def restart_step(path: Path, dialect: str = "lammps") -> int | None:
@@ -128,26 +115,18 @@ def restart_step(path: Path, dialect: str = "lammps") -> int | None:
         lmp.close()
 
 
-def deck_hash(run_dir: Path) -> str:
-    h = hashlib.sha256()
-    for name in (DECK, RESUME_DECK, "initial.data"):
-        path = Path(run_dir) / name
-        h.update(path.read_bytes() if path.exists() else b"")
-    return h.hexdigest()
-
-
-def resume_point(run_dir: Path) -> tuple[str, int] | None:
+def resume_point(run: RunDir | Path) -> tuple[str, int] | None:
     """The newer readable restart file of a run and its step, if the deck can resume and the
     restart files are its own."""
-    run_dir = Path(run_dir)
+    run = RunDir.of(run)
+    run_dir = run.dir
     if not (run_dir / RESUME_DECK).exists():
         return None
-    dialect = deck_dialect(load_params(run_dir))
     recorded = run_dir / DECK_HASH
-    if not recorded.exists() or recorded.read_text().strip() != deck_hash(run_dir):
+    if not recorded.exists() or recorded.read_text().strip() != run.deck_hash():
         return None
     found = [(step, name) for name in RESTARTS if (run_dir / name).exists()
-             and (step := restart_step(run_dir / name, dialect)) is not None]
+             and (step := restart_step(run_dir / name, run.dialect)) is not None]
     if not found:
         return None
     step, name = max(found)
@@ -178,43 +157,40 @@ def _offset_after(path: Path, step: int, record_step) -> int:
                 return at
 
 
-def _rewind_outputs(run_dir: Path, step: int) -> None:
+def _rewind_outputs(run: RunDir, step: int) -> None:
     """Cut every output back to the restart's step; the resumed run writes the rest again."""
-    for names, record_step in ((SERIES, _series_step), (DUMPS, _frame_step)):
+    for names, record_step in ((run.geometry.SERIES, _series_step), (DUMPS, _frame_step)):
         for name in names:
-            path = run_dir / name
+            path = run.dir / name
             if path.exists():
                 os.truncate(path, _offset_after(path, step, record_step))
 
 
 #: what runs a run directory: the engine its deck is written for, or the reference DEM
 ENGINES = ("lammps", "liggghts", "reference")
-#: the state a settle-only run leaves: every run that shares the packing starts from it
-PACKING_STATE = "final.restart"
 
 
-def _start_from_packing(run_dir: Path, packing: Path, record: dict) -> tuple[str, int]:
+def _start_from_packing(run: RunDir, packing: Path) -> tuple[str, int]:
     """Begin a run where its shared settled packing ended: its final restart and its series
     become the run's, as if the run had settled itself and been resumed after the settling."""
-    from .params import geometry_class
-
-    packing = Path(packing).resolve()
-    if not is_done(packing):
-        raise RunError(run_dir, f"the packing {packing} has not finished: run it first (granflow run {packing})",
-                       record.get("params"))
-    theirs = load_params(packing)
-    mine = json.loads(json.dumps(geometry_class(record["geometry"])(**record["params"]).packing().as_dict()))
+    record = run.record
+    packing = RunDir(Path(packing).resolve())
+    if not packing.is_done():
+        raise RunError(run.dir, f"the packing {packing.dir} has not finished: run it first "
+                                f"(granflow run {packing.dir})", record["params"])
+    theirs = packing.record
+    mine = json.loads(json.dumps(run.params.packing().as_dict()))
     if theirs["geometry"] != record["geometry"] or theirs["params"] != mine:
         differ = sorted(k for k in mine if theirs["params"].get(k) != mine[k])
-        raise RunError(run_dir, f"{packing} is not this run's packing: {', '.join(differ) or 'geometry'} differ",
-                       record.get("params"))
-    shutil.copyfile(packing / PACKING_STATE, run_dir / RESTARTS[0])
-    for name in SERIES:
+        raise RunError(run.dir, f"{packing.dir} is not this run's packing: {', '.join(differ) or 'geometry'} differ",
+                       record["params"])
+    shutil.copyfile(packing / PACKING_STATE, run / RESTARTS[0])
+    for name in run.geometry.SERIES:
         if (packing / name).exists():
-            shutil.copyfile(packing / name, run_dir / name)
-    step = restart_step(run_dir / RESTARTS[0], deck_dialect(record))
+            shutil.copyfile(packing / name, run / name)
+    step = restart_step(run / RESTARTS[0], run.dialect)
     if step is None:
-        raise RunError(run_dir, f"LAMMPS cannot read {packing / PACKING_STATE}", record.get("params"))
+        raise RunError(run.dir, f"LAMMPS cannot read {packing / PACKING_STATE}", record["params"])
     return RESTARTS[0], step
 
 
@@ -230,18 +206,23 @@ def run(run_dir: Path, screen: bool = True, engine: str | None = None, packing: 
     if not isinstance(ranks, int) or ranks < 1:
         raise RunError(run_dir, f"ranks = {ranks!r} is not allowed: ranks must be a whole number ≥ 1")
     run_dir = Path(run_dir).resolve()
+    run = RunDir(run_dir)
     if engine == "reference":
         from . import reference
 
         try:
-            return reference.run(run_dir)
+            return reference.run(run)
         except (OSError, ValueError, KeyError, NotImplementedError) as err:
-            raise RunError(run_dir, f"reference engine: {err}", load_params(run_dir).get("params"),
+            raise RunError(run_dir, f"reference engine: {err}", run.record.get("params"),
                            log=reference.LOG) from err
     if not (run_dir / DECK).exists():
         raise RunError(run_dir, f"no {DECK} here: render the run first (granflow render ...)")
-    record = load_params(run_dir)
-    dialect = deck_dialect(record)
+    try:
+        record = run.record
+        run.params  # noqa: B018 -- a hand-edited params.json must still be a valid parameter set
+    except RunDirError as err:
+        raise RunError(run_dir, str(err)) from None
+    dialect = run.dialect
     if engine not in (None, dialect):
         raise RunError(run_dir, f"this deck is written for {dialect}, not {engine}: render it with "
                                 f"engine={engine} (granflow render --dialect {engine}), or run it with {dialect}",
@@ -250,21 +231,21 @@ def run(run_dir: Path, screen: bool = True, engine: str | None = None, packing: 
         raise RunError(run_dir, f"ranks = {ranks} is not allowed for a LIGGGHTS deck: granflow runs LIGGGHTS "
                                 "on one rank (README, 'The LIGGGHTS dialect')", record.get("params"))
     (run_dir / DONE).unlink(missing_ok=True)
-    resume = resume_point(run_dir)
+    resume = resume_point(run)
     started_from = None
     if resume is None:
         # a fresh start: restart files from here on belong to this deck
         for name in RESTARTS:
             (run_dir / name).unlink(missing_ok=True)
         if packing is not None:
-            started_from = resume = _start_from_packing(run_dir, packing, record)
-        atomic.write_text(run_dir / DECK_HASH, deck_hash(run_dir) + "\n")
+            started_from = resume = _start_from_packing(run, packing)
+        atomic.write_text(run_dir / DECK_HASH, run.deck_hash() + "\n")
     screen_args = [] if screen else ["-screen", "none"]
     if resume is None:
         args, deck, said = ["-log", str(run_dir / LOG), "-nocite"] + screen_args, DECK, []
     else:
         # the restart file's name is one of ours, never user text
-        _rewind_outputs(run_dir, resume[1])
+        _rewind_outputs(run, resume[1])
         args, deck = ["-log", "none", "-nocite", "-var", "restart", resume[0]] + screen_args, RESUME_DECK
         how = "starting from the settled packing" if started_from else "resuming from"
         said = [f'print "granflow: {how} {resume[0]} at step {resume[1]}"']

@@ -14,6 +14,7 @@ import pandas as pd  # noqa: E402
 from matplotlib.collections import EllipseCollection  # noqa: E402
 
 from . import atomic, paper  # noqa: E402
+from .rundir import RunDir  # noqa: E402
 from .analysis.couette import snapshot  # noqa: E402
 from .analysis.rheology import mu_of_I  # noqa: E402
 
@@ -118,18 +119,19 @@ def snapshots(frames: list[dict], path: Path) -> None:
 
 def fig4_from_run(run_dir: Path, path: Path) -> None:
     """Fig. 4 from a run that ``granflow analyze`` has reduced."""
-    run_dir = Path(run_dir)
-    p = json.loads((run_dir / "params.json").read_text())["params"]
-    summary = json.loads((run_dir / "summary.json").read_text())
+    run = RunDir(run_dir)
+    p = run.record["params"]
+    profiles, smoothed, numbers = run.geometry.OUTPUTS
+    summary = run.json(numbers)
     title = (f"Fig. 4: U = {p['U']:g} (gd)^1/2, P_ext = {p['P_ext']:g} mg/d, e = {p['e']:g}, d_w/d = {p['d_w']:g}, "
              f"N = {p['N']}; averaged over {summary['averaged_time']:.0f} (d/g)^1/2 of steady shear "
              f"({summary['n_frames']} frames), errors from 10 blocks")
-    fig4(pd.read_csv(run_dir / "profiles.csv"), pd.read_csv(run_dir / "profiles_paper.csv"), summary, path, title)
+    fig4(pd.read_csv(run / profiles), pd.read_csv(run / smoothed), summary, path, title)
 
 
 def fig1_from_runs(run_dirs: list[Path], path: Path) -> None:
     """Figs. 1a/b (Couette) or 1c (chute) from the last frames of runs."""
-    snapshots([snapshot(Path(d)) for d in run_dirs], path)
+    snapshots([snapshot(RunDir(d)) for d in run_dirs], path)
 
 
 def fig2(tables_dir: Path, path: Path) -> None:
@@ -222,12 +224,12 @@ def fig3(run_dir: Path, path: Path, contrast: Path | None = None, window: float 
     detected slip shaded. ``contrast``: a second run (another protocol) drawn in grey."""
     from .analysis import stickslip
 
-    summary, ev, s = stickslip.analyze(run_dir)
+    summary, ev, s = stickslip.analyze(RunDir(run_dir))
     s = s[s.t > s.t.iloc[-1] - window]
     fig, axes = plt.subplots(3, 1, figsize=(8, 8), sharex=True)
     columns = (("f", r"$f$ [$mg/d$]"), ("X_w", r"$X_w$ [$d$]"), ("h", r"$h$ [$d$]"))
     if contrast is not None:
-        _, _, c = stickslip.analyze(contrast)
+        _, _, c = stickslip.analyze(RunDir(contrast))
         c = c[(c.t >= s.t.iloc[0]) & (c.t <= s.t.iloc[-1])]
         label = _protocol(contrast)
         for ax, (col, _) in zip(axes, columns):
@@ -259,7 +261,7 @@ def fig3(run_dir: Path, path: Path, contrast: Path | None = None, window: float 
 
 
 def _protocol(run_dir: Path) -> str:
-    p = json.loads((Path(run_dir) / "params.json").read_text())["params"]
+    p = RunDir(run_dir).record["params"]
     if p.get("t_pre", 0) > 0:
         return f"pre-sheared at U = {p['U_pre']:g} for {p['t_pre']:g} (d/g)^1/2"
     return "from the settled crystal"
@@ -291,14 +293,18 @@ def stickslip_transition(table: pd.DataFrame, path: Path) -> None:
     plt.close(fig)
 
 
-def chute_profiles(run_dirs: list[Path], path: Path, angles=(12, 15, 18, 21, 24), e: float = 0.92) -> None:
-    """Chute flow at fixed angles (the default wall, one e): V_x against height with Bagnold's
-    form, the packing fraction, and P_xy/P_yy against tan(theta) (the force balance in the bulk)."""
+def chute_profiles(run_dirs: list[Path], path: Path, e: float, d_w: float, wall_gap: float, theta: list[float]) -> None:
+    """Chute flow at fixed angles ``theta`` on one wall (d_w, wall_gap), one e: V_x against height
+    with Bagnold's form, the packing fraction, and P_xy/P_yy against tan(theta) (the force
+    balance in the bulk)."""
+    from .analysis import chute
+
     steady = []
-    for d in run_dirs:
-        s = json.loads((Path(d) / "chute.json").read_text())
-        if "moving" in s and s["e"] == e and s["theta"] in angles and abs(s["wall_gap"] - 0.5) < 1e-9:
-            steady.append((s, pd.read_csv(Path(d) / "chute_profiles.csv")))
+    for run in map(RunDir, run_dirs):
+        s = run.json(run.geometry.OUTPUTS[0])
+        if ("moving" in s and s["e"] == e and s["d_w"] == d_w and s["theta"] in theta
+                and abs(s["wall_gap"] - wall_gap) < 1e-9):
+            steady.append((s, pd.read_csv(run / chute.PROFILES)))
     fig, (ax_v, ax_n, ax_r) = plt.subplots(1, 3, figsize=(12, 5), sharey=True)
     for k, (s, t) in enumerate(sorted(steady, key=lambda x: x[0]["theta"])):
         c = f"C{k}"
@@ -320,7 +326,7 @@ def chute_profiles(run_dirs: list[Path], path: Path, angles=(12, 15, 18, 21, 24)
     ax_n.set_xlabel(r"$\nu$")
     ax_r.set_xlabel(r"$P_{xy}/P_{yy}$ in the bulk (dotted: tan $\theta$)")
     ax_v.legend(fontsize=7)
-    fig.suptitle(f"Chute flow at fixed angles, e = {e:g}, d_w = 2 wall (gaps 0.5 d): profiles over the second half of "
+    fig.suptitle(f"Chute flow at fixed angles, e = {e:g}, d_w = {d_w:g} wall (gaps {wall_gap:g} d): profiles over the second half of "
                  "each run; the exact stress profiles against the force balance P_xy/P_yy = tan(theta)", fontsize=9)
     fig.tight_layout()
     atomic.savefig(fig, path, dpi=130)

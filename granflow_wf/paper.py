@@ -1,4 +1,4 @@
-"""The numbers that Thompson & Grest (1991) report, to compare ours with (SPEC.md's table).
+"""The numbers that Thompson & Grest (1991) report, to compare ours with.
 Not inputs of the model: granflow_wf.model holds those.
 
 Uncertainties are the paper's where it states one. Where it writes "about" or none at all, the
@@ -10,8 +10,9 @@ THETA_M = 32.0
 THETA_M_ERR = 0.5
 #: angle of repose from chute flow (motion ceases), degrees, for each e
 THETA_R_CHUTE = {0.92: (14.0, 1.0), 0.82: (15.0, 1.0)}
-#: angle of repose from the stress at the Couette phase boundary, e = 0.92, degrees ("about 15")
+#: angle of repose from the stress at the Couette phase boundary, degrees ("about 15"), at this e
 THETA_R_STRESS = 15.0
+THETA_R_STRESS_E = 0.92
 THETA_R_STRESS_ERR = 0.5
 #: critical shear rate at the phase boundary of the Fig. 4 system, (g/d)^1/2 ("about 1.7")
 GAMMA_C = 1.7

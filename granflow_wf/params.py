@@ -1,12 +1,16 @@
-"""One typed, validated parameter set per geometry.
+"""The field machinery of the parameter sets, and the bases that the geometries share.
 
 Every value that reaches a deck passes through here: it is parsed from text (config or
 ``--set KEY=VALUE``), checked against the range or the fixed set of choices that its field
 declares, and only then turned into numbers for the templates. A bad value raises
 :class:`ParamError`, which names the key, the value given and what is allowed.
 
-A geometry is a dataclass that lists its fields; ``GEOMETRIES`` maps its name to the class.
-Adding a geometry means adding a class here, a template, and a builder in ``build``.
+A geometry is a dataclass that subclasses one of the bases here and names itself with the
+class variable ``geometry``; defining it registers it (``granflow_wf.geometries`` imports every
+module of that package, so a new geometry is one new module there and one template). The class
+declares everything the rest of granflow asks of a geometry: its template, its initial
+configuration, its species, the time series its deck writes, whether it writes restart files,
+its analysis and the files that analysis writes.
 """
 from __future__ import annotations
 
@@ -19,9 +23,7 @@ import re
 from dataclasses import dataclass, field
 from typing import Any, ClassVar
 
-import numpy as np
-
-from . import model
+from . import build, model
 
 
 class ParamError(ValueError):
@@ -60,11 +62,25 @@ def deck_engine(runner: str) -> str:
     return "liggghts" if runner == "liggghts" else "lammps"
 
 
+#: every geometry class, by name, in the order they were defined (see ``granflow_wf.geometries``)
+REGISTRY: dict[str, type["Params"]] = {}
+
+
 @dataclass(frozen=True)
 class Params:
-    """Fields every geometry shares: the contact model of Eq. (1) and the run control."""
+    """Fields every geometry shares: the contact model of Eq. (1) and the run control; and what
+    a geometry declares (the class variables and methods below the fields)."""
 
+    #: the geometry's name: the template ``templates/GEOMETRY.lmp.j2``, the config's key and the
+    #: run directories' parent; a class that sets it is registered
     geometry: ClassVar[str] = ""
+    #: the time series that the deck writes, one line a window: a resumed run cuts them back to its
+    #: restart's step, and a run that starts from a shared packing continues the packing's
+    SERIES: ClassVar[tuple[str, ...]] = ()
+    #: the deck writes restart files (and render writes resume.lammps): a killed run resumes
+    RESTARTABLE: ClassVar[bool] = False
+    #: the files that ``granflow analyze`` writes into the run directory; none: no analysis
+    OUTPUTS: ClassVar[tuple[str, ...]] = ()
     #: the fields whose values name a run directory, in order
     name_keys: ClassVar[tuple[str, ...]] = ()
     #: the fields that act only after the settling, with their values in a settle-only run:
@@ -91,6 +107,42 @@ class Params:
     engine: str = _f("lammps", "the engine the deck is written for: 'lammps' (its Python module, in-process) or "
                                "'liggghts' (LIGGGHTS 3.8, the liggghts executable, templates/dialects/liggghts.j2)",
                      choices=DECK_ENGINES)
+
+    def __init_subclass__(cls, **kwargs):
+        super().__init_subclass__(**kwargs)
+        name = cls.__dict__.get("geometry")
+        if name:
+            if name in REGISTRY and REGISTRY[name].__qualname__ != cls.__qualname__:
+                raise TypeError(f"two geometries are named {name!r}: {REGISTRY[name].__module__} and {cls.__module__}")
+            REGISTRY[name] = cls
+
+    # ---- what a geometry declares -------------------------------------------------------
+    @classmethod
+    def template(cls) -> str:
+        """The template that renders the deck, in templates/ (it may extend another)."""
+        return f"{cls.geometry}.lmp.j2"
+
+    def configuration(self):
+        """The initial configuration (``build.Configuration``) that the data file holds."""
+        raise NotImplementedError(f"{type(self).__name__} declares no initial configuration")
+
+    def species(self) -> dict[int, dict]:
+        """Diameter, mass, name and motion ("free", "fixed" or "wall") of each atom type."""
+        raise NotImplementedError(f"{type(self).__name__} declares no species")
+
+    def context(self) -> dict[str, Any]:
+        """Numbers the geometry's template needs beyond the fields and ``derived()``."""
+        return {}
+
+    @classmethod
+    def analyze(cls, run) -> dict:
+        """Reduce a finished run (a ``rundir.RunDir``) and write ``OUTPUTS``; return its numbers."""
+        raise ParamError(f"the {cls.geometry} geometry declares no analysis")
+
+    @classmethod
+    def headline(cls, result: dict) -> str:
+        """One line of ``analyze``'s numbers, for the command line."""
+        return ", ".join(f"{k} = {v}" for k, v in result.items() if not isinstance(v, (list, dict)))
 
     # ---- construction -------------------------------------------------------------------
     def __post_init__(self):
@@ -229,52 +281,6 @@ def _convert(f, raw):
 
 
 @dataclass(frozen=True)
-class Collision(Params):
-    """Two bodies that meet once: a grain and a grain, or a grain and a fixed wall grain.
-
-    Grain 1 starts at (x1, y1) with velocity (vx1, vy1) and spin w1; the target, grain 2,
-    at (x2, y2) with (vx2, vy2) and w2. A wall target is a wall grain of diameter d_w and mass
-    m_w that is not integrated: it cannot move, as in the Couette walls. The verification
-    geometry of Eq. (1).
-    """
-
-    geometry: ClassVar[str] = "collision"
-    name_keys: ClassVar[tuple[str, ...]] = ("e",)
-
-    target: str = _f("grain", "what grain 1 hits: another grain, or a fixed wall grain", choices=("grain", "wall"))
-    d_w: float = _f(2.0, "diameter of a wall target", lo=0.0, lo_open=True, unit="d")
-    m_w: float = _f(1.0, "mass of a wall target; a wall does not move, whatever its mass",
-                    lo=0.0, lo_open=True, unit="m")
-    x1: float = _f(-0.52, "grain 1, x", unit="d")
-    y1: float = _f(0.0, "grain 1, y", unit="d")
-    vx1: float = _f(1.0, "grain 1, x velocity", unit="(gd)^1/2")
-    vy1: float = _f(0.0, "grain 1, y velocity", unit="(gd)^1/2")
-    w1: float = _f(0.0, "grain 1, spin", unit="(g/d)^1/2")
-    x2: float = _f(0.52, "target, x", unit="d")
-    y2: float = _f(0.0, "target, y", unit="d")
-    vx2: float = _f(0.0, "target grain, x velocity", unit="(gd)^1/2")
-    vy2: float = _f(0.0, "target grain, y velocity", unit="(gd)^1/2")
-    w2: float = _f(0.0, "target grain, spin", unit="(g/d)^1/2")
-    g: float = _f(0.0, "gravity along -y during the collision", lo=0.0, unit="g")
-    t_run: float = _f(0.06, "duration of the run", lo=0.0, lo_open=True, unit="(d/g)^1/2")
-    t_sample: float = _f(model.DT_PAPER, "interval between samples of the two bodies", lo=0.0, lo_open=True,
-                         unit="(d/g)^1/2")
-
-    def __post_init__(self):
-        super().__post_init__()
-        d2 = self.d_w if self.target == "wall" else model.D
-        gap = math.hypot(self.x2 - self.x1, self.y2 - self.y1) - (model.D + d2) / 2
-        if gap < 0:
-            raise ParamError(f"x1, y1, x2, y2: the two bodies start overlapping by {-gap:g} d; they must start apart")
-
-    def derived(self) -> dict[str, Any]:
-        out = super().derived()
-        out["run_steps"] = self.steps(self.t_run)
-        out["sample_steps"] = self.steps(self.t_sample)
-        return out
-
-
-@dataclass(frozen=True)
 class Walls(Params):
     """What every geometry with a bottom wall shares: N grains resting on a rigid row of wall
     grains of diameter d_w, periodic along x with length L; settling, series and restarts."""
@@ -293,7 +299,9 @@ class Walls(Params):
     series_stride: int = _f(10, "the time series averages every this many steps of its window (1: every step; "
                                 "the window is rounded to a whole number of strides)", lo=1, hi=1000)
 
-    #: measured (SPEC.md): d_w = 2 walls need gaps to hold the crystal; touching d_w = 1 walls hold
+    RESTARTABLE: ClassVar[bool] = True
+    #: measured: a crystal slid over touching d_w = 2 wall grains but not over ones with gaps of
+    #: 0.5 d (at U = 5, P_ext = 24); touching d_w = 1 walls hold
     DEFAULT_WALL_GAP: ClassVar[dict[float, float]] = {2.0: 0.5, 1.0: 0.0}
 
     def __post_init__(self):
@@ -364,10 +372,24 @@ class Cell(Walls):
     P_ext: float = _f(24.0, "load per unit length on the top wall", lo=0.0, lo_open=True, unit="mg/d")
     t_shear: float = _f(100.0, "shearing time", lo=0.0, unit="(d/g)^1/2")
 
+    #: the wall time series: stresses on both walls, h, the top wall's displacement and velocity
+    SERIES: ClassVar[tuple[str, ...]] = ("wall.dat",)
+
     @property
     def m_wall_grain(self) -> float:
         """Each top-wall grain carries an equal share of M_w, so the wall accelerates as one body."""
         return self.M_w / self.n_wall
+
+    def configuration(self):
+        return build.cell(self, top=True)
+
+    def species(self) -> dict[int, dict]:
+        return {
+            build.GRAIN: dict(name="grain", d=model.D, m=model.M, motion="free"),
+            # a fixed wall grain never moves, so its mass only enters LAMMPS's m_eff (compensated)
+            build.FIXED_WALL: dict(name="bottom wall", d=self.d_w, m=model.M, motion="fixed"),
+            build.TOP_WALL: dict(name="top wall", d=self.d_w, m=self.m_wall_grain, motion="wall"),
+        }
 
     def derived(self) -> dict[str, Any]:
         out = super().derived()
@@ -377,129 +399,6 @@ class Cell(Walls):
             shear_steps=self.steps(self.t_shear) if self.t_shear > 0 else 0,
         )
         return out
-
-
-@dataclass(frozen=True)
-class Couette(Cell):
-    """The Couette cell of Fig. 1(a,b): the top wall moves at U x-hat exactly."""
-
-    geometry: ClassVar[str] = "couette"
-    name_keys: ClassVar[tuple[str, ...]] = ("e", "P_ext", "U")
-    PROTOCOL: ClassVar[dict[str, Any]] = {"U": 0.0, "t_shear": 0.0}
-    packing_keys: ClassVar[tuple[str, ...]] = ("d_w", "N")
-
-    U: float = _f(10.0, "velocity of the top wall along x", lo=0.0, unit="(gd)^1/2")
-
-
-@dataclass(frozen=True)
-class StickSlip(Cell):
-    """The stick-slip cell of Fig. 3: the top wall is pulled along x by a spring of stiffness
-    k_sp whose other end, the stage, starts at the wall's initial position and moves at U_sp
-    once the settling is over. The spring force on the wall is k_sp (x_stage(t) - X_w); the
-    defaults are the paper's Fig. 3."""
-
-    geometry: ClassVar[str] = "stickslip"
-    name_keys: ClassVar[tuple[str, ...]] = ("e", "P_ext", "U_sp")
-    # the spring holds the wall while the packing settles, so k_sp is not protocol
-    PROTOCOL: ClassVar[dict[str, Any]] = {"U_sp": 0.0, "U_pre": 0.0, "t_pre": 0.0, "t_shear": 0.0}
-    packing_keys: ClassVar[tuple[str, ...]] = ("d_w", "N")
-
-    e: float = _f(0.82, "coefficient of restitution e = e_n = e_s", lo=0.0, hi=1.0, lo_open=True, hi_open=True)
-    P_ext: float = _f(21.0, "load per unit length on the top wall", lo=0.0, lo_open=True, unit="mg/d")
-    k_sp: float = _f(20.0, "stiffness of the spring between stage and top wall (force per displacement "
-                           "of the whole wall)", lo=0.0, lo_open=True, unit="mg/d")
-    U_sp: float = _f(0.45, "velocity of the stage along x", lo=0.0, unit="(gd)^1/2")
-    U_pre: float = _f(0.0, "velocity of the stage during the pre-shear, before it slows to U_sp", lo=0.0,
-                      unit="(gd)^1/2")
-    t_pre: float = _f(0.0, "duration of the pre-shear at U_pre, at the start of t_shear (0: none)", lo=0.0,
-                      unit="(d/g)^1/2")
-    t_shear: float = _f(200.0, "driving time", lo=0.0, unit="(d/g)^1/2")
-    t_sample: float = _f(0.05, "averaging window of each line of the wall time series", lo=0.0, lo_open=True,
-                         unit="(d/g)^1/2")
-    t_dump: float = _f(5.0, "interval between dumps of the grains", lo=0.0, lo_open=True, unit="(d/g)^1/2")
-
-    def __post_init__(self):
-        super().__post_init__()
-        if self.t_pre >= self.t_shear and self.t_shear > 0:
-            raise ParamError(f"t_pre = {self.t_pre:g} is not allowed: the pre-shear must end before the drive "
-                             f"does, t_pre < t_shear = {self.t_shear:g}")
-
-    def derived(self) -> dict[str, Any]:
-        out = super().derived()
-        # the stage starts when the settling ends and slows to U_sp after the pre-shear, at
-        # whole steps, as the deck's clock (step dt) reads them
-        out["t_stage0"] = out["settle_steps"] * self.dt
-        out["t_stage1"] = (out["settle_steps"] + (self.steps(self.t_pre) if self.t_pre > 0 else 0)) * self.dt
-        return out
-
-    def x_stage(self, t):
-        """The stage's displacement at time t, as the deck computes it."""
-        d = self.derived()
-        t0, t1 = d["t_stage0"], d["t_stage1"]
-        return self.U_pre * (np.clip(t, t0, t1) - t0) + self.U_sp * np.maximum(np.asarray(t) - t1, 0.0)
-
-
-@dataclass(frozen=True)
-class Chute(Walls):
-    """The chute of Fig. 1(c): no top wall, a free surface; the incline set by tilting gravity
-    to the angle theta from -y, so that the grains flow along +x.
-
-    After settling under vertical gravity, the angle is theta for t_hold, then changes linearly
-    to theta_end over t_ramp and stays there until t_run is over. theta = theta_end is a run
-    at a fixed angle; theta < theta_end a slow raise (theta_m); theta > theta_end a lowering
-    from a flowing state (theta_r).
-    """
-
-    geometry: ClassVar[str] = "chute"
-    name_keys: ClassVar[tuple[str, ...]] = ("e", "d_w", "theta", "theta_end")
-    # gravity is vertical until the settling ends, whatever the angles
-    PROTOCOL: ClassVar[dict[str, Any]] = {"theta": 0.0, "theta_end": 0.0, "t_hold": 0.0, "t_ramp": 0.0, "t_run": 0.0}
-    packing_keys: ClassVar[tuple[str, ...]] = ("N",)
-
-    theta: float = _f(15.0, "incline angle during the hold", lo=0.0, hi=90.0, hi_open=True, unit="degrees")
-    theta_end: float = _f(15.0, "incline angle at the end of the ramp", lo=0.0, hi=90.0, hi_open=True,
-                          unit="degrees")
-    t_hold: float = _f(0.0, "time at theta before the ramp", lo=0.0, unit="(d/g)^1/2")
-    t_ramp: float = _f(0.0, "duration of the ramp from theta to theta_end", lo=0.0, unit="(d/g)^1/2")
-    t_run: float = _f(100.0, "time after the settling: hold, ramp and what follows (0: settle only)", lo=0.0,
-                      unit="(d/g)^1/2")
-
-    def __post_init__(self):
-        super().__post_init__()
-        if self.t_hold + self.t_ramp > self.t_run:
-            raise ParamError(f"t_hold + t_ramp = {self.t_hold + self.t_ramp:g} is not allowed: the hold and the "
-                             f"ramp must fit in t_run = {self.t_run:g}")
-        if self.t_ramp == 0 and self.theta != self.theta_end:
-            raise ParamError(f"theta = {self.theta:g} and theta_end = {self.theta_end:g} differ, so t_ramp must be > 0")
-
-    def derived(self) -> dict[str, Any]:
-        out = super().derived()
-        settle = out["settle_steps"]
-        hold = self.steps(self.t_hold) if self.t_hold > 0 else 0
-        ramp = self.steps(self.t_ramp) if self.t_ramp > 0 else 0
-        # the clock of the angle, in whole steps as the deck reads them (v_t = step dt)
-        out.update(run_steps=self.steps(self.t_run) if self.t_run > 0 else 0, t_tilt0=settle * self.dt, t_ramp0=(settle + hold) * self.dt,
-                   t_ramp1=(settle + hold + ramp) * self.dt,
-                   ramp_rate=(self.theta_end - self.theta) / (ramp * self.dt) if ramp else 0.0)
-        return out
-
-    def angle(self, t):
-        """The incline angle (degrees) at time t, as the deck computes it."""
-        d = self.derived()
-        t = np.asarray(t, float)
-        ramp = self.theta + d["ramp_rate"] * (np.clip(t, d["t_ramp0"], d["t_ramp1"]) - d["t_ramp0"])
-        return np.where(t > d["t_tilt0"], ramp, 0.0)
-
-
-GEOMETRIES: dict[str, type[Params]] = {cls.geometry: cls for cls in (Collision, Couette, StickSlip, Chute)}
-
-
-def geometry_class(name: str) -> type[Params]:
-    if name not in GEOMETRIES:
-        near = difflib.get_close_matches(str(name), GEOMETRIES, n=1)
-        hint = f" Did you mean {near[0]!r}?" if near else ""
-        raise ParamError(f"unknown geometry {name!r}.{hint} Allowed: {', '.join(GEOMETRIES)}")
-    return GEOMETRIES[name]
 
 
 def parse_sets(pairs: list[str]) -> dict[str, str]:

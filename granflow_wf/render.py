@@ -6,7 +6,6 @@ refuses anything else, so no config or command-line string is ever pasted into L
 """
 from __future__ import annotations
 
-import json
 import math
 import platform
 import re
@@ -16,16 +15,10 @@ from pathlib import Path
 import jinja2
 import numpy as np
 
-from . import __version__, atomic, build, model
-from .params import Params, Walls
+from . import __version__, atomic, model, rundir
+from .params import Params
 
 TEMPLATES = Path(__file__).resolve().parent.parent / "templates"
-DECK = "in.lammps"
-#: the same deck, continuing from a restart file (geometries that write restarts)
-RESUME_DECK = "resume.lammps"
-#: restart files the decks write in turn; a resumed run starts from the newer complete one
-RESTARTS = ("restart.a", "restart.b")
-PARAMS_FILE = "params.json"
 
 
 #: a prime that scrambles the spacing of dumps (see couette.lmp.j2); the reference engine uses
@@ -62,8 +55,8 @@ class Token(str):
         return super().__new__(cls, value)
 
 
-#: the grain dump's per-atom columns (analysis.profiles.universe maps the extra ones)
-DUMP_COLUMNS = Token("id type x y z vx vy vz omegaz radius mass fx fy")
+#: the grain dump's per-atom columns (RunDir.universe maps the extra ones)
+DUMP_COLUMNS = Token("id type x y z vx vy vz " + " ".join(rundir.EXTRA_COLUMNS))
 
 
 def _finalize(value):
@@ -195,11 +188,12 @@ def versions() -> dict[str, str]:
 
 
 def render(p: Params, out: Path) -> Path:
-    """Write in.lammps, the data file and params.json for ``p`` into ``out``."""
+    """Write the deck (and, for a geometry that writes restarts, its resume deck), the data file
+    and params.json for ``p`` into ``out``."""
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    config = build.build(p)
-    species = build.species(p)
+    config = p.configuration()
+    species = p.species()
     derived = p.derived()
     context = dict(
         p=p,
@@ -210,34 +204,33 @@ def render(p: Params, out: Path) -> Path:
         species=species,
         pair=pair_table(p, species),
         layout=config.info,
-        data_file=Token(build.DATA_FILE),
+        data_file=Token(rundir.DATA_FILE),
         g=model.G,
         skin=0.1 * model.D,
         dump_stride=DUMP_STRIDE,
-        deck=Token(DECK),
-        # the chute's surface layer: grains within this of the highest (two layers)
-        surface=2.0 * model.D,
+        deck=Token(rundir.DECK),
         # the per-atom columns of the grain dump, which the analysis reads
         dump_columns=DUMP_COLUMNS,
+        **p.context(),
     )
     if p.engine == "liggghts":
         context["contact"] = absolute_damping_table(p, species)
     env = environment()
-    template = env.get_template(f"{p.geometry}.lmp.j2")
+    template = env.get_template(p.template())
 
     def deck(resume: bool) -> str:
         here = dict(context, resume=resume)
         return template.render(**here, dialect=Dialect(env.get_template(dialect_file(p.engine)).make_module(here)))
 
-    decks = {DECK: deck(resume=False)}
-    if isinstance(p, Walls):  # the geometries that write restart files
-        decks[RESUME_DECK] = deck(resume=True)
-    config.write(out / build.DATA_FILE, f"{p.geometry} {p.name()}")
+    decks = {rundir.DECK: deck(resume=False)}
+    if p.RESTARTABLE:
+        decks[rundir.RESUME_DECK] = deck(resume=True)
+    config.write(out / rundir.DATA_FILE, f"{p.geometry} {p.name()}")
     for name, text in decks.items():
         atomic.write_text(out / name, text)
     record = dict(geometry=p.geometry, name=p.name(), params=p.as_dict(), derived=derived,
                   layout=config.info, species={str(k): v for k, v in species.items()}, versions=versions())
-    atomic.write_json(out / PARAMS_FILE, record)
+    atomic.write_json(out / rundir.PARAMS_FILE, record)
     return out
 
 
@@ -248,17 +241,13 @@ def dialect_file(engine: str) -> str:
     return f"dialects/{engine}.j2"
 
 
-def template_chain(geometry: str, engine: str = "lammps") -> list[Path]:
+def template_chain(cls: type[Params], engine: str = "lammps") -> list[Path]:
     """The geometry's template, every template it extends, and the engine's dialect: a change
     to any of them changes the deck (the workflow renders again when one is newer)."""
-    chain, name = [], f"{geometry}.lmp.j2"
+    chain, name = [], cls.template()
     while name is not None:
         path = TEMPLATES / name
         chain.append(path)
         found = _EXTENDS.search(path.read_text())
         name = found.group(1) if found else None
     return chain + [TEMPLATES / dialect_file(engine)]
-
-
-def load_params(run_dir: Path) -> dict:
-    return json.loads((Path(run_dir) / PARAMS_FILE).read_text())

@@ -9,8 +9,29 @@ message that names the profile, the geometry and the key.
 from __future__ import annotations
 
 import itertools
+from pathlib import Path
 
-from .params import ParamError, Params, deck_engine, geometry_class
+import yaml
+
+from .geometries import GEOMETRIES, geometry_class
+from .params import ParamError, Params, deck_engine
+
+
+#: the shape of the config (each value is checked by its geometry's class)
+SCHEMA = Path(__file__).resolve().parent.parent / "workflow" / "schemas" / "config.schema.yaml"
+
+
+def validate(config: dict) -> None:
+    """Check the config's shape against the schema, whose list of geometries is the registry's;
+    the first error names where in the config it is."""
+    import jsonschema
+
+    schema = yaml.safe_load(SCHEMA.read_text())
+    schema["$defs"]["geometry"]["enum"] = list(GEOMETRIES)
+    errors = sorted(jsonschema.Draft202012Validator(schema).iter_errors(config), key=lambda e: list(e.absolute_path))
+    if errors:
+        where = "/".join(str(k) for k in errors[0].absolute_path) or "the top level"
+        raise ParamError(f"config, at {where}: {errors[0].message}")
 
 
 def _profile(config: dict) -> tuple[str, dict]:
@@ -120,11 +141,14 @@ def mpi_check(config: dict) -> dict:
 
 
 def figures(config: dict) -> dict:
-    """The runs each figure shows, checked to be runs of the profile."""
+    """The runs each figure shows (a name or a list of names), checked to be runs of the profile,
+    and the selections of the figures that show a set of runs (a mapping)."""
     profile, spec = _profile(config)
     figs = spec.get("figures") or {}
     known = runs(config)
     for fig, names in figs.items():
+        if isinstance(names, dict):
+            continue
         for name in [names] if isinstance(names, str) else names:
             if name not in known:
                 raise ParamError(f"config profile {profile!r}, figures: {fig} = {name!r} is not one of the runs: "

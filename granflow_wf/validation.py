@@ -7,6 +7,8 @@ with their errors, so that a person can read where the engines agree and by how 
 from __future__ import annotations
 
 import json
+import re
+import sys
 from concurrent.futures import ProcessPoolExecutor
 from multiprocessing import get_context
 from pathlib import Path
@@ -16,8 +18,11 @@ import pandas as pd
 
 from . import atomic, engine, figures, model, render
 from .analysis import collision, stats, wall
-from .analysis.profiles import CouetteProfiles, universe
-from .params import Collision, Couette, deck_engine
+from .analysis.profiles import PlanarProfiles, inside_packing
+from .geometries.collision import Collision
+from .geometries.couette import Couette
+from .params import deck_engine
+from .rundir import PARAMS_FILE, RunDir
 
 #: binary collisions of the cross-check: settings of the collision geometry, grain on grain
 GRAIN_CASES = {
@@ -57,7 +62,7 @@ def run_ensemble(p: Couette, seeds: list[int], out: Path, workers: int = 2,
         ps = p.replace(seed=seed)
         for name in engines:
             d = out / f"seed{seed}" / name
-            if not (d / "params.json").exists():
+            if not (d / PARAMS_FILE).exists():
                 render.render(ps.replace(engine=deck_engine(name)), d)
             dirs[name].append(d)
     jobs = [(str(d), name) for name, ds in dirs.items() for d in ds]
@@ -70,11 +75,10 @@ def run_means(p: Couette, d: Path, t_steady: float, bin_width: float) -> dict[st
     """Steady-state (mean, block standard error) of one run: the wall quantities, and the V_x
     and nu profiles."""
     t0 = p.t_settle + t_steady
-    out = dict(wall.summary(wall.read(d), t0))
-    u = universe(d)
-    steps = np.array([ts.data["step"] for ts in u.trajectory])
-    start = int(np.searchsorted(steps * p.dt, t0))
-    prof = CouetteProfiles(u, bin_width=bin_width, stress=False).run(start=start).results
+    run = RunDir(d)
+    out = dict(wall.summary(run.series(), t0))
+    start = int(np.searchsorted(run.frame_steps() * p.dt, t0))
+    prof = PlanarProfiles(run.universe(), bin_width=bin_width, stress=False).run(start=start).results
     out.update(y=(prof.y, 0 * prof.y), V_x=(prof.V_x, prof.V_x_err), nu=(prof.nu, prof.nu_err))
     return out
 
@@ -108,7 +112,7 @@ def compare_couette(p: Couette, dirs: dict[str, list[Path]], t_steady: float, bi
     rows = [_row(q, a[q], b[q]) for q in WALL_QUANTITIES]
     y = a["y"][0]
     # bins that hold grains in both engines
-    ok = np.isfinite(a["V_x"][0]) & np.isfinite(b["V_x"][0]) & (a["nu"][0] > 0.3) & (b["nu"][0] > 0.3)
+    ok = np.isfinite(a["V_x"][0]) & np.isfinite(b["V_x"][0]) & inside_packing(a["nu"][0]) & inside_packing(b["nu"][0])
     for i in np.nonzero(ok)[0]:
         rows.append(_row(f"V_x(y={y[i]:.2f})", (a["V_x"][0][i], a["V_x"][1][i]), (b["V_x"][0][i], b["V_x"][1][i])))
     table = pd.DataFrame(rows)
@@ -156,7 +160,7 @@ def ranks_report(check: dict, run_dirs: list[str], table_path: str) -> None:
     labels = (f"ranks{n1}", f"ranks{n2}")
     table, _ = compare_couette(check["base"], dict(zip(labels, (d1, d2))), check["t_steady"], errors="blocks")
     p = check["base"]
-    speeds = {n: json.loads((d[0] / "run.json").read_text())["steps_per_second"] for n, d in by_ranks.items()}
+    speeds = {n: RunDir(d[0]).result()["steps_per_second"] for n, d in by_ranks.items()}
     title = (f"Couette cell on {n1} and {n2} MPI ranks, the same packing: N = {p.N}, L = {p.L:g}, U = {p.U:g}, "
              f"P_ext = {p.P_ext:g}, e = {p.e:g}; {p.t_shear - check['t_steady']:g} (d/g)^1/2 of steady shear, "
              f"errors from blocks. Speed: " + ", ".join(f"{n} rank(s) {v:,.0f} steps/s" for n, v in speeds.items()))
@@ -172,7 +176,7 @@ def collision_outcome(settings: dict, engine_name: str, out: Path) -> dict:
     d = render.render(p, out)
     engine.run(d, screen=False, engine=engine_name)
     d2 = p.d_w if p.target == "wall" else 1.0
-    return collision.contact(collision.read(d), (1.0 + d2) / 2, g=p.g)
+    return collision.contact(RunDir(d).series(), (1.0 + d2) / 2, g=p.g)
 
 
 def speed_scale(c: dict) -> float:
@@ -189,28 +193,62 @@ def engine_difference(lmp: dict, other: dict, d2: float) -> float:
     return float(max(diffs) / speed_scale(lmp))
 
 
-def collisions_report(out: Path, table_path: Path) -> None:
-    """Every cross-check collision on every engine at the paper's dt and at dt/8: e, contact
-    time against the analytic Eq. (1), and the largest difference of each engine from LAMMPS."""
-    rows = []
-    others = [k for k in engine.ENGINES if k != "lammps"]
+#: the time steps of the cross-check collisions: the paper's, and an eighth of it
+COLLISION_STEPS = {"paper dt": 1, "dt/8": 8}
+
+
+def _collision_cases() -> dict[str, dict]:
+    """Every cross-check collision, by a key that is a file name: its target, case, e, dt and
+    the collision geometry's settings."""
+    out = {}
     for target, cases in (("grain", GRAIN_CASES), ("wall", WALL_CASES)):
         for case, settings in cases.items():
             for e in (0.92, 0.82):
-                for label, f in (("paper dt", 1), ("dt/8", 8)):
-                    s = dict(settings, e=e, dt=model.DT_PAPER / f, t_sample=model.DT_PAPER / f,
-                             **(WALL if target == "wall" else {}))
-                    res = {k: collision_outcome(s, k, Path(out) / f"{target}_{len(rows)}_{k}") for k in engine.ENGINES}
-                    mu_r = model.M if target == "wall" else model.reduced_mass()
-                    duration, e_exact = model.normal_collision(model.gamma_n(e), mu_r)
-                    head_on = case == "head-on"
-                    row = dict(target=target, case=case, e=e, dt=label, e_exact=e_exact if head_on else np.nan)
-                    for k in engine.ENGINES:
-                        row[f"e_{k}"] = res[k]["e"] if head_on else np.nan
-                        row[f"t_{k}"] = res[k]["duration"] / duration if head_on else np.nan
-                    for k in others:
-                        row[f"{k}_vs_lammps"] = engine_difference(res["lammps"], res[k], 2.0 if target == "wall" else 1.0)
-                    rows.append(row)
+                for label, f in COLLISION_STEPS.items():
+                    key = "_".join([target, re.sub(r"[^a-z]+", "-", case).strip("-"), f"e{e:g}", f"dt{f}"])
+                    out[key] = dict(target=target, case=case, e=e, dt=label,
+                                    settings=dict(settings, e=e, dt=model.DT_PAPER / f, t_sample=model.DT_PAPER / f,
+                                                  **(WALL if target == "wall" else {})))
+    return out
+
+
+COLLISIONS = _collision_cases()
+#: what a collision case writes: its contact on every engine
+CONTACTS = "contacts.json"
+
+
+def collision_case(key: str, out: Path) -> Path:
+    """One cross-check collision on every engine, each in its own run directory under ``out``;
+    the contacts (velocities in and out, e, duration) go to out/contacts.json."""
+    out = Path(out)
+    settings = COLLISIONS[key]["settings"]
+    keep = ("e", "duration", "v1_in", "v1_out", "v2_in", "v2_out", "w1_in", "w1_out", "w2_in", "w2_out")
+    res = {k: collision_outcome(settings, k, out / k) for k in engine.ENGINES}
+    atomic.write_json(out / CONTACTS, {k: {q: np.asarray(c[q]).tolist() for q in keep} for k, c in res.items()})
+    return out / CONTACTS
+
+
+def collisions_report(contact_files: list[Path], table_path: Path) -> None:
+    """Every cross-check collision (``collision_case``'s outputs) on every engine at the paper's
+    dt and at dt/8: e, contact time against the analytic Eq. (1), and the largest difference of
+    each engine from LAMMPS."""
+    rows = []
+    others = [k for k in engine.ENGINES if k != "lammps"]
+    for path in map(Path, contact_files):
+        case = COLLISIONS[path.parent.name]
+        res = {k: {q: np.asarray(v) if isinstance(v, list) else v for q, v in c.items()}
+               for k, c in json.loads(path.read_text()).items()}
+        target, e = case["target"], case["e"]
+        mu_r = model.M if target == "wall" else model.reduced_mass()
+        duration, e_exact = model.normal_collision(model.gamma_n(e), mu_r)
+        head_on = case["case"] == "head-on"
+        row = dict(target=target, case=case["case"], e=e, dt=case["dt"], e_exact=e_exact if head_on else np.nan)
+        for k in engine.ENGINES:
+            row[f"e_{k}"] = res[k]["e"] if head_on else np.nan
+            row[f"t_{k}"] = res[k]["duration"] / duration if head_on else np.nan
+        for k in others:
+            row[f"{k}_vs_lammps"] = engine_difference(res["lammps"], res[k], 2.0 if target == "wall" else 1.0)
+        rows.append(row)
     t = pd.DataFrame(rows)
     atomic.to_csv(t, Path(table_path).with_suffix(".csv"))
     names = {"lammps": "LAMMPS", "liggghts": "LIGGGHTS", "reference": "reference"}
@@ -245,3 +283,10 @@ def markdown(table: pd.DataFrame, title: str, labels: tuple[str, str] = ("lammps
         lines.append(f"| {r['quantity']} | {r[a]:.4g} ± {r[f'{a}_err']:.2g} | {r[b]:.4g} ± {r[f'{b}_err']:.2g} "
                      f"| {r['sigmas']:.2f} | {r['critical']:.2f} | {'yes' if r['agree'] else 'NO'} |")
     return "\n".join(lines) + "\n"
+
+
+if __name__ == "__main__":  # the workflow's collision jobs: python -m granflow_wf.validation collision KEY DIR
+    _, what, key, out = sys.argv
+    if what != "collision" or key not in COLLISIONS:
+        sys.exit(f"usage: python -m granflow_wf.validation collision KEY DIR, KEY one of {', '.join(COLLISIONS)}")
+    print(f"wrote {collision_case(key, Path(out))}")

@@ -1,6 +1,6 @@
 import pytest
 
-from granflow_wf import params, validation
+from granflow_wf import geometries, params, validation
 
 
 @pytest.fixture
@@ -10,7 +10,7 @@ def run_collision(tmp_path):
 
     def _run(engine_name="lammps", **settings):
         c = validation.collision_outcome(settings, engine_name, tmp_path / f"collision{next(counter)}")
-        return params.Collision.parse(settings), c
+        return geometries.Collision.parse(settings), c
 
     return _run
 

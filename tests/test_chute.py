@@ -6,8 +6,9 @@ import numpy as np
 import pytest
 
 from conftest import MD_ENGINES, run_on_engine, window_means
-from granflow_wf import params
+from granflow_wf import geometries, params
 from granflow_wf.analysis import chute, stats
+from granflow_wf.rundir import RunDir
 
 # a small pile on the touching d_w = 1 wall: settle 2, then 6 at theta = 10 degrees. e = 0.82,
 # because at 0.92 the crystal rings for longer than the run and its stresses are noisy
@@ -16,19 +17,19 @@ CELL = dict(N=60, L=10, d_w=1, e=0.82, theta=10, theta_end=10, t_settle=2, t_run
 
 @pytest.fixture(scope="module", params=MD_ENGINES)
 def pile(request, tmp_path_factory):
-    return run_on_engine(request, tmp_path_factory, params.Chute, CELL, "chute")
+    return run_on_engine(request, tmp_path_factory, geometries.Chute, CELL, "chute")
 
 
 def test_angle_follows_the_protocol(pile):
     p, out = pile
-    s = chute.read(out)
+    s = RunDir(out).series()
     np.testing.assert_allclose(s.theta, window_means(p, p.angle, s), rtol=1e-9, atol=1e-9)
 
 
 def test_resting_pile_puts_its_weight_on_the_wall(pile):
     # momentum balance: at rest the wall carries N m g, split along and normal to the slope
     p, out = pile
-    s = chute.read(out)
+    s = RunDir(out).series()
     rest = s[s.t > p.t_settle + 2]
     assert rest.Vx.abs().max() < 0.01
     weight = p.N / p.L
@@ -55,18 +56,18 @@ def test_raising_and_lowering_criteria_find_the_crossing():
 
 def test_angle_keys_are_checked():
     with pytest.raises(params.ParamError, match="theta"):
-        params.Chute.parse(dict(theta=90))
+        geometries.Chute.parse(dict(theta=90))
     with pytest.raises(params.ParamError, match="t_ramp"):
-        params.Chute.parse(dict(theta=20, theta_end=30, t_ramp=0))
+        geometries.Chute.parse(dict(theta=20, theta_end=30, t_ramp=0))
     with pytest.raises(params.ParamError, match="t_hold"):
-        params.Chute.parse(dict(t_hold=50, t_ramp=60, t_run=100, theta_end=20))
+        geometries.Chute.parse(dict(t_hold=50, t_ramp=60, t_run=100, theta_end=20))
 
 
 def test_bulk_stress_profiles_close_the_force_balance(pile):
     # the exact stress profiles of step 3, on a geometry they were not built for: at rest the
     # plane at every height carries the weight above it, so P_xy/P_yy = tan(theta) throughout
     p, out = pile
-    summary, t = chute.steady(out, t_steady=p.t_settle + 2, margin=1.0)
+    summary, t = chute.steady(RunDir(out), t_steady=p.t_settle + 2, margin=1.0)
     bulk = (t.y > 1) & (t.y < summary["surface"] - 1)
     assert bulk.sum() >= 10
     tan = math.tan(math.radians(p.theta))

@@ -6,7 +6,7 @@ import pytest
 
 from conftest import MD_ENGINES
 
-from granflow_wf import build, engine, params, render
+from granflow_wf import build, engine, geometries, render, rundir
 
 
 def _frames(path):
@@ -24,7 +24,7 @@ def _frames(path):
 
 @pytest.fixture(scope="module", params=MD_ENGINES)
 def couette_run(request, tmp_path_factory):
-    p = params.Couette.parse({"N": 150, "L": 15, "U": 7.5, "t_settle": 1.0, "t_shear": 1.0, "t_dump": 0.1,
+    p = geometries.Couette.parse({"N": 150, "L": 15, "U": 7.5, "t_settle": 1.0, "t_shear": 1.0, "t_dump": 0.1,
                               "engine": request.param})
     out = render.render(p, tmp_path_factory.mktemp("couette"))
     engine.run(out, screen=False)
@@ -62,11 +62,11 @@ def test_wall_series_shows_the_prescribed_motion(couette_run):
 def test_dumps_are_irregular_and_contacts_come_with_them(couette_run):
     # evenly spaced snapshots would lock onto the period at which the top wall's grains pass
     p, out = couette_run
-    from granflow_wf.analysis import contacts
+
 
     lines = (out / "dump.lammpstrj").read_text().splitlines()
     steps = [int(lines[i + 1]) for i, l in enumerate(lines) if l == "ITEM: TIMESTEP"]
-    assert steps == sorted(contacts.read(out / contacts.FILE))
+    assert steps == sorted(rundir.read_contacts(out / rundir.CONTACTS))
     gaps = np.diff(steps)
     every = p.steps(p.t_dump)
     assert len(set(gaps)) > len(gaps) // 2  # no fixed spacing

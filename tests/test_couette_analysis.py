@@ -6,7 +6,7 @@ import math
 import numpy as np
 import pytest
 
-from granflow_wf import cli, engine, params, render
+from granflow_wf import cli, engine, geometries, render
 from granflow_wf.analysis import couette
 
 
@@ -41,7 +41,7 @@ def test_no_boundary_when_only_the_top_layer_slides():
 @pytest.fixture(scope="module")
 def analyzed(tmp_path_factory):
     # 30 layers of crystal: enough load on the bottom wall that it holds (N = 300 slid there)
-    p = params.Couette.parse(dict(N=450, L=15, U=10, t_settle=5, t_shear=25, t_dump=0.1))
+    p = geometries.Couette.parse(dict(N=450, L=15, U=10, t_settle=5, t_shear=25, t_dump=0.1))
     out = render.render(p, tmp_path_factory.mktemp("analyze"))
     engine.run(out, screen=False)
     assert cli.main(["analyze", str(out)]) == 0
@@ -65,5 +65,5 @@ def test_stress_at_the_boundary_is_the_wall_traction(analyzed):
 
 
 def test_analyze_refuses_an_unfinished_run(tmp_path):
-    out = render.render(params.Couette.parse(dict(N=60, L=10)), tmp_path)
+    out = render.render(geometries.Couette.parse(dict(N=60, L=10)), tmp_path)
     assert cli.main(["analyze", str(out)]) == 2

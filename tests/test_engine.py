@@ -5,7 +5,8 @@ import sys
 
 import pytest
 
-from granflow_wf import engine, params, render
+from granflow_wf import engine, geometries, render, rundir
+from granflow_wf.rundir import RunDir
 
 
 def test_lammps_imports_without_ld_library_path():
@@ -23,7 +24,7 @@ def test_lammps_imports_without_ld_library_path():
 
 
 def test_lammps_failure_names_the_run_and_its_parameters(tmp_path):
-    p = params.Collision.parse({"vx1": 1.0})
+    p = geometries.Collision.parse({"vx1": 1.0})
     out = render.render(p, tmp_path)
     deck = out / "in.lammps"
     deck.write_text(deck.read_text().replace("run             ", "run_typo        "))
@@ -50,41 +51,41 @@ def test_an_output_is_whole_or_absent(tmp_path):
 
 
 def test_same_parameters_and_seed_give_identical_outputs(tmp_path):
-    from granflow_wf import params, render
+    from granflow_wf import render
 
-    p = params.Couette.parse(dict(N=60, L=10, M_w=10, U=5, t_settle=0.5, t_shear=1, t_dump=0.2))
+    p = geometries.Couette.parse(dict(N=60, L=10, M_w=10, U=5, t_settle=0.5, t_shear=1, t_dump=0.2))
     runs = [render.render(p, tmp_path / name) for name in ("a", "b")]
     for out in runs:
         engine.run(out, screen=False)
     for name in ("wall.dat", "dump.lammpstrj", "contacts.dump", "in.lammps", "initial.data"):
         assert (runs[0] / name).read_bytes() == (runs[1] / name).read_bytes(), name
-    record = render.load_params(runs[0])
+    record = RunDir(runs[0]).record
     assert record["versions"]["git"] not in ("", None) and record["params"]["seed"] == p.seed
 
 
 def test_a_truncated_dump_is_an_error_not_a_thinner_profile(tmp_path):
-    from granflow_wf import params, render
-    from granflow_wf.analysis import contacts, profiles, wall
+    from granflow_wf import render
 
-    p = params.Couette.parse(dict(N=60, L=10, M_w=10, U=5, t_settle=0.5, t_shear=1, t_dump=0.2))
+
+    p = geometries.Couette.parse(dict(N=60, L=10, M_w=10, U=5, t_settle=0.5, t_shear=1, t_dump=0.2))
     out = render.render(p, tmp_path / "run")
     engine.run(out, screen=False)
-    dump = out / contacts.FILE
+    dump = out / rundir.CONTACTS
     text = dump.read_bytes()
     dump.write_bytes(text[: len(text) - 40])  # the last frame loses its last contacts
     with pytest.raises(ValueError, match="cut short"):
-        contacts.read(dump)
-    profiles.universe(out)  # whole: reads
-    grains = out / profiles.DUMP
+        rundir.read_contacts(dump)
+    RunDir(out).universe()  # whole: reads
+    grains = out / rundir.DUMP
     text = grains.read_bytes()
     grains.write_bytes(text[: len(text) - 300])
     with pytest.raises(ValueError, match="cut short"):
-        profiles.universe(out)
-    series = out / wall.FILE
+        RunDir(out).universe()
+    series = out / "wall.dat"
     text = series.read_bytes()
     series.write_bytes(text[: len(text) - 20])  # the last line loses its last columns
-    with pytest.raises(wall.SeriesError, match="incomplete"):
-        wall.read(out)
+    with pytest.raises(rundir.SeriesError, match="incomplete"):
+        RunDir(out).series()
 
 
 def test_a_series_stride_samples_the_series_without_touching_the_trajectory(tmp_path):
@@ -92,23 +93,23 @@ def test_a_series_stride_samples_the_series_without_touching_the_trajectory(tmp_
     # digit, the series keeps one line a window, and a line's time is the mean of its samples
     import numpy as np
 
-    from granflow_wf.analysis import wall
+
 
     # a window of 1000 steps, a whole number of strides: the settling (whole windows) and so
     # the start of the shear are the same step in both runs
-    base = params.Couette.parse(dict(N=60, L=10, M_w=10, U=5, t_settle=1.12, t_sample=0.112, t_shear=2, t_dump=0.5,
+    base = geometries.Couette.parse(dict(N=60, L=10, M_w=10, U=5, t_settle=1.12, t_sample=0.112, t_shear=2, t_dump=0.5,
                                     series_stride=1))
     strided = base.replace(series_stride=10)
     n = strided.derived()["sample_steps"]
     assert n == base.derived()["sample_steps"] == 1000
     # otherwise the window is rounded to whole strides
-    assert params.Couette.parse(dict(series_stride=10)).derived()["sample_steps"] == 890
+    assert geometries.Couette.parse(dict(series_stride=10)).derived()["sample_steps"] == 890
     runs = {}
     for name, p in (("every", base), ("strided", strided)):
         d = render.render(p, tmp_path / name)
         engine.run(d, screen=False)
         runs[name] = d
-    every, thin = wall.read(runs["every"]), wall.read(runs["strided"])
+    every, thin = RunDir(runs["every"]).series(), RunDir(runs["strided"]).series()
     assert thin.step.diff().dropna().eq(n).all()
     # samples at the window's last step and every 10th before it
     samples = thin.step.to_numpy()[:, None] - 10 * np.arange(n // 10)[None, :]

@@ -11,7 +11,7 @@ from pathlib import Path
 import pytest
 import yaml
 
-from granflow_wf import params
+from granflow_wf import geometries, params
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -33,7 +33,7 @@ PAYLOADS = [
 def test_every_payload_is_refused_naming_the_key(tmp_path, geometry, key, payload):
     value = payload.format(marker=tmp_path / "marker")
     with pytest.raises(params.ParamError, match=rf"^{key} = "):
-        params.geometry_class(geometry).parse({key: value})
+        geometries.geometry_class(geometry).parse({key: value})
 
 
 @pytest.mark.parametrize("payload", PAYLOADS)
@@ -64,7 +64,7 @@ def test_config_attempt_stops_the_study_and_runs_nothing(tmp_path):
 
 def test_keys_that_are_not_identifiers_are_refused():
     with pytest.raises(params.ParamError, match="unknown key"):
-        params.Couette.parse({"U\nshell touch x": 1})
+        geometries.Couette.parse({"U\nshell touch x": 1})
 
 
 def test_an_output_directory_that_cannot_be_made_is_a_clear_error(tmp_path):
@@ -81,10 +81,10 @@ def test_an_output_directory_that_cannot_be_made_is_a_clear_error(tmp_path):
 def test_a_geometry_is_a_name_from_the_registry_never_a_path(name):
     # the template file comes from the geometry's name: only registered names are accepted
     with pytest.raises(params.ParamError, match="unknown geometry"):
-        params.geometry_class(name)
+        geometries.geometry_class(name)
 
 
 def test_run_names_are_safe_directory_names():
-    for cls in params.GEOMETRIES.values():
+    for cls in geometries.GEOMETRIES.values():
         name = cls.parse({}).name(extra=("tangential",))
         assert "/" not in name and ".." not in name and name.replace("_", "").replace(".", "").isalnum()

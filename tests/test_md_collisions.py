@@ -5,7 +5,7 @@ import pytest
 
 from conftest import MD_ENGINES
 
-from granflow_wf import model, params, validation
+from granflow_wf import geometries, model, params, validation
 
 
 @pytest.fixture(params=MD_ENGINES)
@@ -125,7 +125,7 @@ def test_tangential_history_option_runs_and_keeps_the_normal_restitution(run_col
 def test_liggghts_refuses_the_tangential_history_option():
     # LIGGGHTS's "tangential history" is its own spring law, not gran/hooke/history's
     with pytest.raises(params.ParamError, match="tangential = 'history' is not allowed with engine = 'liggghts'"):
-        params.Collision.parse(dict(tangential="history", engine="liggghts"))
+        geometries.Collision.parse(dict(tangential="history", engine="liggghts"))
 
 
 CASES = [("grain", case, s) for case, s in validation.GRAIN_CASES.items()] + \

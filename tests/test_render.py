@@ -5,7 +5,7 @@ import re
 import jinja2
 import pytest
 
-from granflow_wf import build, model, params, render
+from granflow_wf import geometries, model, params, render, rundir
 
 
 def _pair_style(deck: str) -> list[list[float]]:
@@ -16,7 +16,7 @@ def _pair_style(deck: str) -> list[list[float]]:
 
 @pytest.mark.parametrize("e", [0.92, 0.82])
 def test_couette_deck_carries_eq1_coefficients(tmp_path, e):
-    p = params.Couette.parse({"e": e, "U": 5})
+    p = geometries.Couette.parse({"e": e, "U": 5})
     deck = (render.render(p, tmp_path) / "in.lammps").read_text()
     subs = _pair_style(deck)
     g = model.gamma_n(e)
@@ -32,7 +32,7 @@ def test_couette_deck_carries_eq1_coefficients(tmp_path, e):
 
 
 def test_params_json_holds_fields_derived_and_versions(tmp_path):
-    p = params.Couette.parse({"U": "33.5"})
+    p = geometries.Couette.parse({"U": "33.5"})
     record = json.loads((render.render(p, tmp_path) / "params.json").read_text())
     assert record["name"] == "e0.92_P24_U33.5"
     assert record["params"]["U"] == 33.5
@@ -42,9 +42,9 @@ def test_params_json_holds_fields_derived_and_versions(tmp_path):
 
 
 def test_data_file_has_walls_and_grains(tmp_path):
-    p = params.Couette.parse({"N": 100, "L": 15})
+    p = geometries.Couette.parse({"N": 100, "L": 15})
     render.render(p, tmp_path)
-    text = (tmp_path / build.DATA_FILE).read_text()
+    text = (tmp_path / rundir.DATA_FILE).read_text()
     assert f"{p.N + 2 * p.n_wall} atoms" in text
 
 
@@ -68,25 +68,25 @@ def test_finalize_refuses_strings_and_non_finite_numbers():
 ])
 def test_bad_values_are_refused_naming_the_key(settings, key):
     with pytest.raises(params.ParamError, match=rf"^{key} "):
-        params.Couette.parse(settings)
+        geometries.Couette.parse(settings)
 
 
 def test_unknown_key_suggests_the_nearest():
     with pytest.raises(params.ParamError, match="Did you mean 'P_ext'"):
-        params.Couette.parse({"P_ex": "24"})
+        geometries.Couette.parse({"P_ex": "24"})
 
 
 def test_a_template_brings_every_template_it_extends():
     # the workflow renders a run again when any of these is newer than its deck
-    names = [t.name for t in render.template_chain("stickslip")]
+    names = [t.name for t in render.template_chain(geometries.StickSlip)]
     assert names == ["stickslip.lmp.j2", "couette.lmp.j2", "base.lmp.j2", "lammps.j2"]
-    assert render.template_chain("stickslip", "liggghts")[-1].name == "liggghts.j2"
+    assert render.template_chain(geometries.StickSlip, "liggghts")[-1].name == "liggghts.j2"
 
 
 @pytest.mark.parametrize("e", [0.92, 0.82])
 def test_liggghts_deck_carries_eq1_for_every_pair_of_types(tmp_path, e):
     # absolute damping: gamma m/2 is Eq. (1) for every pair, walls included, with no rescaling
-    p = params.Couette.parse({"e": e, "U": 5, "engine": "liggghts"})
+    p = geometries.Couette.parse({"e": e, "U": 5, "engine": "liggghts"})
     deck = (render.render(p, tmp_path) / "in.lammps").read_text()
     g = model.gamma_n(e)
     expected = {"kn": model.K_N, "kt": 0.0, "gamman_abs": g * model.M / 2, "gammat_abs": g / 2 * model.M / 2,

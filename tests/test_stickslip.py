@@ -12,8 +12,9 @@ import pandas as pd
 import pytest
 
 from conftest import MD_ENGINES, render_and_run, run_on_engine, window_means
-from granflow_wf import engine, params, render
-from granflow_wf.analysis import stickslip, wall
+from granflow_wf import engine, geometries, params, render, rundir
+from granflow_wf.analysis import stickslip
+from granflow_wf.rundir import RunDir
 
 # a small cell: settle 1, pre-shear at U = 5 for 1, then the stage at 0.45; restarts every 0.5
 CELL = dict(N=150, L=15, t_settle=1, t_shear=5, U_pre=5, t_pre=1, t_sample=0.05, t_dump=1, t_restart=0.5)
@@ -31,12 +32,12 @@ def _spring_checks(p, series):
 
 @pytest.fixture(scope="module", params=MD_ENGINES)
 def uninterrupted(request, tmp_path_factory):
-    return run_on_engine(request, tmp_path_factory, params.StickSlip, CELL, "whole")
+    return run_on_engine(request, tmp_path_factory, geometries.StickSlip, CELL, "whole")
 
 
 def test_spring_force_is_k_times_stretch_across_run_commands(uninterrupted):
     p, out = uninterrupted
-    series = wall.read(out)
+    series = RunDir(out).series()
     _spring_checks(p, series)
     d = p.derived()
     # the stage rested through the settling run, and the wall was held by the spring only
@@ -62,9 +63,9 @@ def test_spring_is_continuous_across_sigkill_and_resume(tmp_path, uninterrupted)
 
     result = engine.run(out, screen=False)
     assert result["resumed_from"] == dict(file=file, step=step)
-    series = wall.read(out)
+    series = RunDir(out).series()
     _spring_checks(p, series)
-    reference = wall.read(whole)
+    reference = RunDir(whole).series()
     assert len(series) == len(reference)
     np.testing.assert_array_equal(series.step, reference.step)
     # identical up to the restart, to the digit: the resumed run rewound the file, not the physics
@@ -124,22 +125,22 @@ def test_force_drops_without_a_stick_are_not_stick_slip():
 
 def test_stage_keys_are_checked():
     with pytest.raises(params.ParamError, match="t_pre"):
-        params.StickSlip.parse(dict(t_shear=10, t_pre=10))
+        geometries.StickSlip.parse(dict(t_shear=10, t_pre=10))
     with pytest.raises(params.ParamError, match="U_sp"):
-        params.StickSlip.parse(dict(U_sp=-1))
-    assert params.StickSlip.parse({}).name() == "e0.82_P21_Usp0.45"
+        geometries.StickSlip.parse(dict(U_sp=-1))
+    assert geometries.StickSlip.parse({}).name() == "e0.82_P21_Usp0.45"
 
 
 def test_restart_files_of_another_deck_are_never_resumed(tmp_path):
     # a finished run, then the deck changes (as when a template changes and Snakemake renders
     # the run again, deleting the old deck first): the old restart files must not be used
-    p = params.StickSlip.parse(dict(CELL, t_shear=2))
+    p = geometries.StickSlip.parse(dict(CELL, t_shear=2))
     out = render_and_run(p, tmp_path / "run")
     assert engine.resume_point(out) is not None  # its own restart files: resumable
-    (out / render.DECK).unlink()
+    (out / rundir.DECK).unlink()
     render.render(p.replace(U_sp=0.5), out)
     assert engine.resume_point(out) is None
     result = engine.run(out, screen=False)
     assert result["resumed_from"] is None
-    series = wall.read(out)
+    series = RunDir(out).series()
     assert series.t.iloc[0] < p.t_settle  # the whole run again, from the start

@@ -11,9 +11,10 @@ import pytest
 
 from conftest import MD_ENGINES
 
-from granflow_wf import build, engine, model, params, render
+from granflow_wf import build, engine, geometries, model, render
 from granflow_wf.analysis import stats, wall
-from granflow_wf.analysis.profiles import CouetteProfiles, frame_steps, universe
+from granflow_wf.analysis.profiles import PlanarProfiles
+from granflow_wf.rundir import RunDir
 
 CELL = dict(N=150, L=15, U=5, t_settle=5, t_shear=20, t_dump=0.1)
 T_STEADY = 5.0
@@ -21,20 +22,21 @@ T_STEADY = 5.0
 
 @pytest.fixture(scope="module", params=MD_ENGINES)
 def steady(request, tmp_path_factory):
-    p = params.Couette.parse({**CELL, "engine": request.param})
+    p = geometries.Couette.parse({**CELL, "engine": request.param})
     out = render.render(p, tmp_path_factory.mktemp("stress"))
     engine.run(out, screen=False)
-    u = universe(out)
+    run = RunDir(out)
+    u = run.universe()
     t0 = p.t_settle + T_STEADY
-    start = int(np.searchsorted(frame_steps(u) * p.dt, t0))
-    prof = CouetteProfiles(u, bin_width=0.5).run(start=start).results
+    start = int(np.searchsorted(run.frame_steps() * p.dt, t0))
+    prof = PlanarProfiles(u, bin_width=0.5).run(start=start).results
     grains = u.select_atoms(f"type {build.GRAIN}")
     above = np.zeros(len(prof.y))
     for _ in u.trajectory[start:]:
         y = grains.positions[:, 1] + u.granflow["layout"]["ylo"]
         above += (y[None, :] > prof.y[:, None]).sum(axis=1)
     weight_above = model.M * model.G * above / prof.n_frames / p.L
-    return p, prof, wall.summary(wall.read(out), t0), weight_above
+    return p, prof, wall.summary(run.series(), t0), weight_above
 
 
 def _bound(profile_err, wall_err):

@@ -1,4 +1,4 @@
-"""The summary against the paper: verdicts that can fail, and every row of SPEC.md's table."""
+"""The summary against the paper: verdicts that can fail, and every row the paper gives."""
 import math
 
 from granflow_wf import paper

@@ -9,6 +9,7 @@ import yaml
 
 from granflow_wf import study
 from granflow_wf.params import ParamError
+from granflow_wf.rundir import RunDir
 
 ROOT = Path(__file__).resolve().parent.parent
 SNAKEMAKE = [sys.executable, "-m", "snakemake", "--directory", str(ROOT), "--snakefile", str(ROOT / "Snakefile")]
@@ -49,7 +50,7 @@ def test_engine_in_the_config_selects_the_engine_of_the_study_or_of_a_block():
     config = _config()
     config["profiles"]["smoke"]["runs"]["couette"]["fixed"]["engine"] = "liggghts"
     engines = {k.split("/")[0]: p.engine for k, p in study.runs(dict(config, profile="smoke")).items()}
-    assert engines == {"couette": "liggghts", "stickslip": "lammps", "chute": "lammps"}
+    assert engines.pop("couette") == "liggghts" and set(engines.values()) == {"lammps"}
     assert study.root(dict(config, profile="smoke")) == "results/smoke"
     # a block that sweeps the engine keeps its sweep under a study-wide engine
     config = dict(_config(), profile="smoke", engine="liggghts")
@@ -135,7 +136,7 @@ def test_a_killed_study_resumes_its_run_from_the_last_restart(tmp_path):
     import signal
     import time
 
-    from granflow_wf.analysis import wall
+
 
     fixed = {"N": 150, "L": 15, "U": 5, "t_settle": 1, "t_shear": 30, "t_restart": 1, "t_dump": 1}
     config = {"profile": "killed", "profiles": {"killed": {"runs": {"couette": {"fixed": fixed, "sweep": {"e": [0.92]}}}}}}
@@ -151,7 +152,7 @@ def test_a_killed_study_resumes_its_run_from_the_last_restart(tmp_path):
         past = p.derived()["settle_steps"] + 2 * p.derived()["restart_steps"]
         deadline = time.time() + 120
         while time.time() < deadline and proc.poll() is None:
-            if (run / "wall.dat").exists() and len(wall.read(run)) and wall.read(run).step.iloc[-1] > past:
+            if (run / "wall.dat").exists() and len(RunDir(run).series()) and RunDir(run).series().step.iloc[-1] > past:
                 break
             time.sleep(0.05)
         assert proc.poll() is None, "the run finished before it could be killed: make it longer"
@@ -165,7 +166,7 @@ def test_a_killed_study_resumes_its_run_from_the_last_restart(tmp_path):
         assert resumed and resumed["step"] >= past - p.derived()["restart_steps"]
         assert f"resuming from {resumed['file']} at step {resumed['step']}" in log
         # nothing lost and nothing twice: one line a window, to the end of the run
-        series = wall.read(run)
+        series = RunDir(run).series()
         assert series.step.diff().nunique() == 1
         assert len(series) == (p.derived()["settle_steps"] + p.derived()["shear_steps"]) // p.derived()["sample_steps"]
     finally:

@@ -22,7 +22,6 @@ much the answer depends on v_c is shown, not assumed.
 """
 from __future__ import annotations
 
-import json
 import math
 from pathlib import Path
 
@@ -31,11 +30,9 @@ import pandas as pd
 from scipy.optimize import curve_fit
 
 from .. import atomic, paper
-from ..render import load_params
-from . import stats, wall
-from .profiles import CouetteProfiles, frame_steps, universe
-
-FILE = "chute.dat"
+from ..rundir import RunDir
+from . import stats
+from .profiles import PlanarProfiles
 #: flow thresholds on V_x, (gd)^1/2; the middle one is the headline value
 THRESHOLDS = (0.05, 0.1, 0.2)
 V_C = 0.1
@@ -43,10 +40,6 @@ V_C = 0.1
 HOLD = 1.0
 #: a fixed-angle run's final state: the means over this last part of it
 T_FINAL = 10.0
-
-
-def read(run_dir: Path) -> pd.DataFrame:
-    return wall.read(run_dir, FILE)
 
 
 def _crossing(t: np.ndarray, theta: np.ndarray, x: np.ndarray, v_c: float, rising: bool) -> float:
@@ -67,17 +60,17 @@ def _crossing(t: np.ndarray, theta: np.ndarray, x: np.ndarray, v_c: float, risin
     return float(theta[i] + w * (theta[i + 1] - theta[i]))
 
 
-def ramp(run_dir: Path) -> dict:
+def ramp(run: RunDir | Path) -> dict:
     """theta_m (raise) or theta_r (lowering) of a ramp run, for each threshold."""
-    record = load_params(run_dir)
-    p, d = record["params"], record["derived"]
-    s = read(run_dir)
+    run = RunDir.of(run)
+    p, d = run.record["params"], run.derived
+    s = run.series()
     s = s[s.t > d["t_ramp0"]]
-    raising = p["theta_end"] > p["theta"]
+    raising = run.params.protocol == "raise"
     column = "Vx_surface" if raising else "Vx"
     t, theta, x = (s[c].to_numpy() for c in ("t", "theta", column))
     angles = {f"{v:g}": _crossing(t, theta, x, v, rising=raising) for v in THRESHOLDS}
-    out = dict(run=Path(run_dir).name, e=p["e"], d_w=p["d_w"], kind="theta_m" if raising else "theta_r",
+    out = dict(run=run.dir.name, e=p["e"], d_w=p["d_w"], kind="theta_m" if raising else "theta_r",
                rate=d["ramp_rate"], criterion=f"{column} crosses v_c", angles=angles, angle=angles[f"{V_C:g}"])
     if raising:
         # how the flow starts: sliding on the wall as a block (the base moves), or shearing
@@ -95,13 +88,13 @@ def bagnold(depth_from_surface: np.ndarray, h: float, v_s: float, a: float) -> n
     return v_s - a * np.clip(depth_from_surface, 0, None) ** 1.5
 
 
-def steady(run_dir: Path, t_steady: float | None = None, margin: float = 3.0) -> tuple[dict, pd.DataFrame]:
+def steady(run: RunDir | Path, t_steady: float | None = None, margin: float = 3.0) -> tuple[dict, pd.DataFrame]:
     """A fixed-angle run: is it steady, its profiles over the second half, the Bagnold fit and
     the force balance P_xy/P_yy = tan(theta) in the bulk, ``margin`` away from the wall and the
     surface."""
-    record = load_params(run_dir)
-    p, d = record["params"], record["derived"]
-    s = read(run_dir)
+    run = RunDir.of(run)
+    p, d = run.record["params"], run.derived
+    s = run.series()
     end = s.t.iloc[-1]
     t0 = t_steady if t_steady is not None else d["t_tilt0"] + 0.5 * (end - d["t_tilt0"])
     late = s[s.t > t0]
@@ -109,9 +102,9 @@ def steady(run_dir: Path, t_steady: float | None = None, margin: float = 3.0) ->
     slope, cov = np.polyfit(late.t, late.Vx, 1, cov=True)
     tan = math.tan(math.radians(p["theta_end"]))
     wall_ratio = stats.mean_sem((late.Pxy_bottom / late.Pyy_bottom).to_numpy())
-    u = universe(run_dir)
-    start = int(np.searchsorted(frame_steps(u) * p["dt"], t0))
-    prof = CouetteProfiles(u).run(start=start)
+    u = run.universe()
+    start = int(np.searchsorted(run.frame_steps() * p["dt"], t0))
+    prof = PlanarProfiles(u).run(start=start)
     r = prof.results
     table = pd.DataFrame({k: r[k] for k in ("y", "nu", "nu_err", "V_x", "V_x_err", "P_xx", "P_yy", "P_yy_err",
                                             "P_xy", "P_xy_err")})
@@ -127,7 +120,7 @@ def steady(run_dir: Path, t_steady: float | None = None, margin: float = 3.0) ->
     # on the wall as a block (surface against base)
     v_final = float(final.Vx.mean())
     shear_final = float((final.Vx_surface - final.Vx_base).mean())
-    out = dict(run=Path(run_dir).name, e=p["e"], d_w=p["d_w"], wall_gap=d["wall_gap"], theta=p["theta_end"],
+    out = dict(run=run.dir.name, e=p["e"], d_w=p["d_w"], wall_gap=d["wall_gap"], theta=p["theta_end"],
                tan_theta=tan, Vx_final=v_final, Vx_base_final=float(final.Vx_base.mean()), shear_final=shear_final,
                moving={f"{v:g}": v_final > v for v in THRESHOLDS},
                shearing={f"{v:g}": shear_final > v for v in THRESHOLDS},
@@ -149,29 +142,28 @@ def steady(run_dir: Path, t_steady: float | None = None, margin: float = 3.0) ->
     return out, table
 
 
-def is_steady_run(p: dict) -> bool:
-    """A fixed-angle run: the angle never changes, or changes quickly (in under a quarter of
-    the run) from a flowing start to the angle it then holds. Otherwise it is a ramp that
-    measures an angle as it goes."""
-    return p["theta"] == p["theta_end"] or p["t_ramp"] < 0.25 * p["t_run"]
+#: a fixed-angle run's profiles, beside its chute.json (a ramp has none)
+PROFILES = "chute_profiles.csv"
 
 
-def write(run_dir: Path) -> dict:
-    run_dir = Path(run_dir)
-    if not is_steady_run(load_params(run_dir)["params"]):
-        out = ramp(run_dir)
-        (run_dir / "chute_profiles.csv").unlink(missing_ok=True)  # a ramp has no steady profiles
+def write(run: RunDir | Path) -> dict:
+    """``granflow analyze``: chute.json, and a fixed-angle run's profiles (see Chute.protocol)."""
+    run = RunDir.of(run)
+    if run.params.protocol == "fixed":
+        out, table = steady(run)
+        atomic.to_csv(table, run / PROFILES)
     else:
-        out, table = steady(run_dir)
-        atomic.to_csv(table, run_dir / "chute_profiles.csv")
-    atomic.write_json(run_dir / "chute.json", out)
+        out = ramp(run)
+        (run / PROFILES).unlink(missing_ok=True)
+    atomic.write_json(run / run.geometry.OUTPUTS[0], out)
     return out
 
 
-def _bracket(group: pd.DataFrame, key: str, what: str, e: float) -> dict:
+def _bracket(group: pd.DataFrame, key: str) -> dict:
     """theta_r from fixed angles: between the highest angle that stops and the lowest that keeps
     going, at v_c = 0.1; the uncertainty is half that gap, widened to the bracket's spread over
-    the thresholds. Angles that contradict each other (a stop above a flow) widen it too."""
+    the thresholds. Angles that contradict each other (a stop above a flow) widen it too. With no
+    stop, ``lowest_tried`` bounds theta_r from above."""
     def split(v):  # the runs that go on, and the angles that stop, at threshold v
         on = group[[m[f"{v:g}"] for m in group[key]]]
         return on.sort_values("theta"), sorted(group[[not m[f"{v:g}"] for m in group[key]]].theta)
@@ -193,32 +185,43 @@ def _bracket(group: pd.DataFrame, key: str, what: str, e: float) -> dict:
         r = going.iloc[0]
         detail += (f"; at {r.theta:g}: V_x = {r.Vx_final:.2f}, dV_x/dt = {r.Vx_slope:+.4f} ± {r.Vx_slope_err:.4f} "
                    f"(gd)^1/2 per (d/g)^1/2")
-    return dict(quantity="theta_r", e=e, route=f"chute, fixed angles, {what}", value=value, error=error,
-                n=len(group), detail=detail)
+    return dict(value=value, error=error, n=len(group), detail=detail,
+                lowest_tried=float(going.theta.min()) if not stops and len(going) else math.nan)
 
 
 PAPER = {**{("theta_m", e): (paper.THETA_M, paper.THETA_M_ERR) for e in paper.THETA_R_CHUTE},
          **{("theta_r", e): v for e, v in paper.THETA_R_CHUTE.items()}}
+#: the columns of the angles table: what, by which protocol and criterion, on which wall or at
+#: which state point (the summary selects rows by these values), and the result
+ANGLE_COLUMNS = ["quantity", "e", "protocol", "criterion", "d_w", "wall_gap", "U", "P_ext", "run", "route",
+                 "value", "error", "n", "lowest_tried", "detail", "paper", "paper_error", "agrees"]
+#: criteria, as the table names them
+SURFACE_MOVES, PILE_SHEARS = "the surface moves", "the pile shears (surface runs ahead of base)"
+MOTION_CEASES, SHEAR_CEASES = "motion ceases", "shear ceases"
+STRESS_AT_BOUNDARY = "P_xy/P_yy at the phase boundary"
 
 
-def angles_table(chute_runs: list[Path], couette_summaries: list[Path]) -> pd.DataFrame:
+def angles_table(chute_runs: list[Path], couette_runs: list[Path]) -> pd.DataFrame:
     """theta_m and theta_r for each e and route, with uncertainties and the paper's values.
 
     Ramps: the mean over the ramp rates at v_c = 0.1; the uncertainty is half the full spread
     over rates and thresholds (how much the protocol moves the answer). Fixed angles: see
-    ``_bracket``. Stress route: tan theta_r = P_xy/P_yy at the Couette
-    phase boundary, from every run that has one, with its error."""
+    ``_bracket``. Stress route: tan theta_r = P_xy/P_yy at the Couette phase boundary, from
+    every analysed Couette run that has one, with its error."""
     rows = []
-    summaries = [json.loads((Path(r) / "chute.json").read_text()) for r in chute_runs]
+    runs = [RunDir(r) for r in chute_runs]
+    summaries = [run.json(run.geometry.OUTPUTS[0]) | dict(wall_gap=run.derived["wall_gap"]) for run in runs]
     ramps = [r for r in summaries if "kind" in r]
-    for (kind, e), group in pd.DataFrame(ramps).groupby(["kind", "e"]) if ramps else []:
-        criteria = [("angles", "the surface moves" if kind == "theta_m" else "motion ceases")]
+    for (kind, e, d_w, gap), group in (pd.DataFrame(ramps).groupby(["kind", "e", "d_w", "wall_gap"]) if ramps else []):
+        protocol = "raise" if kind == "theta_m" else "lower"
+        criteria = [("angles", SURFACE_MOVES if kind == "theta_m" else MOTION_CEASES)]
         if kind == "theta_m":
-            criteria.append(("angles_pile_shears", "the pile shears (surface runs ahead of base)"))
-        for key, what in criteria:
+            criteria.append(("angles_pile_shears", PILE_SHEARS))
+        for key, criterion in criteria:
             every = [a for angles in group[key] for a in angles.values() if math.isfinite(a)]
             mains = pd.Series([angles[f"{V_C:g}"] for angles in group[key]]).dropna()
-            rows.append(dict(quantity=kind, e=e, route=f"chute, {'raised' if kind == 'theta_m' else 'lowered'}: {what}",
+            rows.append(dict(quantity=kind, e=e, protocol=protocol, criterion=criterion, d_w=d_w, wall_gap=gap,
+                             route=f"chute, {'raised' if kind == 'theta_m' else 'lowered'}: {criterion}",
                              value=float(mains.mean()) if len(mains) else math.nan,
                              error=0.5 * (max(every) - min(every)) if every else math.nan, n=len(group),
                              detail="; ".join(f"{r.rate:+.3g} deg/(d/g)^1/2: {getattr(r, key)[f'{V_C:g}']:.2f}"
@@ -226,20 +229,24 @@ def angles_table(chute_runs: list[Path], couette_summaries: list[Path]) -> pd.Da
                              paper=PAPER[(kind, e)][0], paper_error=PAPER[(kind, e)][1]))
     fixed = pd.DataFrame([r for r in summaries if "moving" in r])
     for (e, d_w, gap), group in fixed.groupby(["e", "d_w", "wall_gap"]) if not fixed.empty else []:
-        for what, key in (("motion ceases", "moving"), ("shear ceases", "shearing")):
-            row = _bracket(group, key, f"{what}; wall d_w = {d_w:g}, gaps {gap:.2g} d", e)
-            rows.append(row | dict(paper=PAPER[("theta_r", e)][0], paper_error=PAPER[("theta_r", e)][1]))
-    for path in couette_summaries:
-        s = json.loads(Path(path).read_text())
-        th = s.get("theta_r_b_deg") or {}
+        for criterion, key in ((MOTION_CEASES, "moving"), (SHEAR_CEASES, "shearing")):
+            rows.append(dict(quantity="theta_r", e=e, protocol="fixed", criterion=criterion, d_w=d_w, wall_gap=gap,
+                             route=f"chute, fixed angles, {criterion}; wall d_w = {d_w:g}, gaps {gap:.2g} d",
+                             **_bracket(group, key), paper=PAPER[("theta_r", e)][0],
+                             paper_error=PAPER[("theta_r", e)][1]))
+    for run in map(RunDir, couette_runs):
+        th = run.json(run.geometry.OUTPUTS[-1]).get("theta_r_b_deg") or {}
         if th.get("value") is None or not math.isfinite(th["value"]):
             continue
-        p = load_params(Path(path).parent)["params"]
-        rows.append(dict(quantity="theta_r", e=p["e"], route=f"stress at the Couette boundary, U = {p['U']:g}, "
-                         f"P_ext = {p['P_ext']:g}", value=th["value"], error=th["error"], n=1, detail=Path(path).parent.name,
-                         paper=paper.THETA_R_STRESS if p["e"] == 0.92 else None,
-                         paper_error=paper.THETA_R_STRESS_ERR if p["e"] == 0.92 else None))
-    t = pd.DataFrame(rows)
+        p = run.record["params"]
+        known = p["e"] == paper.THETA_R_STRESS_E
+        rows.append(dict(quantity="theta_r", e=p["e"], protocol="couette", criterion=STRESS_AT_BOUNDARY,
+                         d_w=p["d_w"], wall_gap=run.derived["wall_gap"], U=p["U"], P_ext=p["P_ext"], run=run.dir.name,
+                         route=f"stress at the Couette boundary, U = {p['U']:g}, P_ext = {p['P_ext']:g}",
+                         value=th["value"], error=th["error"], n=1, detail=run.dir.name,
+                         paper=paper.THETA_R_STRESS if known else None,
+                         paper_error=paper.THETA_R_STRESS_ERR if known else None))
+    t = pd.DataFrame(rows, columns=ANGLE_COLUMNS)
     if not t.empty:
         diff = (t.value - t.paper).abs()
         bound = np.maximum(t.error.fillna(0), t.paper_error.fillna(0))

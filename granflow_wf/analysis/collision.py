@@ -3,17 +3,8 @@ velocities just before and just after, from which e, the contact time and the im
 """
 from __future__ import annotations
 
-from pathlib import Path
-
 import numpy as np
 import pandas as pd
-
-from . import wall
-
-
-def read(run_dir: Path) -> pd.DataFrame:
-    """The samples, columns named from the series header: step, t, x1, y1, vx1, ..., fx1, fy1."""
-    return wall.read(run_dir, "collision.dat")
 
 
 def contact(samples: pd.DataFrame, contact_distance: float, g: float = 0.0) -> dict:

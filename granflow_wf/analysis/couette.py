@@ -8,15 +8,17 @@ the standard error of the block values.
 """
 from __future__ import annotations
 
-import math
 from pathlib import Path
+
+import math
 
 import numpy as np
 import pandas as pd
 
-from .. import atomic, model
+from .. import atomic, build, model
+from ..rundir import RunDir
 from . import stats, wall
-from .profiles import CouetteProfiles, frame_steps, universe
+from .profiles import PlanarProfiles, inside_packing
 
 #: a bin flows when its V_x exceeds this, in (gd)^1/2: well above the static crystal's noise
 #: (|V_x| <= 0.05 measured) and well below the first flowing bin's (gamma_c x bin width)
@@ -32,7 +34,7 @@ RHO_GRAIN = model.M / (math.pi * model.D**2 / 4)
 def shear_rate(y: np.ndarray, v_x: np.ndarray, nu: np.ndarray) -> np.ndarray:
     """The local shear rate dV_x/dy (central differences) inside the packing. In the crystal
     some thin bins hold no grain centre (between its rows); V_x is interpolated across them."""
-    inside = nu > 0.3
+    inside = inside_packing(nu)
     known = inside & np.isfinite(v_x)
     out = np.full_like(v_x, np.nan)
     if known.sum() >= 2:
@@ -47,7 +49,7 @@ def boundary(y: np.ndarray, v_x: np.ndarray, nu: np.ndarray) -> tuple[float, flo
     The flowing region is the run of bins at the top of the packing whose V_x exceeds
     FLOW_THRESHOLD; gamma_c is the slope of a straight line through its V_x over the first
     BOUNDARY_FIT above its lowest bin, and y_b is where that line reaches V_x = 0."""
-    inside = np.nonzero((nu > 0.3) & np.isfinite(v_x))[0]
+    inside = np.nonzero(inside_packing(nu) & np.isfinite(v_x))[0]
     flowing = v_x[inside] > FLOW_THRESHOLD
     static = np.nonzero(~flowing)[0]
     if len(inside) == 0 or not flowing[-1] or len(static) * (y[1] - y[0]) < MIN_STATIC:
@@ -88,18 +90,18 @@ def derived(y: np.ndarray, prof: dict) -> dict[str, float]:
     return out
 
 
-def analyze(run_dir: Path, bin_width: float = 0.25) -> tuple[pd.DataFrame, dict, pd.DataFrame]:
+def analyze(run: RunDir | Path, bin_width: float = 0.25) -> tuple[pd.DataFrame, dict, pd.DataFrame]:
     """Profiles and summary of a Couette run after its automatically detected steady start."""
-    run_dir = Path(run_dir)
-    u = universe(run_dir)
+    run = RunDir.of(run)
+    u = run.universe()
     p = u.granflow["params"]
-    series = wall.read(run_dir)
+    series = run.series()
     shear = series[series.t > p["t_settle"]]
     # the transient ends when both the wall height and the shear stress are stationary
     start_i = max(stats.mser_start(shear[c].to_numpy()) for c in ("h", "Pxy_top"))
     t_steady = float(shear.t.iloc[start_i])
-    first = int(np.searchsorted(frame_steps(u) * p["dt"], t_steady))
-    prof = CouetteProfiles(u, bin_width=bin_width).run(start=first).results
+    first = int(np.searchsorted(run.frame_steps() * p["dt"], t_steady))
+    prof = PlanarProfiles(u, bin_width=bin_width).run(start=first).results
     y = prof.y
 
     whole = derived(y, prof)
@@ -122,14 +124,14 @@ def analyze(run_dir: Path, bin_width: float = 0.25) -> tuple[pd.DataFrame, dict,
         summary[key] = dict(zip(("value", "error"), wall_steady[key]))
     # slip at the walls: the static assembly's V_x over its lowest 3 d (0 when the bottom wall
     # holds it), and how far the grains next to the top wall lag behind U
-    filled = np.nonzero((prof.nu > 0.3) & np.isfinite(prof.V_x) & np.isfinite(prof.V_x_err))[0]
+    filled = np.nonzero(inside_packing(prof.nu) & np.isfinite(prof.V_x) & np.isfinite(prof.V_x_err))[0]
     low = filled[y[filled] < y[filled[0]] + 3.0]
     high = filled[y[filled] > y[filled[-1]] - 1.0]
     for key, idx, ref in (("V_static", low, 0.0), ("top_slip", high, p["U"])):
         summary[key] = {"value": float(ref - np.average(prof.V_x[idx], weights=prof.nu[idx])) * (1 if ref else -1),
                         "error": float(np.sqrt(np.sum((prof.V_x_err[idx] * prof.nu[idx]) ** 2)) / prof.nu[idx].sum())}
     if math.isfinite(whole["y_b"]):
-        grains = u.select_atoms("type 1")
+        grains = u.select_atoms(f"type {build.GRAIN}")
         centres = np.concatenate([grains.positions[:, 1] + u.granflow["layout"]["ylo"]
                                   for _ in u.trajectory[first:]])
         # the boundary's error carries over: the count at y_b -/+ its error
@@ -153,13 +155,15 @@ def analyze(run_dir: Path, bin_width: float = 0.25) -> tuple[pd.DataFrame, dict,
     return table, summary, paper
 
 
-def write(run_dir: Path) -> dict:
-    """``granflow analyze``: profiles.csv, profiles_paper.csv and summary.json in the run dir."""
-    run_dir = Path(run_dir)
-    table, summary, paper = analyze(run_dir)
-    atomic.to_csv(table, run_dir / "profiles.csv")
-    atomic.to_csv(paper, run_dir / "profiles_paper.csv")
-    atomic.write_json(run_dir / "summary.json", _finite(summary))
+def write(run: RunDir | Path) -> dict:
+    """``granflow analyze``: the Couette geometry's OUTPUTS, profiles.csv, profiles_paper.csv and
+    summary.json, in the run directory."""
+    run = RunDir.of(run)
+    table, summary, paper = analyze(run)
+    profiles, smoothed, numbers = run.geometry.OUTPUTS
+    atomic.to_csv(table, run / profiles)
+    atomic.to_csv(paper, run / smoothed)
+    atomic.write_json(run / numbers, _finite(summary))
     return summary
 
 
@@ -170,22 +174,23 @@ def _finite(x):
     return None if isinstance(x, float) and not math.isfinite(x) else x
 
 
-def snapshot(run_dir: Path) -> dict:
+def snapshot(run: RunDir | Path) -> dict:
     """The last frame of a run, for Fig. 1: positions (periodic in x), diameters, types, v_x,
     the velocity that colours it (U, or a chute's fastest grain) and a title."""
-    u = universe(run_dir)
+    run = RunDir.of(run)
+    u = run.universe()
     ts = u.trajectory[-1]
     layout, p = u.granflow["layout"], u.granflow["params"]
     xy = u.atoms.positions[:, :2].astype(float) + [layout["xlo"], layout["ylo"]]
     types = u.atoms.types.astype(int)
     vx = u.atoms.velocities[:, 0].astype(float)
-    bottom = xy[types == 2, 1].mean()
-    if u.granflow["geometry"] == "chute":
-        grains = types == 1
+    bottom = xy[types == build.FIXED_WALL, 1].mean()
+    if "U" not in p:  # a chute: no top wall
+        grains = types == build.GRAIN
         scale = float(np.abs(vx[grains]).max())
         title = (f"chute, theta = {p['theta_end']:g} deg, surface at y = "
                  f"{xy[grains, 1].max() - bottom:.1f} d, v_max = {scale:.2g} $(gd)^{{1/2}}$")
     else:
         scale = p["U"]
-        title = f"U = {p['U']:g} $(gd)^{{1/2}}$, h = {xy[types == 3, 1].mean() - bottom:.1f} d"
+        title = f"U = {p['U']:g} $(gd)^{{1/2}}$, h = {xy[types == build.TOP_WALL, 1].mean() - bottom:.1f} d"
     return dict(xy=xy, d=2 * ts.data["radius"].astype(float), type=types, vx=vx, vscale=scale, L=p["L"], title=title)

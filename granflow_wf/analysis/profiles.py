@@ -1,12 +1,19 @@
-"""Profiles normal to the walls, averaged along x and over time, from the dumps via MDAnalysis.
+"""Profiles across parallel planes (normal to the walls), averaged along them and over time,
+from the dumps via MDAnalysis, in the manner of MAICoS's planar analyses.
 
-Usage, on any Couette run directory of ours (LAMMPS or reference engine)::
+Usage, on any run directory of ours with a grain dump (LAMMPS, LIGGGHTS or reference engine)::
 
-    from granflow_wf.analysis.profiles import CouetteProfiles, universe
-    u = universe("results/runs/couette/e0.92_P24_U10")
-    prof = CouetteProfiles(u).run(start=20)
+    from granflow_wf.rundir import RunDir
+    from granflow_wf.analysis.profiles import PlanarProfiles
+    u = RunDir("results/runs/couette/e0.92_P24_U10").universe()
+    prof = PlanarProfiles(u).run(start=20)
     r = prof.results
     r.y, r.nu, r.V_x, r.V_x_err, r.P_xy, r.P_xy_err, r.P_yy_kinetic, r.paper.P_xx
+
+``dim`` is the axis normal to the planes (1, y, in every geometry of granflow: the walls are
+horizontal); the other axis, along which the cell is periodic, is the tangential one. The
+results are named in that frame: ``y`` is the height along ``dim``, ``V_x`` the mean velocity
+along the tangential axis, ``P_yy`` the normal stress on the planes and ``P_xy`` the shear stress.
 
 The stress is the pressure tensor P_ab = (1/A) [sum m dv_a dv_b + sum r_ij,a f_ij,b] (positive in
 compression), with dv the velocity about the local mean flow and f_ij the force on i from j,
@@ -29,23 +36,17 @@ Errors are standard errors of block averages over the frames.
 """
 from __future__ import annotations
 
-import re
-
-import json
-from pathlib import Path
-
-import MDAnalysis as mda
 import numpy as np
 from MDAnalysis.analysis.base import AnalysisBase, Results
 from scipy.ndimage import gaussian_filter1d
 
 from .. import build
-from . import contacts as contact_dump
+from ..rundir import CONTACTS
 from . import stats
 
-#: per-atom columns of our dumps beyond id, type, x, y, z, vx, vy, vz
-EXTRA_COLUMNS = ["omegaz", "radius", "mass", "fx", "fy"]
-DUMP = "dump.lammpstrj"
+#: a bin is inside the packing when its area fraction exceeds this: a dense flow's nu is 0.6 to
+#: 0.9, and the bins of a free surface or of the gap at a wall hold less
+INSIDE_PACKING = 0.3
 #: the paper's smoothing of nu and P (Fig. 4): a Gaussian of this standard deviation, in d
 PAPER_SIGMA = 0.5
 #: the fine bins that the paper's protocol smooths, in d
@@ -54,80 +55,47 @@ PAPER_BIN = 0.05
 COMPONENTS = ("xx", "yy", "xy")
 
 
-def check_complete(path: Path, tail: int = 1 << 22) -> None:
-    """Refuse a dump whose last frame is cut short: MDAnalysis reads such a frame without a
-    word, with atoms missing."""
-    with open(path, "rb") as f:
-        f.seek(0, 2)
-        size = f.tell()
-        f.seek(max(0, size - tail))
-        chunk = f.read()
-    start = chunk.rfind(b"ITEM: TIMESTEP\n")
-    lines = chunk[start:].split(b"\n") if start >= 0 else []
-    try:
-        n = int(lines[3])
-        complete = chunk.endswith(b"\n") and len(lines) - 1 == 9 + n and len(lines[-2].split()) == len(lines[8].split()) - 2
-    except (IndexError, ValueError):
-        complete = False
-    if not complete:
-        raise ValueError(f"{path}: the last frame is cut short; the dump is truncated or corrupt")
+def inside_packing(nu) -> np.ndarray:
+    """The bins that lie inside the packing (see INSIDE_PACKING)."""
+    return np.asarray(nu) > INSIDE_PACKING
 
 
-def universe(run_dir: Path) -> mda.Universe:
-    """The run's dump as an MDAnalysis Universe (topology from the data file).
+class PlanarProfiles(AnalysisBase):
+    """nu, V_x and the stress profiles across the planes normal to ``dim``; see the module
+    docstring. The universe is a run's (``RunDir.universe``).
 
-    MDAnalysis stores positions as float32 and shifted by the box's lower corner; the layout in
-    params.json gives that corner back (``CouetteProfiles`` uses it). The run's params.json
-    record is attached as ``u.granflow``."""
-    run_dir = Path(run_dir)
-    record = json.loads((run_dir / "params.json").read_text())
-    check_complete(run_dir / DUMP)
-    u = mda.Universe(str(run_dir / build.DATA_FILE), str(run_dir / DUMP), format="LAMMPSDUMP",
-                     atom_style="id type diameter density x y z", additional_columns=EXTRA_COLUMNS,
-                     dt=record["params"]["dt"], to_guess=())
-    u.granflow = record
-    u.granflow_dir = run_dir
-    return u
-
-
-def frame_steps(u: mda.Universe) -> np.ndarray:
-    """The time step of every frame, from the dump's TIMESTEP lines: MDAnalysis would parse
-    every frame to give them, which took 40% of a Couette run's analysis."""
-    with open(u.trajectory.filename, "rb") as f:
-        steps = np.array([int(s) for s in re.findall(rb"ITEM: TIMESTEP\n(\d+)\n", f.read())])
-    if len(steps) != len(u.trajectory):
-        raise ValueError(f"{u.trajectory.filename}: {len(steps)} TIMESTEP lines for {len(u.trajectory)} frames")
-    return steps
-
-
-class CouetteProfiles(AnalysisBase):
-    """nu(y), V_x(y) and the stress profiles of a Couette run; see the module docstring.
-
-    Parameters: ``bin_width`` of the exact profiles (d); ``n_blocks`` for the errors. The
-    contact forces come from the run's ``contacts.dump``, written at the same steps; without that
-    file (``stress=False``) only nu and V_x are computed.
+    Parameters: ``dim``, the normal axis (0 or 1); ``bin_width`` of the exact profiles (d);
+    ``n_blocks`` for the errors. The bins span the box along ``dim`` from its lower corner to the
+    initial box's top (a cell dilates, a chute's surface rises as it flows). The contact forces
+    come from the run's contact dump, written at the same steps; without it (``stress=False``)
+    only nu and V_x are computed.
     """
 
-    def __init__(self, u: mda.Universe, bin_width: float = 0.25, n_blocks: int = stats.N_BLOCKS,
+    def __init__(self, u, dim: int = 1, bin_width: float = 0.25, n_blocks: int = stats.N_BLOCKS,
                  stress: bool = True, **kwargs):
         super().__init__(u.trajectory, **kwargs)
+        if dim not in (0, 1):
+            raise ValueError(f"dim = {dim!r}: the normal axis of a 2D cell is 0 (x) or 1 (y)")
+        run = u.granflow_run
         self.u, self.bin_width, self.n_blocks = u, bin_width, n_blocks
-        layout, p = u.granflow["layout"], u.granflow["params"]
-        self.y0, self.L = layout["ylo"], p["L"]
+        self.normal, self.along = dim, 1 - dim
+        self.origin = run.origin
+        # the periodic length along the planes (the tangential axis)
+        self.L = float(u.dimensions[self.along])
+        self.y0 = self.origin[dim]
+        self.top = run.layout["y_max"] if dim == 1 else self.y0 + float(u.dimensions[dim])
         self.grains = u.select_atoms(f"type {build.GRAIN}")
         self.id_index = np.full(u.atoms.ids.max() + 1, -1)
         self.id_index[u.atoms.ids] = np.arange(u.atoms.n_atoms)
-        self.contacts = contact_dump.read(u.granflow_dir / contact_dump.FILE) if stress else None
+        self.contacts = run.contacts() if stress else None
 
     def _prepare(self):
         # from the box's bottom (below the wall centres, so that the paper's smoothing keeps all
-        # of the wall grains' halves) to the initial box's top, well above the grains: a cell
-        # dilates, a chute's surface rises as it flows
-        top = self.u.granflow["layout"]["y_max"]
-        self.edges = np.arange(self.y0, top + self.bin_width, self.bin_width)
-        self.fine = np.arange(self.y0 - 3 * PAPER_SIGMA, top + PAPER_BIN, PAPER_BIN)
+        # of the wall grains' halves) to the top of the range
+        self.edges = np.arange(self.y0, self.top + self.bin_width, self.bin_width)
+        self.fine = np.arange(self.y0 - 3 * PAPER_SIGMA, self.top + PAPER_BIN, PAPER_BIN)
         nb, nf, n = len(self.edges) - 1, len(self.fine) - 1, self.n_frames
-        # grain sums by bin: mass, momentum (x, y), second moments (xx, yy, xy), disk area
+        # grain sums by bin: mass, momentum (along, normal), second moments, disk area
         self._kin = np.zeros((n, 6, nb))
         self._kin_fine = np.zeros((n, 6, nf))
         self._area = np.zeros((n, nb))
@@ -139,12 +107,14 @@ class CouetteProfiles(AnalysisBase):
     def _single_frame(self):
         i = self._frame_index
         step = self._steps[i] = int(self._ts.data["step"])
-        pos = self.u.atoms.positions[:, :2].astype(float)
-        pos[:, 1] += self.y0
+        frame = [self.along, self.normal]
+        # the deck's frame (MDAnalysis's positions are relative to the box's lower corner), as
+        # (along, normal)
+        pos = (self.u.atoms.positions[:, :2].astype(float) + self.origin)[:, frame]
         r = self._ts.data["radius"].astype(float)
         m = self._ts.data["mass"].astype(float)
         g = self.grains.ix
-        v = self.grains.velocities[:, :2].astype(float)
+        v = self.grains.velocities[:, :2].astype(float)[:, frame]
         y = pos[g, 1]
         self._kin[i] = _kinetic_sums(y, m[g], v, self.edges)
         self._kin_fine[i] = _kinetic_sums(y, m[g], v, self.fine)
@@ -154,12 +124,12 @@ class CouetteProfiles(AnalysisBase):
         if self.contacts is None:
             return
         if step not in self.contacts:
-            raise ValueError(f"step {step} is in the dump but not in {contact_dump.FILE}")
+            raise ValueError(f"step {step} is in the dump but not in {CONTACTS}")
         c = self.contacts[step]
         a, b = self.id_index[c[:, 0].astype(int)], self.id_index[c[:, 1].astype(int)]
         branch = pos[a] - pos[b]
         branch[:, 0] -= self.L * np.round(branch[:, 0] / self.L)
-        f = c[:, 2:4] + c[:, 4:6]
+        f = (c[:, 2:4] + c[:, 4:6])[:, frame]
         rf = np.stack([branch[:, 0] * f[:, 0], branch[:, 1] * f[:, 1], branch[:, 1] * f[:, 0]])
         self._contact[i] = rf @ _segment_fractions(pos[b, 1], pos[a, 1], self.edges)
         # the paper's protocol: half of each contact to each grain, in the bin of its centre

@@ -5,7 +5,6 @@ Inputs are each run's params.json, summary.json and profiles.csv (``granflow ana
 """
 from __future__ import annotations
 
-import json
 import math
 from pathlib import Path
 
@@ -14,6 +13,8 @@ import pandas as pd
 from scipy.optimize import curve_fit
 
 from .. import atomic, paper
+from ..rundir import RunDir
+from .profiles import inside_packing
 
 #: the local P_yy of a flow-curve point lies within this of its target, mg/d: one layer of
 #: grains weighs (L/d) m g over L = 1 mg/d, so the band spans about one layer either side
@@ -26,9 +27,9 @@ FLOWING_CURVE_POINT = 0.3
 
 
 def _load(run_dir: Path) -> tuple[dict, dict]:
-    run_dir = Path(run_dir)
-    return (json.loads((run_dir / "params.json").read_text())["params"],
-            json.loads((run_dir / "summary.json").read_text()))
+    """A Couette run's parameters and its summary.json."""
+    run = RunDir(run_dir)
+    return run.record["params"], run.json(run.geometry.OUTPUTS[-1])
 
 
 def stress_vs_U(run_dirs: list[Path]) -> pd.DataFrame:
@@ -77,7 +78,7 @@ def flow_curves(run_dirs: list[Path], targets=paper.FIG5_P_YY, band: float = P_Y
     for d in run_dirs:
         p, _ = _load(d)
         prof = pd.read_csv(Path(d) / "profiles.csv")
-        prof = prof[prof.nu > 0.3]
+        prof = prof[inside_packing(prof.nu)]
         for target in targets:
             sel = prof[(prof.P_yy - target).abs() <= band].dropna(subset=["gamma_dot", "P_xy"])
             if sel.empty:
@@ -108,7 +109,7 @@ def local_points(run_dirs: list[Path]) -> pd.DataFrame:
             continue
         prof = pd.read_csv(Path(d) / "profiles.csv")
         y_wall = s["h"]["value"] - p["d_w"] / 2 - p["d_w"]
-        prof = prof[(prof.nu > 0.3) & (prof.y > y_b) & (prof.y < y_wall) & (prof.gamma_dot > MIN_SHEAR_RATE)
+        prof = prof[inside_packing(prof.nu) & (prof.y > y_b) & (prof.y < y_wall) & (prof.gamma_dot > MIN_SHEAR_RATE)
                     & (prof.P_yy > 0)].copy()
         prof["mu_err"] = prof.mu * np.hypot(prof.P_xy_err / prof.P_xy, prof.P_yy_err / prof.P_yy)
         for k in ("e", "P_ext", "U"):

@@ -21,8 +21,7 @@ import pandas as pd
 from scipy.signal import find_peaks
 
 from .. import atomic
-from ..render import load_params
-from . import wall
+from ..rundir import RunDir, SeriesError
 
 #: a slip must drop the spring force by this fraction of its mean at least; smaller wiggles
 #: (the wall's grains passing over the crystal's pockets) are not slips
@@ -85,23 +84,23 @@ def _stat(x: pd.Series) -> dict:
     return dict(mean=float(x.mean()), std=std, sem=std / np.sqrt(len(x)) if std is not None else None, n=len(x))
 
 
-def analyze(run_dir: Path, t_skip: float | None = None, min_drop: float = MIN_DROP) -> tuple[dict, pd.DataFrame, pd.DataFrame]:
+def analyze(run: RunDir | Path, t_skip: float | None = None, min_drop: float = MIN_DROP) -> tuple[dict, pd.DataFrame, pd.DataFrame]:
     """Summary, events and the driven series of a stick-slip run. ``t_skip`` drops the start of
     the drive at U_sp (default: see ``T_SKIP``)."""
-    record = load_params(run_dir)
-    p, d = record["params"], record["derived"]
+    run = RunDir.of(run)
+    p, d = run.record["params"], run.derived
     if t_skip is None:
         t_skip = min(T_SKIP, 0.25 * (d["t_stage0"] + p["t_shear"] - d["t_stage1"]))
-    s = driven(wall.read(run_dir), d["t_stage1"] + t_skip)
+    s = driven(run.series(), d["t_stage1"] + t_skip)
     if s.empty:
-        raise wall.SeriesError(f"{run_dir}: the series ends before the stage has moved")
+        raise SeriesError(f"{run.dir}: the series ends before the stage has moved")
     ev = events(s, p["U_sp"], min_drop)
     v = wall_velocity(s)
     stuck = ev[ev.after_stick.astype(bool)] if len(ev) else ev
     f = s.f.to_numpy()
     span = float(s.t.iloc[-1] - s.t.iloc[0])
     summary = dict(
-        run=Path(run_dir).name, e=p["e"], P_ext=p["P_ext"], U_sp=p["U_sp"], k_sp=p["k_sp"], U_pre=p["U_pre"],
+        run=run.dir.name, e=p["e"], P_ext=p["P_ext"], U_sp=p["U_sp"], k_sp=p["k_sp"], U_pre=p["U_pre"],
         t_pre=p["t_pre"],
         t_analysed=span, n_slips=len(ev), n_slips_after_stick=len(stuck),
         slips_per_time=len(ev) / span if span > 0 else None,
@@ -119,11 +118,13 @@ def analyze(run_dir: Path, t_skip: float | None = None, min_drop: float = MIN_DR
     return summary, ev, s
 
 
-def write(run_dir: Path, t_skip: float | None = None) -> dict:
-    run_dir = Path(run_dir)
-    summary, ev, _ = analyze(run_dir, t_skip)
-    atomic.to_csv(ev, run_dir / "slips.csv")
-    atomic.write_json(run_dir / "stickslip.json", summary)
+def write(run: RunDir | Path, t_skip: float | None = None) -> dict:
+    """``granflow analyze``: stickslip.json (the summary) and slips.csv (one row a slip)."""
+    run = RunDir.of(run)
+    summary, ev, _ = analyze(run, t_skip)
+    numbers, slips = run.geometry.OUTPUTS
+    atomic.to_csv(ev, run / slips)
+    atomic.write_json(run / numbers, summary)
     return summary
 
 

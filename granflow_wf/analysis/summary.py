@@ -1,7 +1,9 @@
-"""The study against the paper: each of its numbers (SPEC.md's table) next to ours, with a verdict.
+"""The study against the paper: each of its numbers next to ours, with a verdict.
 
-Reads what the other reductions wrote (the tables, the validation of the collisions, the
-Fig. 4 run and the Fig. 3 run) and writes ``summary.md`` and ``summary.csv``. A number agrees
+Reads what the other reductions wrote (the tables, the validation of the collisions, the runs
+of Figs. 1, 3 and 4) and writes ``summary.md`` and ``summary.csv``. Which rows of the tables
+are compared follows from the runs that the config's ``figures`` names: the Fig. 4 system's
+wall, shear and load, the U of Figs. 1(a, b), and the wall of Fig. 1(c). A number agrees
 when ours lies within the paper's stated uncertainty or within ours, whichever is larger; the
 distance in combined standard errors is given beside it. The paper's qualitative statements get
 a test that is spelled out in the row. Nothing is left out because it disagrees: a missing
@@ -17,6 +19,9 @@ from pathlib import Path
 import pandas as pd
 
 from .. import atomic, paper
+from ..rundir import RunDir
+from . import chute
+from .profiles import inside_packing
 from .rheology import FLOWING_CURVE_POINT
 
 AGREES, DISAGREES, MISSING = "agrees", "disagrees", "no result"
@@ -75,25 +80,28 @@ def _restitution(collisions: pd.DataFrame) -> list[Row]:
     return rows
 
 
-def _couette(fig4: dict, stress: pd.DataFrame, rheology: dict, flow: pd.DataFrame) -> list[Row]:
-    rows = [compare("critical shear rate γ̇_c, Fig. 4 system ((g/d)^1/2)", *_measured(fig4, "gamma_c"),
+def _couette(fig4: RunDir, fig1_U: list[float], stress: pd.DataFrame, rheology: dict, flow: pd.DataFrame) -> list[Row]:
+    f4 = fig4.json(fig4.geometry.OUTPUTS[-1])
+    rows = [compare("critical shear rate γ̇_c, Fig. 4 system ((g/d)^1/2)", *_measured(f4, "gamma_c"),
                     paper.GAMMA_C, paper.GAMMA_C_ERR)]
-    layers, layers_err = _measured(fig4, "flowing_layers")
+    layers, layers_err = _measured(f4, "flowing_layers")
     lo, hi = paper.FLOWING_LAYERS
     rows.append(statement("flowing layers over the static assembly, Fig. 4 system", f"{lo}–{hi}",
                           _pm(layers, layers_err, 1),
                           None if not math.isfinite(layers) else lo - layers_err <= layers <= hi + layers_err,
                           f"inside {lo}–{hi}"))
-    # dilatancy: the wall spacing of the two states of Figs. 1(a, b), U = 5 and 33.5, "increases rapidly"
-    for (e, P), c in stress[stress.d_w == 2].groupby(["e", "P_ext"]):
+    # dilatancy: the wall spacing of the two states of Figs. 1(a, b) "increases rapidly" with U
+    p4 = fig4.params
+    u_lo, u_hi = min(fig1_U), max(fig1_U)
+    for (e, P), c in stress[stress.d_w == p4.d_w].groupby(["e", "P_ext"]):
         c = c.drop_duplicates("U").set_index("U")
-        if not {5.0, 33.5} <= set(c.index):
+        if u_lo == u_hi or not {u_lo, u_hi} <= set(c.index):
             continue
-        rise = c.h[33.5] - c.h[5.0]
-        err = math.hypot(c.h_err[33.5], c.h_err[5.0])
+        rise = c.h[u_hi] - c.h[u_lo]
+        err = math.hypot(c.h_err[u_hi], c.h_err[u_lo])
         rows.append(statement(f"dilatancy: h grows with U, Figs. 1(a, b) (e = {e:g}, P_ext = {P:g})",
-                              "increases rapidly with U", f"h(33.5) − h(5) = {rise:+.2f} ± {err:.2f} d "
-                              f"(h(5) = {c.h[5.0]:.2f} d)", rise > 3 * err, "h(33.5) − h(5) > 3σ"))
+                              "increases rapidly with U", f"h({u_hi:g}) − h({u_lo:g}) = {rise:+.2f} ± {err:.2f} d "
+                              f"(h({u_lo:g}) = {c.h[u_lo]:.2f} d)", rise > 3 * err, f"h({u_hi:g}) − h({u_lo:g}) > 3σ"))
     for c in rheology["curves"]:
         where = f"e = {c['e']:g}, P_ext = {c['P_ext']:g}"
         change, change_err = c["relative_change"], c["relative_change_err"]
@@ -104,11 +112,18 @@ def _couette(fig4: dict, stress: pd.DataFrame, rheology: dict, flow: pd.DataFram
         rows.append(statement(f"Fig. 2: drastic drop at small U ({where})", "drastic drop",
                               f"P_xy(U = {c['U_min']:g}) / plateau = {c['drop_ratio']:.3f} ± {c['drop_ratio_err']:.3f}",
                               c["drop_ratio"] + 2 * c["drop_ratio_err"] < 0.5, "below half of the plateau by > 2σ"))
-    # the critical shear rate grows with P_ext and falls with e, at the Fig. 4 shear
-    at = stress[(stress.U == stress.U.max()) & (stress.d_w == 2)].set_index(["e", "P_ext"])
-    for label, a, b in (("γ̇_c grows with P_ext (e = 0.92, P_ext 12 → 24)", (0.92, 12.0), (0.92, 24.0)),
-                        ("γ̇_c falls with e (P_ext = 24, e 0.82 → 0.92)", (0.82, 24.0), (0.92, 24.0))):
-        if a in at.index and b in at.index:
+    # the critical shear rate grows with P_ext and falls with e: from the lowest other load (the
+    # lowest other e) of the sweep to the Fig. 4 system's, at its wall and the sweep's top U
+    at = stress[(stress.U == stress.U.max()) & (stress.d_w == p4.d_w)].set_index(["e", "P_ext"])
+    b = (p4.e, p4.P_ext)
+    loads = sorted(P for e, P in at.index if e == p4.e and P != p4.P_ext)
+    restitutions = sorted(e for e, P in at.index if P == p4.P_ext and e != p4.e)
+    trends = ([(f"γ̇_c grows with P_ext (e = {p4.e:g}, P_ext {loads[0]:g} → {p4.P_ext:g})", (p4.e, loads[0]))]
+              if loads else [])
+    trends += ([(f"γ̇_c falls with e (P_ext = {p4.P_ext:g}, e {restitutions[0]:g} → {p4.e:g})",
+                 (restitutions[0], p4.P_ext))] if restitutions else [])
+    for label, a in trends:
+        if b in at.index:
             ra, rb = at.loc[[a]].iloc[0], at.loc[[b]].iloc[0]
             d, s = rb.gamma_c - ra.gamma_c, math.hypot(rb.gamma_c_err, ra.gamma_c_err)
             want = d > 0 if "grows" in label else d < 0
@@ -142,7 +157,7 @@ def _pxx_enhancement(fig4: dict, profile: pd.DataFrame) -> Row:
     test = "the peak exceeds the crystal's median by > 3 of the peak's errors"
     if not math.isfinite(y_b):
         return statement(what, paper_text, "no phase boundary", None, test)
-    filled = profile[profile.nu > 0.3]
+    filled = profile[inside_packing(profile.nu)]
     near = filled[(filled.y >= y_b - 1.5) & (filled.y <= y_b + 0.5)]
     crystal = filled[(filled.y >= filled.y.min() + 3) & (filled.y <= y_b - 3)]
     if near.empty or crystal.empty:
@@ -166,38 +181,43 @@ def _stickslip(s: dict) -> list[Row]:
                       "≥ 3 slips, each after a stick; rise > 2 s.e. and collapse < −2 s.e. (s.e. over the slips)")]
 
 
-def _angles(angles: pd.DataFrame) -> list[Row]:
+def _angles(angles: pd.DataFrame, fig4: RunDir, fig1c: RunDir | None) -> list[Row]:
+    """theta_m by the surface criterion; the chute's theta_r from fixed angles on the wall of
+    Fig. 1(c); the stress route at the Fig. 4 run's boundary (the paper gives it for one e)."""
     rows = []
+    wall = (fig1c.params.d_w, fig1c.derived["wall_gap"]) if fig1c is not None else None
     for r in angles.itertuples():
-        if r.quantity == "theta_m" and "surface moves" in r.route:
+        if r.quantity == "theta_m" and r.criterion == chute.SURFACE_MOVES:
             rows.append(compare(f"θ_m, e = {r.e:g} ({r.route})", r.value, r.error, r.paper, r.paper_error, 1))
-        elif r.quantity == "theta_r" and "motion ceases" in r.route and "gaps 0.5" in r.route:
-            note = r.detail.split(":")[0] if not math.isfinite(r.value) else ""
+        elif (r.quantity == "theta_r" and r.protocol == "fixed" and r.criterion == chute.MOTION_CEASES
+              and wall is not None and r.d_w == wall[0] and math.isclose(r.wall_gap, wall[1])):
+            bounded = not math.isfinite(r.value) and math.isfinite(r.lowest_tried)
+            note = f"below {r.lowest_tried:g} degrees (the lowest tried)" if bounded else ""
             rows.append(compare(f"θ_r, chute route, e = {r.e:g} ({r.route})", r.value, r.error, r.paper, r.paper_error,
                                 1, note))
-            if not math.isfinite(r.value) and r.detail.startswith("below"):
+            if bounded and r.lowest_tried < r.paper - r.paper_error:
                 # an upper bound below the paper's range is a disagreement, not a missing result
-                lowest = float(r.detail.split()[1])
-                if lowest < r.paper - r.paper_error:
-                    rows[-1].verdict, rows[-1].test = DISAGREES, f"ours < {lowest:g} < {r.paper - r.paper_error:g}"
-        elif r.quantity == "theta_r" and r.route.startswith("stress") and r.e == 0.92 and isinstance(r.detail, str) \
-                and "t_shear" not in r.detail:
+                rows[-1].verdict, rows[-1].test = DISAGREES, f"ours < {r.lowest_tried:g} < {r.paper - r.paper_error:g}"
+        elif r.quantity == "theta_r" and r.protocol == "couette" and r.run == fig4.dir.name and pd.notna(r.paper):
             rows.append(compare(f"θ_r, stress route, e = {r.e:g} ({r.route})", r.value, r.error, r.paper,
                                 r.paper_error, 1))
     return rows
 
 
-def build(tables: Path, collisions: Path, fig4_summary: Path, fig3_stickslip: Path | None) -> list[Row]:
-    tables = Path(tables)
+def build(tables: Path, collisions: Path, fig4: Path, fig1: list[Path], fig1c: list[Path],
+          fig3: list[Path]) -> list[Row]:
+    """The rows, from the tables' directory, the collisions table and the runs of the figures."""
+    tables, fig4 = Path(tables), RunDir(fig4)
     rows = _restitution(pd.read_csv(collisions))
-    fig4 = json.loads(Path(fig4_summary).read_text())
-    rows += _couette(fig4, pd.read_csv(tables / "stress_vs_U.csv"), json.loads((tables / "rheology.json").read_text()),
-                     pd.read_csv(tables / "flow_curves.csv"))
-    rows.append(_pxx_enhancement(fig4, pd.read_csv(Path(fig4_summary).with_name("profiles_paper.csv"))))
-    if fig3_stickslip is not None:
-        rows += _stickslip(json.loads(Path(fig3_stickslip).read_text()))
+    fig1_U = [RunDir(d).params.U for d in fig1]
+    rows += _couette(fig4, fig1_U, pd.read_csv(tables / "stress_vs_U.csv"),
+                     json.loads((tables / "rheology.json").read_text()), pd.read_csv(tables / "flow_curves.csv"))
+    rows.append(_pxx_enhancement(fig4.json(fig4.geometry.OUTPUTS[-1]), pd.read_csv(fig4 / fig4.geometry.OUTPUTS[1])))
+    if fig3:
+        run = RunDir(fig3[0])
+        rows += _stickslip(run.json(run.geometry.OUTPUTS[0]))
     if (tables / "angles.csv").exists():
-        rows += _angles(pd.read_csv(tables / "angles.csv"))
+        rows += _angles(pd.read_csv(tables / "angles.csv"), fig4, RunDir(fig1c[0]) if fig1c else None)
     return rows
 
 
@@ -214,11 +234,15 @@ def markdown(rows: list[Row], title: str) -> str:
     return "\n".join(lines) + "\n"
 
 
-def write(out_md: Path, stress_table: Path, collisions: Path, fig4_summary: Path, fig3_stickslip: list[Path],
-          title: str = "granflow against Thompson & Grest (1991)") -> list[Row]:
-    """``stress_table`` names the tables' directory; ``fig3_stickslip`` holds the Fig. 3 run's
-    stickslip.json, or nothing if the profile has no stick-slip."""
-    rows = build(Path(stress_table).parent, collisions, fig4_summary, fig3_stickslip[0] if fig3_stickslip else None)
+def write(out_md: Path, tables: list[Path], collisions: Path, fig4: list[Path], fig1: list[Path],
+          fig1c: list[Path], fig3: list[Path], title: str = "granflow against Thompson & Grest (1991)") -> list[Row]:
+    """summary.md and summary.csv beside it, from the workflow's inputs: files of the tables and
+    files inside the figures' runs (fig1c and fig3 may be empty, in a profile without a chute or
+    stick-slip)."""
+    def runs(files):
+        return [Path(f).parent for f in files]
+
+    rows = build(Path(tables[0]).parent, collisions, runs(fig4)[0], runs(fig1), runs(fig1c), runs(fig3))
     atomic.write_text(Path(out_md), markdown(rows, title))
     atomic.to_csv(pd.DataFrame([asdict(r) for r in rows]), Path(out_md).with_suffix(".csv"))
     return rows

@@ -8,11 +8,10 @@ from pathlib import Path
 
 import numpy as np
 
-from .. import atomic, build, model, params
-from ..render import load_params, next_dump
+from .. import atomic, model, params
+from ..render import next_dump
+from ..rundir import CONTACTS, DATA_FILE, DONE, DUMP, REFERENCE_LOG as LOG, RunDir
 from .dem import ContactModel, Gear
-
-LOG = "reference.log"
 
 
 def read_data(path: Path) -> dict[str, np.ndarray]:
@@ -58,7 +57,7 @@ class Slab:
 
     def __init__(self, p: params.Params, atoms: dict, gravity: np.ndarray, L: float | None,
                  M_w: float = 0.0, load: float = 0.0):
-        species = build.species(p)
+        species = p.species()
         motion = np.array([species[t]["motion"] for t in atoms["type"]])
         self.atoms, self.p, self.L = atoms, p, L
         self.free, self.top = motion == "free", motion == "wall"
@@ -121,7 +120,7 @@ class Slab:
         self._sync()
 
 
-def _collision(p: params.Collision, atoms: dict, run_dir: Path, progress: Progress) -> int:
+def _collision(p, atoms: dict, run_dir: Path, progress: Progress, layout: dict) -> int:
     sim = Slab(p, atoms, np.array([0.0, -p.g]), None)
     steps, every = p.steps(p.t_run), p.steps(p.t_sample)
     rows = []
@@ -137,7 +136,7 @@ def _collision(p: params.Collision, atoms: dict, run_dir: Path, progress: Progre
         if step % every == 0:
             sample(step)
         progress(step)
-    with open(run_dir / "collision.dat", "w") as f:
+    with open(run_dir / p.SERIES[0], "w") as f:
         f.write("# reference engine: samples of the two bodies\n")
         f.write("# TimeStep v_t v_x1 v_y1 v_vx1 v_vy1 v_w1 v_x2 v_y2 v_vx2 v_vy2 v_w2 v_fx1 v_fy1\n")
         for r in rows:
@@ -172,7 +171,7 @@ def _write_contacts(f, step: int, sim: Slab, atoms: dict, box: np.ndarray) -> No
     np.savetxt(f, np.column_stack([atoms["id"][c.i], atoms["id"][c.j], c.f_n, c.f_t]), fmt=["%d", "%d"] + ["%.12g"] * 4)
 
 
-def _couette(p: params.Couette, atoms: dict, run_dir: Path, progress: Progress, layout: dict) -> int:
+def _couette(p, atoms: dict, run_dir: Path, progress: Progress, layout: dict) -> int:
     sim = Slab(p, atoms, np.array([0.0, -model.G]), p.L, M_w=p.M_w, load=p.P_ext * p.L)
     d = p.derived()
     settle, total = d["settle_steps"], d["settle_steps"] + d["shear_steps"]
@@ -181,8 +180,8 @@ def _couette(p: params.Couette, atoms: dict, run_dir: Path, progress: Progress, 
     y_bottom = sim.x[bottom, 1].mean()
     acc, n_acc = np.zeros(7), 0
     dump_at = next_dump(settle, dump_every)
-    with open(run_dir / "wall.dat", "w") as series, open(run_dir / "dump.lammpstrj", "w") as dump, \
-            open(run_dir / "contacts.dump", "w") as contacts:
+    with open(run_dir / p.SERIES[0], "w") as series, open(run_dir / DUMP, "w") as dump, \
+            open(run_dir / CONTACTS, "w") as contacts:
         series.write("# reference engine: wall time series, window means\n"
                      "# TimeStep v_t v_Pxy_top v_Pxy_bottom v_Pyy_top v_h v_Xw v_Vw\n")
         for step in range(1, total + 1):
@@ -206,23 +205,23 @@ def _couette(p: params.Couette, atoms: dict, run_dir: Path, progress: Progress, 
     return total
 
 
-def run(run_dir: Path) -> dict:
-    """Run ``run_dir`` on the reference engine; write ``run.json`` when finished."""
-    run_dir = Path(run_dir).resolve()
-    record = load_params(run_dir)
-    p = params.geometry_class(record["geometry"])(**record["params"])
-    atoms = read_data(run_dir / build.DATA_FILE)
+#: the geometries the reference DEM implements, and how it runs each
+GEOMETRIES = {"collision": _collision, "couette": _couette}
+
+
+def run(run: RunDir) -> dict:
+    """Run a rendered directory on the reference engine; write ``run.json`` when finished."""
+    p = run.params
+    if p.geometry not in GEOMETRIES:
+        raise NotImplementedError(f"the reference engine has no {p.geometry} geometry (it has "
+                                  f"{', '.join(GEOMETRIES)})")
+    atoms = read_data(run / DATA_FILE)
     d = p.derived()
     total = d.get("run_steps") or d["settle_steps"] + d["shear_steps"]
-    progress = Progress(run_dir / LOG, total, d["thermo_steps"], p.dt)
-    (run_dir / "run.json").unlink(missing_ok=True)
-    if isinstance(p, params.Collision):
-        steps = _collision(p, atoms, run_dir, progress)
-    elif isinstance(p, params.Couette):
-        steps = _couette(p, atoms, run_dir, progress, record["layout"])
-    else:
-        raise NotImplementedError(f"the reference engine has no {p.geometry} geometry yet")
+    progress = Progress(run / LOG, total, d["thermo_steps"], p.dt)
+    (run / DONE).unlink(missing_ok=True)
+    steps = GEOMETRIES[p.geometry](p, atoms, run.dir, progress, run.layout)
     wall = progress.close()
     result = dict(engine="reference", steps=steps, wall_seconds=wall, steps_per_second=steps / wall)
-    atomic.write_json(run_dir / "run.json", result)
+    atomic.write_json(run / DONE, result)
     return result

@@ -1,28 +1,31 @@
-# analyze (raw outputs -> profiles and boundary numbers), then the figures.
+# analyze (raw outputs -> each geometry's profiles and numbers), then the Couette figures.
 
 
-rule analyze:
-    wildcard_constraints:
-        geometry="couette",
-    input:
-        done=f"{ROOT}/runs/{{geometry}}/{{name}}/run.json",
-    output:
-        profiles=f"{ROOT}/runs/{{geometry}}/{{name}}/profiles.csv",
-        paper=f"{ROOT}/runs/{{geometry}}/{{name}}/profiles_paper.csv",
-        summary=f"{ROOT}/runs/{{geometry}}/{{name}}/summary.json",
-    params:
-        python=sys.executable,
-    log:
-        f"{ROOT}/logs/analyze/{{geometry}}/{{name}}.log",
-    conda:
-        "../envs/granflow.yaml"
-    shell:
-        "'{params.python}' -m granflow_wf.cli analyze $(dirname {input.done}) > {log} 2>&1"
+# one rule a geometry that declares an analysis: its OUTPUTS, from granflow_wf.geometries
+for _geometry, _cls in GEOMETRIES.items():
+    if not _cls.OUTPUTS:
+        continue
+
+    rule:
+        name:
+            f"analyze_{_geometry}"
+        input:
+            done=f"{ROOT}/runs/{_geometry}/{{name}}/run.json",
+        output:
+            [f"{ROOT}/runs/{_geometry}/{{name}}/{output}" for output in _cls.OUTPUTS],
+        params:
+            python=sys.executable,
+        log:
+            f"{ROOT}/logs/analyze/{_geometry}/{{name}}.log",
+        conda:
+            "../envs/granflow.yaml"
+        shell:
+            "'{params.python}' -m granflow_wf.cli analyze $(dirname {input.done}) > {log} 2>&1"
 
 
 rule fig4:
     input:
-        summary=[f"{ROOT}/runs/{name}/summary.json" for name in [FIGURES.get("fig4")] if name],
+        summary=[analysis_outputs(name)[-1] for name in [FIGURES.get("fig4")] if name],
     output:
         report(f"{ROOT}/figures/fig4.png", caption="../report/fig4.rst", category="1. Couette"),
     log:
@@ -48,7 +51,7 @@ rule fig1:
 
 rule stress_curves:
     input:
-        all_summaries,
+        couette_summaries,
     output:
         table=report(f"{ROOT}/tables/stress_vs_U.csv", caption="../report/stress_vs_U.rst", category="5. Tables"),
         flow=report(f"{ROOT}/tables/flow_curves.csv", caption="../report/flow_curves.rst", category="5. Tables"),

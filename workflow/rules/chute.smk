@@ -2,25 +2,10 @@
 # fixed angles; the angles table, with the stress route from the Couette boundary beside them.
 
 
-rule analyze_chute:
-    input:
-        done=f"{ROOT}/runs/chute/{{name}}/run.json",
-    output:
-        summary=f"{ROOT}/runs/chute/{{name}}/chute.json",
-    params:
-        python=sys.executable,
-    log:
-        f"{ROOT}/logs/analyze/chute/{{name}}.log",
-    conda:
-        "../envs/granflow.yaml"
-    shell:
-        "'{params.python}' -m granflow_wf.cli analyze $(dirname {input.done}) > {log} 2>&1"
-
-
 rule angles:
     input:
         chute=chute_summaries,
-        couette=angle_couette_summaries,
+        couette=stress_route_summaries,
     output:
         report(f"{ROOT}/tables/angles.csv", caption="../report/angles.rst", category="5. Tables"),
     log:
@@ -30,12 +15,13 @@ rule angles:
         from granflow_wf.analysis import chute
 
         runs = [os.path.dirname(f) for f in input.chute]
-        atomic.to_csv(chute.angles_table(runs, list(input.couette)), output[0])
+        couette = [os.path.dirname(f) for f in input.couette]
+        atomic.to_csv(chute.angles_table(runs, couette), output[0])
 
 
 rule fig1c:
     input:
-        [f"{ROOT}/runs/{name}/chute.json" for name in FIGURES.get("fig1c", [])],
+        [analysis_outputs(name)[0] for name in FIGURES.get("fig1c", [])],
     output:
         report(f"{ROOT}/figures/fig1c.png", caption="../report/fig1c.rst", category="3. Chute"),
     log:
@@ -56,4 +42,4 @@ rule chute_profiles:
     run:
         from granflow_wf import figures
 
-        figures.chute_profiles([os.path.dirname(f) for f in input], output[0])
+        figures.chute_profiles([os.path.dirname(f) for f in input], output[0], **FIGURES["chute_profiles"])

@@ -2,13 +2,12 @@
 import os
 import sys
 
-from snakemake.utils import validate
-
-from granflow_wf import render, study
+from granflow_wf import render, study, validation
+from granflow_wf.geometries import GEOMETRIES
 from granflow_wf.params import DECK_ENGINES
 
 
-validate(config, "../schemas/config.schema.yaml")
+study.validate(config)
 # the runs of the study, plus the MPI check: one state point run on 1 and on 2 ranks
 MPI_CHECK = study.mpi_check(config)
 RUNS = {**study.runs(config), **MPI_CHECK["runs"]}
@@ -23,7 +22,7 @@ ROOT = study.root(config)
 
 wildcard_constraints:
     kind="runs|packings",
-    geometry="[a-z]+",
+    geometry="|".join(GEOMETRIES),
     name="[A-Za-z0-9_.+-]+",
     engine="lammps|liggghts|reference",
 
@@ -31,7 +30,7 @@ wildcard_constraints:
 def template_files(wildcards):
     """The templates a run's deck comes from, its engine's dialect included."""
     p = validation_params(wildcards) if hasattr(wildcards, "engine") else run_params(wildcards)
-    return [os.path.relpath(t) for t in render.template_chain(wildcards.geometry, p.engine)]
+    return [os.path.relpath(t) for t in render.template_chain(type(p), p.engine)]
 
 
 def run_params(wildcards):
@@ -63,24 +62,39 @@ def validation_runs(wildcards):
     return [f"{ROOT}/validation/runs/{wildcards.geometry}/{key}/run.json" for key in VALIDATION[wildcards.geometry]["runs"]]
 
 
-def all_summaries(wildcards=None):
-    """The Couette runs of the paper's figures and tables (not the MPI check's)."""
-    return [f"{ROOT}/runs/{key}/summary.json" for key in RUNS
-            if key.startswith("couette/") and key not in MPI_CHECK["runs"]]
+def analysis_outputs(key):
+    """What a run's analysis writes (its geometry's OUTPUTS), in the run directory."""
+    return [f"{ROOT}/runs/{key}/{name}" for name in GEOMETRIES[key.split("/")[0]].OUTPUTS]
+
+
+def study_runs(geometry):
+    """The keys of a geometry's runs of the study (not the MPI check's)."""
+    return [key for key, p in RUNS.items() if p.geometry == geometry and key not in MPI_CHECK["runs"]]
+
+
+def couette_summaries(wildcards=None):
+    """The Couette runs of the paper's figures and tables, by their summary.json."""
+    return [analysis_outputs(key)[-1] for key in study_runs("couette")]
 
 
 def stickslip_summaries(wildcards=None):
-    return [f"{ROOT}/runs/{key}/stickslip.json" for key in RUNS if key.startswith("stickslip/")]
+    return [analysis_outputs(key)[0] for key in study_runs("stickslip")]
 
 
 def chute_summaries(wildcards=None):
-    return [f"{ROOT}/runs/{key}/chute.json" for key in RUNS if key.startswith("chute/")]
+    return [analysis_outputs(key)[0] for key in study_runs("chute")]
 
 
-def angle_couette_summaries(wildcards=None):
-    """The stress route to theta_r: the Couette runs at the Fig. 4 shear (U = 33.5), both e."""
-    return [f"{ROOT}/runs/{key}/summary.json" for key, p in RUNS.items()
-            if key.startswith("couette/") and key not in MPI_CHECK["runs"] and p.U == 33.5 and p.P_ext == 24]
+def stress_route_summaries(wildcards=None):
+    """The stress route to theta_r: the Couette runs at the Fig. 4 shear and load, every e."""
+    fig4 = RUNS.get(FIGURES.get("fig4"))
+    return [analysis_outputs(key)[-1] for key in study_runs("couette")
+            if fig4 is not None and (RUNS[key].U, RUNS[key].P_ext) == (fig4.U, fig4.P_ext)]
+
+
+def all_analyses():
+    """Every run's analysis, whatever its geometry: a new geometry's runs are analysed too."""
+    return [f for key in RUNS for f in analysis_outputs(key)]
 
 
 def all_tables():
@@ -89,11 +103,11 @@ def all_tables():
 
 def all_figures():
     names = [name for key, name in (("fig4", "fig4"), ("fig1", "fig1ab")) if key in FIGURES]
-    if all_summaries():
+    if couette_summaries():
         names += ["fig2", "fig5", "mu_I"]
     if "fig1c" in FIGURES:
         names.append("fig1c")
-    if chute_summaries():
+    if "chute_profiles" in FIGURES:
         names.append("chute_profiles")
     if "fig3" in FIGURES:
         names.append("fig3")

@@ -1,25 +1,9 @@
 # Stick-slip (Fig. 3): each run's slips, Fig. 3, and the amplitude against U_sp.
 
 
-rule analyze_stickslip:
-    input:
-        done=f"{ROOT}/runs/stickslip/{{name}}/run.json",
-    output:
-        summary=f"{ROOT}/runs/stickslip/{{name}}/stickslip.json",
-        slips=f"{ROOT}/runs/stickslip/{{name}}/slips.csv",
-    params:
-        python=sys.executable,
-    log:
-        f"{ROOT}/logs/analyze/stickslip/{{name}}.log",
-    conda:
-        "../envs/granflow.yaml"
-    shell:
-        "'{params.python}' -m granflow_wf.cli analyze $(dirname {input.done}) > {log} 2>&1"
-
-
 rule fig3:
     input:
-        [f"{ROOT}/runs/{name}/stickslip.json" for name in FIGURES.get("fig3", [])],
+        [analysis_outputs(name)[0] for name in FIGURES.get("fig3", [])],
     output:
         report(f"{ROOT}/figures/fig3.png", caption="../report/fig3.rst", category="2. Stick-slip"),
     log:

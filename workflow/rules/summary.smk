@@ -1,4 +1,4 @@
-# The study against the paper: every number of SPEC.md's table next to ours, with a verdict.
+# The study against the paper: every number the paper reports next to ours, with a verdict.
 
 
 rule summary:
@@ -6,10 +6,11 @@ rule summary:
         tables=rules.stress_curves.output,
         angles=all_tables(),
         collisions=rules.validation_collisions.output.csv,
-        fig4=rules.fig4.input.summary,
-        # beside it: Fig. 4c's smoothed P_xx
-        fig4_profiles=[f.replace("summary.json", "profiles_paper.csv") for f in rules.fig4.input.summary],
-        fig3=[f"{ROOT}/runs/{name}/stickslip.json" for name in FIGURES.get("fig3", [])[:1]],
+        # the runs of the figures, whose state points and walls select the rows compared
+        fig4=[analysis_outputs(FIGURES["fig4"])] if "fig4" in FIGURES else [],
+        fig1=[f"{ROOT}/runs/{name}/run.json" for name in FIGURES.get("fig1", [])],
+        fig1c=[analysis_outputs(name)[0] for name in FIGURES.get("fig1c", [])],
+        fig3=[analysis_outputs(name)[0] for name in FIGURES.get("fig3", [])[:1]],
     output:
         md=report(f"{ROOT}/summary.md", caption="../report/summary.rst", category="0. Summary"),
         csv=f"{ROOT}/summary.csv",
@@ -18,4 +19,4 @@ rule summary:
     run:
         from granflow_wf.analysis import summary
 
-        summary.write(output.md, input.tables[0], input.collisions, input.fig4[0], input.fig3)
+        summary.write(output.md, input.tables, input.collisions, input.fig4, input.fig1, input.fig1c, input.fig3)

@@ -53,10 +53,28 @@ rule validation_report:
         validation.report(params.spec, [os.path.dirname(f) for f in input], output.table)
 
 
-rule validation_collisions:
+rule collision:
+    wildcard_constraints:
+        case="|".join(validation.COLLISIONS),
     input:
         # the collision deck on every engine: a changed template or dialect runs them again
-        templates=[os.path.relpath(t) for e in DECK_ENGINES for t in render.template_chain("collision", e)],
+        templates=[os.path.relpath(t) for e in DECK_ENGINES for t in render.template_chain(GEOMETRIES["collision"], e)],
+    output:
+        f"{ROOT}/validation/runs/collisions/{{case}}/{validation.CONTACTS}",
+    params:
+        python=sys.executable,
+    log:
+        f"{ROOT}/logs/validation/collisions/{{case}}.log",
+    conda:
+        "../envs/granflow.yaml"
+    shell:
+        # each engine in its own run directory beside the contacts
+        "'{params.python}' -m granflow_wf.validation collision {wildcards.case} $(dirname {output}) > {log} 2>&1"
+
+
+rule validation_collisions:
+    input:
+        [f"{ROOT}/validation/runs/collisions/{case}/{validation.CONTACTS}" for case in validation.COLLISIONS],
     output:
         table=f"{ROOT}/validation/collisions.md",
         csv=report(f"{ROOT}/validation/collisions.csv", caption="../report/collisions.rst", category="4. Validation"),
@@ -65,7 +83,7 @@ rule validation_collisions:
     run:
         from granflow_wf import validation
 
-        validation.collisions_report(f"{ROOT}/validation/runs/collisions", output.table)
+        validation.collisions_report(input, output.table)
 
 
 rule mpi_check:

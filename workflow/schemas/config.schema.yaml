@@ -6,6 +6,9 @@ type: object
 required: [profile, profiles]
 additionalProperties: false
 $defs:
+  geometry:
+    description: a geometry's name; granflow_wf.study fills the list from granflow_wf.geometries
+    enum: []
   block:
     description: fixed settings, and sweeps whose product gives the runs
     type: object
@@ -45,7 +48,7 @@ properties:
       properties:
         runs:
           type: object
-          propertyNames: {enum: [couette, stickslip, chute, collision]}
+          propertyNames: {$ref: "#/$defs/geometry"}
           additionalProperties:
             oneOf:
               - {$ref: "#/$defs/block"}
@@ -70,7 +73,20 @@ properties:
               type: array
               minItems: 1
               items: {type: string}
-              description: the steady chute run(s) whose snapshots make Fig. 1c
+              description: the steady chute run(s) whose snapshots make Fig. 1c; its wall is the wall of the chute's theta_r in the summary
+            chute_profiles:
+              type: object
+              description: the fixed-angle chute runs whose profiles the chute_profiles figure shows
+              additionalProperties: false
+              required: [e, d_w, wall_gap, theta]
+              properties:
+                e: {type: number}
+                d_w: {type: number}
+                wall_gap: {type: number, description: "the wall's actual gap (derived wall_gap), d"}
+                theta:
+                  type: array
+                  minItems: 1
+                  items: {type: number}
         mpi_check:
           description: one Couette state point run on each number of MPI ranks, compared as statistics
           type: object

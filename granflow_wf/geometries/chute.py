@@ -1,0 +1,103 @@
+"""The chute of Fig. 1(c): grains on a fixed bottom wall, a free surface, gravity tilted by theta."""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any, ClassVar
+
+import numpy as np
+
+from .. import build, model
+from ..params import ParamError, Walls, _f
+
+#: the surface layer (and the base layer) of the chute's series: the grains within this of the
+#: highest grain (of the wall), two layers
+SURFACE_LAYER = 2.0 * model.D
+
+
+@dataclass(frozen=True)
+class Chute(Walls):
+    """The chute of Fig. 1(c): no top wall, a free surface; the incline set by tilting gravity
+    to the angle theta from -y, so that the grains flow along +x.
+
+    After settling under vertical gravity, the angle is theta for t_hold, then changes linearly
+    to theta_end over t_ramp and stays there until t_run is over. theta = theta_end is a run
+    at a fixed angle; theta < theta_end a slow raise (theta_m); theta > theta_end a lowering
+    from a flowing state (theta_r).
+    """
+
+    geometry: ClassVar[str] = "chute"
+    name_keys: ClassVar[tuple[str, ...]] = ("e", "d_w", "theta", "theta_end")
+    # gravity is vertical until the settling ends, whatever the angles
+    PROTOCOL: ClassVar[dict[str, Any]] = {"theta": 0.0, "theta_end": 0.0, "t_hold": 0.0, "t_ramp": 0.0, "t_run": 0.0}
+    packing_keys: ClassVar[tuple[str, ...]] = ("N",)
+    #: per window: theta, the mean V_x of all grains, of the surface and of the base, the kinetic
+    #: energy per grain, the height of the centre of mass, the grains' stress on the wall
+    SERIES: ClassVar[tuple[str, ...]] = ("chute.dat",)
+    OUTPUTS: ClassVar[tuple[str, ...]] = ("chute.json",)
+
+    theta: float = _f(15.0, "incline angle during the hold", lo=0.0, hi=90.0, hi_open=True, unit="degrees")
+    theta_end: float = _f(15.0, "incline angle at the end of the ramp", lo=0.0, hi=90.0, hi_open=True,
+                          unit="degrees")
+    t_hold: float = _f(0.0, "time at theta before the ramp", lo=0.0, unit="(d/g)^1/2")
+    t_ramp: float = _f(0.0, "duration of the ramp from theta to theta_end", lo=0.0, unit="(d/g)^1/2")
+    t_run: float = _f(100.0, "time after the settling: hold, ramp and what follows (0: settle only)", lo=0.0,
+                      unit="(d/g)^1/2")
+
+    def __post_init__(self):
+        super().__post_init__()
+        if self.t_hold + self.t_ramp > self.t_run:
+            raise ParamError(f"t_hold + t_ramp = {self.t_hold + self.t_ramp:g} is not allowed: the hold and the "
+                             f"ramp must fit in t_run = {self.t_run:g}")
+        if self.t_ramp == 0 and self.theta != self.theta_end:
+            raise ParamError(f"theta = {self.theta:g} and theta_end = {self.theta_end:g} differ, so t_ramp must be > 0")
+
+    @property
+    def protocol(self) -> str:
+        """What the run measures, from the shape of its angle against time:
+
+        - "raise": theta rises to theta_end (the static yield angle theta_m);
+        - "fixed": the angle is fixed, or reached from a flowing start and then held for longer
+          than it took to get there (steady flow, or a stop: theta_r from a bracket of angles);
+        - "lower": theta falls to theta_end and the run ends soon after (theta_r as it goes).
+        """
+        if self.theta == self.theta_end or self.t_run - self.t_hold - self.t_ramp > self.t_hold + self.t_ramp:
+            return "fixed"
+        return "raise" if self.theta_end > self.theta else "lower"
+
+    def configuration(self):
+        return build.cell(self, top=False)
+
+    def species(self) -> dict[int, dict]:
+        return {
+            build.GRAIN: dict(name="grain", d=model.D, m=model.M, motion="free"),
+            build.FIXED_WALL: dict(name="bottom wall", d=self.d_w, m=model.M, motion="fixed"),
+            build.TOP_WALL: dict(name="unused", d=self.d_w, m=model.M, motion="fixed"),
+        }
+
+    def context(self) -> dict[str, Any]:
+        return dict(surface=SURFACE_LAYER)
+
+    @classmethod
+    def analyze(cls, run) -> dict:
+        """theta_m or theta_r of a ramp, or a fixed angle's flow and force balance (``analysis.chute``)."""
+        from ..analysis import chute
+
+        return chute.write(run)
+
+    def derived(self) -> dict[str, Any]:
+        out = super().derived()
+        settle = out["settle_steps"]
+        hold = self.steps(self.t_hold) if self.t_hold > 0 else 0
+        ramp = self.steps(self.t_ramp) if self.t_ramp > 0 else 0
+        # the clock of the angle, in whole steps as the deck reads them (v_t = step dt)
+        out.update(run_steps=self.steps(self.t_run) if self.t_run > 0 else 0, t_tilt0=settle * self.dt, t_ramp0=(settle + hold) * self.dt,
+                   t_ramp1=(settle + hold + ramp) * self.dt,
+                   ramp_rate=(self.theta_end - self.theta) / (ramp * self.dt) if ramp else 0.0)
+        return out
+
+    def angle(self, t):
+        """The incline angle (degrees) at time t, as the deck computes it."""
+        d = self.derived()
+        t = np.asarray(t, float)
+        ramp = self.theta + d["ramp_rate"] * (np.clip(t, d["t_ramp0"], d["t_ramp1"]) - d["t_ramp0"])
+        return np.where(t > d["t_tilt0"], ramp, 0.0)

@@ -1,0 +1,74 @@
+"""The stick-slip cell of Fig. 3: the Couette cell, its top wall pulled along x by a spring."""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any, ClassVar
+
+import numpy as np
+
+from ..params import Cell, ParamError, _f
+
+
+@dataclass(frozen=True)
+class StickSlip(Cell):
+    """The stick-slip cell of Fig. 3: the top wall is pulled along x by a spring of stiffness
+    k_sp whose other end, the stage, starts at the wall's initial position and moves at U_sp
+    once the settling is over. The spring force on the wall is k_sp (x_stage(t) - X_w); the
+    defaults are the paper's Fig. 3."""
+
+    geometry: ClassVar[str] = "stickslip"
+    name_keys: ClassVar[tuple[str, ...]] = ("e", "P_ext", "U_sp")
+    # the spring holds the wall while the packing settles, so k_sp is not protocol
+    PROTOCOL: ClassVar[dict[str, Any]] = {"U_sp": 0.0, "U_pre": 0.0, "t_pre": 0.0, "t_shear": 0.0}
+    packing_keys: ClassVar[tuple[str, ...]] = ("d_w", "N")
+    OUTPUTS: ClassVar[tuple[str, ...]] = ("stickslip.json", "slips.csv")
+
+    e: float = _f(0.82, "coefficient of restitution e = e_n = e_s", lo=0.0, hi=1.0, lo_open=True, hi_open=True)
+    P_ext: float = _f(21.0, "load per unit length on the top wall", lo=0.0, lo_open=True, unit="mg/d")
+    k_sp: float = _f(20.0, "stiffness of the spring between stage and top wall (force per displacement "
+                           "of the whole wall)", lo=0.0, lo_open=True, unit="mg/d")
+    U_sp: float = _f(0.45, "velocity of the stage along x", lo=0.0, unit="(gd)^1/2")
+    U_pre: float = _f(0.0, "velocity of the stage during the pre-shear, before it slows to U_sp", lo=0.0,
+                      unit="(gd)^1/2")
+    t_pre: float = _f(0.0, "duration of the pre-shear at U_pre, at the start of t_shear (0: none)", lo=0.0,
+                      unit="(d/g)^1/2")
+    t_shear: float = _f(200.0, "driving time", lo=0.0, unit="(d/g)^1/2")
+    t_sample: float = _f(0.05, "averaging window of each line of the wall time series", lo=0.0, lo_open=True,
+                         unit="(d/g)^1/2")
+    t_dump: float = _f(5.0, "interval between dumps of the grains", lo=0.0, lo_open=True, unit="(d/g)^1/2")
+
+    def __post_init__(self):
+        super().__post_init__()
+        if self.t_pre >= self.t_shear and self.t_shear > 0:
+            raise ParamError(f"t_pre = {self.t_pre:g} is not allowed: the pre-shear must end before the drive "
+                             f"does, t_pre < t_shear = {self.t_shear:g}")
+
+    def derived(self) -> dict[str, Any]:
+        out = super().derived()
+        # the stage starts when the settling ends and slows to U_sp after the pre-shear, at
+        # whole steps, as the deck's clock (step dt) reads them
+        out["t_stage0"] = out["settle_steps"] * self.dt
+        out["t_stage1"] = (out["settle_steps"] + (self.steps(self.t_pre) if self.t_pre > 0 else 0)) * self.dt
+        return out
+
+    def x_stage(self, t):
+        """The stage's displacement at time t, as the deck computes it."""
+        d = self.derived()
+        t0, t1 = d["t_stage0"], d["t_stage1"]
+        return self.U_pre * (np.clip(t, t0, t1) - t0) + self.U_sp * np.maximum(np.asarray(t) - t1, 0.0)
+
+
+    @classmethod
+    def analyze(cls, run) -> dict:
+        """The slips of the spring-driven wall and their statistics (``analysis.stickslip``)."""
+        from ..analysis import stickslip
+
+        return stickslip.write(run)
+
+    @classmethod
+    def headline(cls, s: dict) -> str:
+        parts = [f"{s['n_slips']} slips in {s['t_analysed']:.1f} (d/g)^1/2", f"f = {s['f_mean']:.3g} ± {s['f_std']:.2g}"]
+        for key in ("period", "force_drop", "slip_distance", "rise", "collapse"):
+            if s[key]["mean"] is not None:
+                parts.append(f"{key} = {s[key]['mean']:.3g} (spread {s[key]['std'] or 0:.2g})")
+        return "; ".join(parts)

@@ -1,0 +1,277 @@
+"""The run directory: the one module that knows its files and reads them back, typed.
+
+A run directory holds what ``render`` writes (the deck, its resume deck, the data file and
+params.json), what an engine writes while it runs (the log, the geometry's time series, the
+dumps, the restart files) and, once it has finished, ``run.json``; then what ``granflow
+analyze`` writes (the geometry's ``OUTPUTS``). Until ``run.json`` exists every engine output is
+partial and never counts as a result.
+
+Usage::
+
+    from granflow_wf.rundir import RunDir
+    run = RunDir("results/runs/quick")
+    run.params          # the typed parameter set (its geometry's class), validated again
+    run.series()        # the geometry's time series as a DataFrame, columns from its header
+    u = run.universe()  # the grain dump as an MDAnalysis Universe (see RunDir.universe)
+"""
+from __future__ import annotations
+
+import hashlib
+import json
+import re
+from functools import cached_property
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from .params import ParamError, Params
+
+#: what render writes
+DECK = "in.lammps"
+#: the same deck, continuing from a restart file (geometries that write restarts)
+RESUME_DECK = "resume.lammps"
+DATA_FILE = "initial.data"
+PARAMS_FILE = "params.json"
+#: what an engine writes
+LOG = "log.lammps"
+DONE = "run.json"
+#: the hash of the deck (and its data file) that the restart files in a run directory belong to
+DECK_HASH = "deck.sha256"
+#: restart files the decks write in turn; a resumed run starts from the newer complete one
+RESTARTS = ("restart.a", "restart.b")
+#: the state a run leaves: every run that shares a settle-only run's packing starts from it
+PACKING_STATE = "final.restart"
+#: the grains (every atom) and every contact, at the same steps
+DUMP = "dump.lammpstrj"
+CONTACTS = "contacts.dump"
+DUMPS = (DUMP, CONTACTS)
+#: the reference DEM's progress lines
+REFERENCE_LOG = "reference.log"
+#: the grain dump's per-atom columns beyond id, type, x, y, z, vx, vy, vz (the deck writes them)
+EXTRA_COLUMNS = ("omegaz", "radius", "mass", "fx", "fy")
+#: the names of the decks' series variables (the series header) in the analysis's words
+SERIES_NAMES = {"TimeStep": "step", "v_t": "t", "v_Xw": "X_w", "v_Vw": "V_w"}
+
+
+class RunDirError(ValueError):
+    """A run directory whose files are missing, malformed or cut short."""
+
+
+#: a time series that is missing, has no header or is cut short
+SeriesError = RunDirError
+
+
+class RunDir:
+    """One run directory. Reading never writes; every reader names the file it could not use."""
+
+    def __init__(self, path: Path | str):
+        self.dir = Path(path)
+
+    @classmethod
+    def of(cls, run: "RunDir | Path | str") -> "RunDir":
+        """``run`` itself if it is a RunDir, else the RunDir of that path."""
+        return run if isinstance(run, RunDir) else cls(run)
+
+    def __repr__(self) -> str:
+        return f"RunDir({str(self.dir)!r})"
+
+    def __truediv__(self, name: str) -> Path:
+        return self.dir / name
+
+    # ---- what render wrote --------------------------------------------------------------
+    @cached_property
+    def record(self) -> dict:
+        """params.json: geometry, name, params, derived, layout, species, versions."""
+        path = self.dir / PARAMS_FILE
+        try:
+            record = json.loads(path.read_text())
+        except FileNotFoundError:
+            raise RunDirError(f"{path}: no params.json here; render the run first (granflow render ...)") from None
+        except (json.JSONDecodeError, UnicodeDecodeError) as err:
+            raise RunDirError(f"{path}: not valid JSON ({err}); render the run again") from None
+        missing = [k for k in ("geometry", "params", "derived", "layout") if not isinstance(record, dict) or k not in record]
+        if missing:
+            raise RunDirError(f"{path}: {', '.join(missing)} missing; render the run again")
+        return record
+
+    @cached_property
+    def geometry(self) -> type[Params]:
+        from .geometries import geometry_class
+
+        return geometry_class(self.record["geometry"])
+
+    @cached_property
+    def params(self) -> Params:
+        """The run's parameters, rebuilt through its geometry's class (and so checked again)."""
+        try:
+            return self.geometry(**self.record["params"])
+        except TypeError as err:
+            raise ParamError(f"{self.dir / PARAMS_FILE}: {err}") from None
+
+    @property
+    def derived(self) -> dict:
+        return self.record["derived"]
+
+    @property
+    def layout(self) -> dict:
+        return self.record["layout"]
+
+    @property
+    def origin(self) -> np.ndarray:
+        """The box's lower corner (xlo, ylo): MDAnalysis's positions are relative to it."""
+        return np.array([self.layout["xlo"], self.layout["ylo"]]) if "xlo" in self.layout else np.zeros(2)
+
+    @property
+    def dialect(self) -> str:
+        """The engine the deck is written for."""
+        return self.record["params"].get("engine", "lammps")
+
+    def deck_hash(self) -> str:
+        """One hash of the decks and the data file: restart files belong to exactly these."""
+        h = hashlib.sha256()
+        for name in (DECK, RESUME_DECK, DATA_FILE):
+            path = self.dir / name
+            h.update(path.read_bytes() if path.exists() else b"")
+        return h.hexdigest()
+
+    # ---- what an engine wrote -----------------------------------------------------------
+    def is_done(self) -> bool:
+        return (self.dir / DONE).exists()
+
+    def result(self) -> dict:
+        """run.json: the engine, steps, timings and where the run started from."""
+        if not self.is_done():
+            raise RunDirError(f"{self.dir}: the run has not finished (no {DONE}): its outputs are partial")
+        return json.loads((self.dir / DONE).read_text())
+
+    def json(self, name: str) -> dict:
+        """An analysis product written as JSON (e.g. a Couette run's summary.json)."""
+        path = self.dir / name
+        if not path.exists():
+            raise RunDirError(f"{path}: not here; analyse the run first (granflow analyze {self.dir})")
+        return json.loads(path.read_text())
+
+    def series(self, name: str | None = None) -> pd.DataFrame:
+        """A time series (default: the geometry's first), its columns named from its header line
+        (``# TimeStep v_t ...``), so that geometries that record more need no other reader. A
+        resumed run appended a second header; every header must name the same columns."""
+        if name is None:
+            if not self.geometry.SERIES:
+                raise RunDirError(f"{self.dir}: the {self.geometry.geometry} geometry writes no time series")
+            name = self.geometry.SERIES[0]
+        return read_series(self.dir / name)
+
+    def contacts(self) -> dict[int, np.ndarray]:
+        """``{step: array of (id1, id2, fn_x, fn_y, ft_x, ft_y)}`` from the contact dump."""
+        return read_contacts(self.dir / CONTACTS)
+
+    def frame_steps(self) -> np.ndarray:
+        """The step of every frame of the grain dump, from its TIMESTEP lines."""
+        return frame_steps(self.dir / DUMP)
+
+    def universe(self):
+        """The grain dump as an MDAnalysis Universe, its topology from the data file.
+
+        - Positions are MDAnalysis's: float32 and relative to the box's lower corner
+          ``run.origin`` = (xlo, ylo) (MDAnalysis's LAMMPS reader shifts them so). Add
+          ``run.origin`` for the deck's frame, in which the bottom wall's centres lie at y = 0.
+        - ``ts.time`` is the simulated time, step × dt in (d/g)^1/2 (MDAnalysis alone would
+          count frames); ``ts.data["step"]`` is the step.
+        - ``u.atoms.masses`` are each species' masses (the data file's density is a placeholder).
+        - velocities are (vx, vy, 0); ``ts.forces`` is (fx, fy, 0), the total force on each atom;
+          ``ts.data["omegaz"]``, ``["radius"]`` and ``["mass"]`` hold the spin, radius and mass.
+
+        ``u.granflow`` is the run's params.json record and ``u.granflow_run`` this RunDir.
+        A dump whose last frame is cut short is refused.
+        """
+        import MDAnalysis as mda
+
+        check_complete(self.dir / DUMP)
+        record = self.record
+        u = mda.Universe(str(self.dir / DATA_FILE), str(self.dir / DUMP), format="LAMMPSDUMP",
+                         atom_style="id type diameter density x y z", additional_columns=list(EXTRA_COLUMNS),
+                         dt=record["params"]["dt"], to_guess=())
+        species = record["species"]
+        u.add_TopologyAttr("masses", [float(species[str(t)]["m"]) for t in u.atoms.types.astype(int)])
+        u.trajectory.add_transformations(_time_and_forces(record["params"]["dt"]))
+        u.granflow = record
+        u.granflow_run = self
+        return u
+
+
+def _time_and_forces(dt: float):
+    """An MDAnalysis on-the-fly transformation: the frame's simulated time and forces."""
+    def transform(ts):
+        ts.data["time"] = ts.data["step"] * dt
+        ts.has_forces = True
+        ts.forces = np.column_stack([ts.data["fx"], ts.data["fy"], np.zeros(ts.n_atoms)])
+        return ts
+    return transform
+
+
+def read_series(path: Path) -> pd.DataFrame:
+    """A time series file: see :meth:`RunDir.series`."""
+    path = Path(path)
+    if not path.exists():
+        raise SeriesError(f"{path}: no time series here; has the run finished?")
+    headers = {line for line in path.read_text().splitlines() if line.startswith("# TimeStep")}
+    if len(headers) != 1:
+        raise SeriesError(f"{path}: expected one column header '# TimeStep ...', found {len(headers)}")
+    names = [SERIES_NAMES.get(c, c.removeprefix("v_")) for c in headers.pop()[2:].split()]
+    frame = pd.read_csv(path, sep=r"\s+", comment="#", names=names)
+    if frame.isna().any().any() or not frame.step.is_monotonic_increasing:
+        raise SeriesError(f"{path}: a line is incomplete or out of order")
+    return frame
+
+
+def read_contacts(path: Path) -> dict[int, np.ndarray]:
+    """The contact dump (a LAMMPS local dump): ``{step: (id1, id2, fn_x, fn_y, ft_x, ft_y)}``,
+    touching contacts only (LAMMPS also lists neighbours within the cutoff that do not touch,
+    with zero force)."""
+    frames: dict[int, np.ndarray] = {}
+    with open(path) as f:
+        while line := f.readline():
+            if not line.startswith("ITEM: TIMESTEP"):
+                raise RunDirError(f"{path}: not a LAMMPS local dump")
+            step = int(f.readline())
+            f.readline()
+            n = int(f.readline())
+            for _ in range(5):  # box bounds and the column header
+                f.readline()
+            rows = [f.readline() for _ in range(n)]
+            if n and (not rows[-1].endswith("\n") or len(rows[-1].split()) != 6):
+                raise RunDirError(f"{path}: the frame at step {step} is cut short ({n} contacts announced); "
+                                  "the dump is truncated or corrupt")
+            a = np.loadtxt(rows, ndmin=2) if n else np.zeros((0, 6))
+            touching = np.any(a[:, 2:] != 0.0, axis=1)
+            frames[step] = a[touching]
+    return frames
+
+
+def frame_steps(path: Path) -> np.ndarray:
+    """The step of every frame of a dump, from its TIMESTEP lines: MDAnalysis would parse every
+    frame to give them, which took 40% of a Couette run's analysis."""
+    with open(path, "rb") as f:
+        return np.array([int(s) for s in re.findall(rb"ITEM: TIMESTEP\n(\d+)\n", f.read())], dtype=int)
+
+
+def check_complete(path: Path, tail: int = 1 << 22) -> None:
+    """Refuse a dump whose last frame is cut short: MDAnalysis reads such a frame without a
+    word, with atoms missing."""
+    if not Path(path).exists():
+        raise RunDirError(f"{path}: no dump here; has the run finished?")
+    with open(path, "rb") as f:
+        f.seek(0, 2)
+        size = f.tell()
+        f.seek(max(0, size - tail))
+        chunk = f.read()
+    start = chunk.rfind(b"ITEM: TIMESTEP\n")
+    lines = chunk[start:].split(b"\n") if start >= 0 else []
+    try:
+        n = int(lines[3])
+        complete = chunk.endswith(b"\n") and len(lines) - 1 == 9 + n and len(lines[-2].split()) == len(lines[8].split()) - 2
+    except (IndexError, ValueError):
+        complete = False
+    if not complete:
+        raise RunDirError(f"{path}: the last frame is cut short; the dump is truncated or corrupt")
