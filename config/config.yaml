@@ -123,6 +123,12 @@ profiles:
           sweep:
             e: [0.92]
             theta_end: [5, 20]
+      # beyond the paper: a vertical channel, the example geometry of docs/extending.md. The flow
+      # is steady after about 15 (d/g)^1/2 (measured), so 40 leave more than 20 to average
+      channel:
+        fixed: {N: 60, L: 10, d_w: 2, H: 12, t_run: 40, t_dump: 0.2, t_restart: 5}
+        sweep:
+          e: [0.92]
     mpi_check:
       fixed: {N: 150, L: 15, d_w: 2, t_settle: 2, t_shear: 3, t_dump: 0.05, t_restart: 1}
       ranks: [1, 2]
