@@ -18,6 +18,17 @@ GRAIN, FIXED_WALL, TOP_WALL = 1, 2, 3
 N_TYPES = 3
 
 
+def species(fixed: tuple[str, float, float], third: tuple[str, float, float, str]) -> dict[int, dict]:
+    """The three atom types: a free grain of diameter d and mass m; the fixed wall grains
+    (name, diameter, mass); the third type (name, diameter, mass, motion: "fixed", or "wall" for
+    a wall that moves as one body)."""
+    return {
+        GRAIN: dict(name="grain", d=model.D, m=model.M, motion="free"),
+        FIXED_WALL: dict(name=fixed[0], d=fixed[1], m=fixed[2], motion="fixed"),
+        TOP_WALL: dict(name=third[0], d=third[1], m=third[2], motion=third[3]),
+    }
+
+
 @dataclass
 class Configuration:
     """Positions and velocities of every atom, and the box (2D, z from -0.5 to 0.5)."""

@@ -13,7 +13,7 @@ import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 from matplotlib.collections import EllipseCollection  # noqa: E402
 
-from . import atomic, paper  # noqa: E402
+from . import atomic, build, paper  # noqa: E402
 from .rundir import RunDir  # noqa: E402
 from .analysis.couette import snapshot  # noqa: E402
 from .analysis.rheology import mu_of_I  # noqa: E402
@@ -99,7 +99,7 @@ def snapshots(frames: list[dict], path: Path) -> None:
     axes = np.atleast_1d(axes)
     for ax, f, letter in zip(axes, frames, "abcdefgh"):
         grain = f["type"] == 1
-        for mask, colors in ((~grain, np.where(f["type"][~grain] == 2, "0.55", "0.25")),):
+        for mask, colors in ((~grain, np.where(f["type"][~grain] == build.FIXED_WALL, "0.55", "0.25")),):
             ax.add_collection(EllipseCollection(f["d"][mask], f["d"][mask], 0, units="xy", offsets=f["xy"][mask],
                                                 transOffset=ax.transData, facecolors=colors, edgecolors="none"))
         coll = EllipseCollection(f["d"][grain], f["d"][grain], 0, units="xy", offsets=f["xy"][grain],
@@ -140,13 +140,15 @@ def fig2(tables_dir: Path, path: Path) -> None:
     t = pd.read_csv(Path(tables_dir) / "stress_vs_U.csv")
     summary = json.loads((Path(tables_dir) / "rheology.json").read_text())
     fig, ax = plt.subplots(figsize=(7, 5))
-    for k, ((e, P), c) in enumerate(t[t.d_w == 2].groupby(["e", "P_ext"])):
+    walls, loads = sorted(t.d_w.unique()), sorted(t.P_ext.unique())
+    markers = dict(zip(sorted(t.e.unique()), "osD^v"))
+    for k, ((e, P, d_w), c) in enumerate(t.groupby(["e", "P_ext", "d_w"])):
         c = c.sort_values("U")
-        marker = "o" if e == 0.92 else "s"
-        ax.errorbar(c.U, c.Pxy_top, yerr=c.Pxy_top_err, marker=marker, ms=5, capsize=2, lw=1, color=f"C{k}",
-                    mfc="white" if P != 24 else f"C{k}", label=rf"e = {e:g}, $P_{{ext}}$ = {P:g} mg/d")
+        wall = rf", $d_w/d$ = {d_w:g}" if len(walls) > 1 else ""
+        ax.errorbar(c.U, c.Pxy_top, yerr=c.Pxy_top_err, marker=markers[e], ms=5, capsize=2, lw=1, color=f"C{k}",
+                    mfc=f"C{k}" if P == loads[-1] else "white", label=rf"e = {e:g}, $P_{{ext}}$ = {P:g} mg/d{wall}")
         for s in summary["curves"]:
-            if s["e"] == e and s["P_ext"] == P:
+            if (s["e"], s["P_ext"], s["d_w"]) == (e, P, d_w):
                 u = np.linspace(s["U_lo"], s["U_hi"], 30)
                 ax.plot(u, s["plateau"] * (u / s["U_lo"]) ** 2, color=f"C{k}", ls=":", lw=0.8)
     ax.plot([], [], color="0.4", ls=":", lw=0.8, label=r"$\propto U^2$ from the plateau at the upper half's lowest U (no dilation)")
@@ -156,14 +158,16 @@ def fig2(tables_dir: Path, path: Path) -> None:
     top = t.Pxy_top.max() + t.Pxy_top_err.max()
     ax.set_ylim(0, 1.4 * top)
     ax.legend(fontsize=8, loc="upper left")
-    ax.set_title(r"Fig. 2: shear stress against U, $d_w/d$ = 2, 750 grains (constant-U ensemble)", fontsize=9)
+    grains = ", ".join(f"{n:g}" for n in sorted(t.N.unique()))
+    ax.set_title(rf"Fig. 2: shear stress against U, $d_w/d$ = {', '.join(f'{w:g}' for w in walls)}, {grains} grains "
+                 "(constant-U ensemble)", fontsize=9)
     fig.tight_layout()
     atomic.savefig(fig, path, dpi=130)
     plt.close(fig)
 
 
 def fig5(tables_dir: Path, path: Path) -> None:
-    """Fig. 5: P_xy against the local shear rate at fixed local P_yy, e = 0.92, with the static
+    """Fig. 5: P_xy against the local shear rate at fixed local P_yy, e = paper.FIG5_E, with the static
     yield P_xy = P_yy tan(theta_m) at gamma_dot = 0 (theta_m the paper's 32 degrees until our
     chute measures it)."""
     t = pd.read_csv(Path(tables_dir) / "flow_curves.csv")
@@ -180,7 +184,7 @@ def fig5(tables_dir: Path, path: Path) -> None:
     ax.set_xlim(-0.1, None)
     ax.set_ylim(0, None)
     ax.legend(fontsize=8)
-    ax.set_title("Fig. 5: flow curves at fixed local normal stress, e = 0.92", fontsize=9)
+    ax.set_title(f"Fig. 5: flow curves at fixed local normal stress, e = {paper.FIG5_E:g}", fontsize=9)
     fig.tight_layout()
     atomic.savefig(fig, path, dpi=130)
     plt.close(fig)

@@ -22,5 +22,6 @@ FLOWING_LAYERS = (6, 12)
 #: the restitution the paper quotes for each of its gamma_n, (g/d)^1/2 (two digits)
 RESTITUTION = {33.5: 0.92, 80.5: 0.82}
 RESTITUTION_ERR = 0.005
-#: the local normal stresses of the flow curves of Fig. 5, mg/d
+#: the local normal stresses of the flow curves of Fig. 5, mg/d, and their restitution
 FIG5_P_YY = (31.0, 26.0, 16.0)
+FIG5_E = 0.92

@@ -384,12 +384,8 @@ class Cell(Walls):
         return build.cell(self, top=True)
 
     def species(self) -> dict[int, dict]:
-        return {
-            build.GRAIN: dict(name="grain", d=model.D, m=model.M, motion="free"),
-            # a fixed wall grain never moves, so its mass only enters LAMMPS's m_eff (compensated)
-            build.FIXED_WALL: dict(name="bottom wall", d=self.d_w, m=model.M, motion="fixed"),
-            build.TOP_WALL: dict(name="top wall", d=self.d_w, m=self.m_wall_grain, motion="wall"),
-        }
+        # a fixed wall grain never moves, so its mass only enters LAMMPS's m_eff (compensated)
+        return build.species(("bottom wall", self.d_w, model.M), ("top wall", self.d_w, self.m_wall_grain, "wall"))
 
     def derived(self) -> dict[str, Any]:
         out = super().derived()

@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from . import atomic, engine, figures, model, render
+from . import atomic, engine, figures, model, paper, render
 from .analysis import collision, stats, wall
 from .analysis.profiles import PlanarProfiles, inside_packing
 from .geometries.collision import Collision
@@ -203,7 +203,7 @@ def _collision_cases() -> dict[str, dict]:
     out = {}
     for target, cases in (("grain", GRAIN_CASES), ("wall", WALL_CASES)):
         for case, settings in cases.items():
-            for e in (0.92, 0.82):
+            for e in paper.RESTITUTION.values():
                 for label, f in COLLISION_STEPS.items():
                     key = "_".join([target, re.sub(r"[^a-z]+", "-", case).strip("-"), f"e{e:g}", f"dt{f}"])
                     out[key] = dict(target=target, case=case, e=e, dt=label,

@@ -9,6 +9,7 @@ import pytest
 from conftest import MD_ENGINES, run_on_engine
 from granflow_wf import cli, geometries
 from granflow_wf.analysis import stats
+from granflow_wf.analysis.profiles import inside_packing
 from granflow_wf.rundir import RunDir
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -38,7 +39,7 @@ def test_the_flow_is_fastest_in_the_middle(flow):
 
     p, run = flow
     t = pd.read_csv(run / "channel_profiles.csv")
-    t = t[t.nu > 0.3].reset_index(drop=True)
+    t = t[inside_packing(t.nu)].reset_index(drop=True)
     peak = t.V_x.idxmax()
     assert abs(t.y[peak] - p.H / 2) < p.H / 4  # in the middle half
     for edge in (0, len(t) - 1):  # and faster than at either edge of the packing, beyond errors
@@ -46,8 +47,9 @@ def test_the_flow_is_fastest_in_the_middle(flow):
 
 
 def test_the_channel_lives_in_its_own_template_module_and_config():
-    # the channel was added as a user adds a geometry: no other file of the project names it
+    # the channel was added as a user adds a geometry: no other file of the project names it,
+    # but for the docs that describe it
     found = subprocess.run(["git", "grep", "-liw", "channel"], cwd=ROOT, capture_output=True, text=True).stdout.split()
     allowed = {"templates/channel.lmp.j2", "granflow_wf/geometries/channel.py", "config/config.yaml",
-               "tests/test_channel.py"}
-    assert {f for f in found if not f.startswith("docs/")} <= allowed
+               "tests/test_channel.py", "README.md"}
+    assert found and {f for f in found if not f.startswith("docs/")} <= allowed

@@ -13,7 +13,7 @@ from conftest import MD_ENGINES
 
 from granflow_wf import build, engine, geometries, model, render
 from granflow_wf.analysis import stats, wall
-from granflow_wf.analysis.profiles import PlanarProfiles
+from granflow_wf.analysis.profiles import PlanarProfiles, inside_packing
 from granflow_wf.rundir import RunDir
 
 CELL = dict(N=150, L=15, U=5, t_settle=5, t_shear=20, t_dump=0.1)
@@ -46,7 +46,7 @@ def _bound(profile_err, wall_err):
 
 
 def _inside(prof):
-    return prof.nu > 0.3  # bins inside the packing
+    return inside_packing(prof.nu)
 
 
 def test_shear_stress_profile_equals_wall_traction(steady):

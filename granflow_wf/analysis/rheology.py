@@ -145,11 +145,10 @@ def write_tables(run_dirs: list[Path], out_dir: Path) -> dict:
     table = stress_vs_U(run_dirs)
     atomic.to_csv(table, out_dir / "stress_vs_U.csv")
     summary = {"curves": []}
-    for (e, P), curve in table[table.d_w == 2].groupby(["e", "P_ext"]):
+    for (e, P, d_w), curve in table.groupby(["e", "P_ext", "d_w"]):
         if curve.U.nunique() >= 4:
-            summary["curves"].append(dict(e=e, P_ext=P, n_U=int(curve.U.nunique()), **flatness(curve)))
-    e092 = [d for d in run_dirs if _load(d)[0]["e"] == 0.92]
-    flow = flow_curves(e092)
+            summary["curves"].append(dict(e=e, P_ext=P, d_w=d_w, n_U=int(curve.U.nunique()), **flatness(curve)))
+    flow = flow_curves([d for d in run_dirs if _load(d)[0]["e"] == paper.FIG5_E])
     atomic.to_csv(flow, out_dir / "flow_curves.csv")
     # the lowest shear rate at which each flow curve still flows: its gamma_c, read off the points
     summary["flow_curve_gamma_c"] = []

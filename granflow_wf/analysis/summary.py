@@ -102,7 +102,7 @@ def _couette(fig4: RunDir, fig1_U: list[float], stress: pd.DataFrame, rheology: 
         rows.append(statement(f"dilatancy: h grows with U, Figs. 1(a, b) (e = {e:g}, P_ext = {P:g})",
                               "increases rapidly with U", f"h({u_hi:g}) − h({u_lo:g}) = {rise:+.2f} ± {err:.2f} d "
                               f"(h({u_lo:g}) = {c.h[u_lo]:.2f} d)", rise > 3 * err, f"h({u_hi:g}) − h({u_lo:g}) > 3σ"))
-    for c in rheology["curves"]:
+    for c in (c for c in rheology["curves"] if c["d_w"] == p4.d_w):
         where = f"e = {c['e']:g}, P_ext = {c['P_ext']:g}"
         change, change_err = c["relative_change"], c["relative_change_err"]
         rows.append(statement(f"Fig. 2: P_xy flat at large U ({where})", "flat (no γ̇² growth)",

@@ -58,11 +58,7 @@ class Channel(Walls):
         return c
 
     def species(self) -> dict[int, dict]:
-        return {
-            build.GRAIN: dict(name="grain", d=model.D, m=model.M, motion="free"),
-            build.FIXED_WALL: dict(name="bottom wall", d=self.d_w, m=model.M, motion="fixed"),
-            build.TOP_WALL: dict(name="top wall", d=self.d_w, m=model.M, motion="fixed"),
-        }
+        return build.species(("bottom wall", self.d_w, model.M), ("top wall", self.d_w, model.M, "fixed"))
 
     def derived(self) -> dict[str, Any]:
         out = super().derived()

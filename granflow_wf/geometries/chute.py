@@ -68,11 +68,7 @@ class Chute(Walls):
         return build.cell(self, top=False)
 
     def species(self) -> dict[int, dict]:
-        return {
-            build.GRAIN: dict(name="grain", d=model.D, m=model.M, motion="free"),
-            build.FIXED_WALL: dict(name="bottom wall", d=self.d_w, m=model.M, motion="fixed"),
-            build.TOP_WALL: dict(name="unused", d=self.d_w, m=model.M, motion="fixed"),
-        }
+        return build.species(("bottom wall", self.d_w, model.M), ("unused", self.d_w, model.M, "fixed"))
 
     def context(self) -> dict[str, Any]:
         return dict(surface=SURFACE_LAYER)

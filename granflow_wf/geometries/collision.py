@@ -69,11 +69,7 @@ class Collision(Params):
         )
 
     def species(self) -> dict[int, dict]:
-        return {
-            build.GRAIN: dict(name="grain", d=model.D, m=model.M, motion="free"),
-            build.FIXED_WALL: dict(name="wall target", d=self.d_w, m=self.m_w, motion="fixed"),
-            build.TOP_WALL: dict(name="unused", d=model.D, m=model.M, motion="fixed"),
-        }
+        return build.species(("wall target", self.d_w, self.m_w), ("unused", model.D, model.M, "fixed"))
 
     def derived(self) -> dict[str, Any]:
         out = super().derived()
