@@ -10,8 +10,11 @@ profiles:
   paper:
     runs:
       couette:
-        # Figs. 1 and 4: 100 (d/g)^1/2 of shear, of which 77-92 are steady (the paper averages 72)
+        # Figs. 1 and 4: 100 (d/g)^1/2 of shear, of which 77-92 are steady (the paper averages 72).
+        # Four independent realisations: the spread of gamma_c across them is 2 to 5 times its
+        # block error in one run (measured), so its error comes from their spread
         - fixed: {N: 750, L: 30, d_w: 2, t_settle: 20, t_shear: 100, t_dump: 0.5}
+          realisations: 4
           sweep:
             e: [0.92]
             P_ext: [24]
@@ -106,6 +109,7 @@ profiles:
     runs:
       couette:
         fixed: {N: 150, L: 15, d_w: 2, t_settle: 2, t_shear: 3, t_dump: 0.05, t_restart: 1}
+        realisations: 2
         sweep:
           e: [0.92]
           P_ext: [24]

@@ -23,6 +23,13 @@ ENGINE_STYLE = {"lammps": dict(color="C0", marker="o", label="LAMMPS (velocity V
                 "reference": dict(color="C3", marker="s", label="reference DEM (Gear)")}
 
 
+def _save(fig, path: Path, data: pd.DataFrame, **kwargs) -> None:
+    """The figure, and the data it draws as a CSV beside it (the same name, .csv)."""
+    atomic.savefig(fig, path, **kwargs)
+    atomic.to_csv(data, Path(path).with_suffix(".csv"))
+    plt.close(fig)
+
+
 def validation_profiles(profiles: dict[str, dict], path: Path, title: str) -> None:
     """V_x(y) and nu(y) of every engine overlaid, with their error bars."""
     fig, (ax_v, ax_n) = plt.subplots(1, 2, figsize=(9, 5), sharey=True)
@@ -40,8 +47,9 @@ def validation_profiles(profiles: dict[str, dict], path: Path, title: str) -> No
     ax_v.set_ylim(-1, top + 1)
     fig.suptitle(textwrap.fill(title, 110), fontsize=8)
     fig.tight_layout()
-    atomic.savefig(fig, path, dpi=120)
-    plt.close(fig)
+    data = pd.concat([pd.DataFrame(dict(engine=engine, y=prof["y"][0], V_x=prof["V_x"][0], V_x_err=prof["V_x"][1],
+                                        nu=prof["nu"][0], nu_err=prof["nu"][1])) for engine, prof in profiles.items()])
+    _save(fig, path, data, dpi=120)
 
 
 def fig4(table, paper, summary: dict, path: Path, title: str) -> None:
@@ -82,21 +90,31 @@ def fig4(table, paper, summary: dict, path: Path, title: str) -> None:
     ax.set_xlabel(r"$y$ [$d$] (bottom wall at 0)")
     ax.legend(fontsize=7, ncol=2, loc="upper right")
     ax.set_xlim(-0.5, y_max)
-    ax.set_ylim(0, None)
+    # the exact P_xx spikes at every crystal row (to several times the smoothed values): the axis
+    # follows the smoothed profiles, so that P_yy and P_xy keep their shape, and the spikes are cut
+    smooth_top = np.nanmax([paper[f"P_{c}"].max() for c in ("xx", "yy", "xy")])
+    exact_top = np.nanmax([table[f"P_{c}"].max() for c in ("yy", "xy")])
+    ax.set_ylim(0, 1.3 * max(smooth_top, exact_top))
+    if table.P_xx.max() > 1.3 * max(smooth_top, exact_top):
+        ax.text(0.02, 0.95, f"exact $P_{{xx}}$ cut at the top (it reaches {table.P_xx.max():.0f})",
+                transform=ax.transAxes, fontsize=7, va="top")
     for a, letter in zip(axes, "abc"):
         a.text(-0.1, 1.0, f"({letter})", transform=a.transAxes, fontsize=10, va="top")
     fig.suptitle(textwrap.fill(title, 90), fontsize=9)
     fig.tight_layout()
-    atomic.savefig(fig, path, dpi=130)
-    plt.close(fig)
+    smoothed = paper.rename(columns={c: f"{c}_paper_bins" for c in paper.columns if c != "y"})
+    data = pd.merge_asof(table.sort_values("y"), smoothed.sort_values("y"), on="y", direction="nearest")
+    _save(fig, path, data, dpi=130)
 
 
 def snapshots(frames: list[dict], path: Path) -> None:
     """Figs. 1a/b: instantaneous configurations, disks to scale; the walls grey, the grains
     coloured by V_x/U. Same scale for every panel, so that the dilation shows."""
     height = max(f["xy"][:, 1].max() + f["d"].max() for f in frames)
-    fig, axes = plt.subplots(1, len(frames), figsize=(4.2 * len(frames), 4.2 * height / frames[0]["L"] + 1.0))
-    axes = np.atleast_1d(axes)
+    width = 3.6
+    fig, axes = plt.subplots(1, len(frames), figsize=(width * len(frames) + 1.2, width * height / frames[0]["L"] + 0.9),
+                             squeeze=False)
+    axes = axes[0]
     for ax, f, letter in zip(axes, frames, "abcdefgh"):
         grain = f["type"] == 1
         for mask, colors in ((~grain, np.where(f["type"][~grain] == build.FIXED_WALL, "0.55", "0.25")),):
@@ -112,9 +130,10 @@ def snapshots(frames: list[dict], path: Path) -> None:
         ax.set_aspect("equal")
         ax.set_xticks([])
         ax.set_title(textwrap.fill(f"({letter}) {f['title']}", 50), fontsize=9)
-    fig.colorbar(coll, ax=axes.tolist(), label=r"$v_x / U$ (chute: $v_x / v_{max}$)", shrink=0.6)
-    atomic.savefig(fig, path, dpi=130)
-    plt.close(fig)
+    fig.colorbar(coll, ax=axes.tolist(), label=frames[0]["vlabel"], shrink=0.6)
+    data = pd.concat([pd.DataFrame(dict(panel=k, type=f["type"], x=f["xy"][:, 0], y=f["xy"][:, 1], d=f["d"], vx=f["vx"],
+                                        colour=f["vx"] / f["vscale"])) for k, f in enumerate(frames)])
+    _save(fig, path, data, dpi=130, bbox_inches="tight")
 
 
 def fig4_from_run(run_dir: Path, path: Path) -> None:
@@ -140,6 +159,7 @@ def fig2(tables_dir: Path, path: Path) -> None:
     t = pd.read_csv(Path(tables_dir) / "stress_vs_U.csv")
     summary = json.loads((Path(tables_dir) / "rheology.json").read_text())
     fig, ax = plt.subplots(figsize=(7, 5))
+    top = t.Pxy_top.max() + t.Pxy_top_err.max()
     walls, loads = sorted(t.d_w.unique()), sorted(t.P_ext.unique())
     markers = dict(zip(sorted(t.e.unique()), "osD^v"))
     for k, ((e, P, d_w), c) in enumerate(t.groupby(["e", "P_ext", "d_w"])):
@@ -149,21 +169,20 @@ def fig2(tables_dir: Path, path: Path) -> None:
                     mfc=f"C{k}" if P == loads[-1] else "white", label=rf"e = {e:g}, $P_{{ext}}$ = {P:g} mg/d{wall}")
         for s in summary["curves"]:
             if (s["e"], s["P_ext"], s["d_w"]) == (e, P, d_w):
-                u = np.linspace(s["U_lo"], s["U_hi"], 30)
+                # the U^2 guide, up to where it leaves the axes
+                u = np.linspace(s["U_lo"], min(s["U_hi"], s["U_lo"] * np.sqrt(1.4 * top / s["plateau"])), 30)
                 ax.plot(u, s["plateau"] * (u / s["U_lo"]) ** 2, color=f"C{k}", ls=":", lw=0.8)
     ax.plot([], [], color="0.4", ls=":", lw=0.8, label=r"$\propto U^2$ from the plateau at the upper half's lowest U (no dilation)")
     ax.set_xscale("log")
     ax.set_xlabel(r"$U$ [$(gd)^{1/2}$]")
     ax.set_ylabel(r"$P_{xy}$ on the top wall [$mg/d$]")
-    top = t.Pxy_top.max() + t.Pxy_top_err.max()
     ax.set_ylim(0, 1.4 * top)
     ax.legend(fontsize=8, loc="upper left")
     grains = ", ".join(f"{n:g}" for n in sorted(t.N.unique()))
     ax.set_title(rf"Fig. 2: shear stress against U, $d_w/d$ = {', '.join(f'{w:g}' for w in walls)}, {grains} grains "
                  "(constant-U ensemble)", fontsize=9)
     fig.tight_layout()
-    atomic.savefig(fig, path, dpi=130)
-    plt.close(fig)
+    _save(fig, path, t[["e", "P_ext", "d_w", "U", "Pxy_top", "Pxy_top_err", "n_realisations", "error_kind"]], dpi=130)
 
 
 def fig5(tables_dir: Path, path: Path) -> None:
@@ -174,8 +193,11 @@ def fig5(tables_dir: Path, path: Path) -> None:
     fig, ax = plt.subplots(figsize=(7, 5))
     for k, target in enumerate(paper.FIG5_P_YY):
         c = t[t.P_yy_target == target].sort_values("gamma_dot")
-        ax.errorbar(c.gamma_dot, c.P_xy, yerr=c.P_xy_err, xerr=c.gamma_dot_spread, fmt="o", ms=4, capsize=2,
-                    color=f"C{k}", label=rf"$P_{{yy}}$ = {target:g} ± 1 mg/d")
+        # the horizontal bars are the spread of gamma_dot over the band's bins, not an error: thin
+        ax.errorbar(c.gamma_dot, c.P_xy, xerr=c.gamma_dot_spread, fmt="none", elinewidth=0.6, alpha=0.35,
+                    color=f"C{k}")
+        ax.errorbar(c.gamma_dot, c.P_xy, yerr=c.P_xy_err, fmt="o", ms=4, capsize=2, color=f"C{k}",
+                    label=rf"$P_{{yy}}$ = {target:g} ± 1 mg/d")
         ax.plot([0], [target * np.tan(np.radians(paper.THETA_M))], marker="*", ms=12, color=f"C{k}", ls="none")
     ax.plot([], [], marker="*", ms=10, color="0.4", ls="none",
             label=rf"static yield $P_{{yy}}\tan\theta_m$, $\theta_m$ = {paper.THETA_M:g}° (the paper's)")
@@ -184,10 +206,10 @@ def fig5(tables_dir: Path, path: Path) -> None:
     ax.set_xlim(-0.1, None)
     ax.set_ylim(0, None)
     ax.legend(fontsize=8)
-    ax.set_title(f"Fig. 5: flow curves at fixed local normal stress, e = {paper.FIG5_E:g}", fontsize=9)
+    ax.set_title(f"Fig. 5: flow curves at fixed local normal stress, e = {paper.FIG5_E:g} (light horizontal bars: "
+                 "the spread of the local shear rate over the band)", fontsize=8)
     fig.tight_layout()
-    atomic.savefig(fig, path, dpi=130)
-    plt.close(fig)
+    _save(fig, path, t, dpi=130)
 
 
 def fig_mu_I(tables_dir: Path, path: Path) -> None:
@@ -211,8 +233,7 @@ def fig_mu_I(tables_dir: Path, path: Path) -> None:
     ax.legend(fontsize=7)
     ax.set_title(r"Beyond the paper: $\mu(I)$ from the local profiles of every Couette run", fontsize=9)
     fig.tight_layout()
-    atomic.savefig(fig, path, dpi=130)
-    plt.close(fig)
+    _save(fig, path, pts, dpi=130)
 
 
 def stress_figures(tables_dir: Path, fig2_path: Path, fig5_path: Path, mu_i_path: Path) -> None:
@@ -260,8 +281,7 @@ def fig3(run_dir: Path, path: Path, contrast: Path | None = None, window: float 
         f"force drop {pm('force_drop')} mg/d, slip {pm('slip_distance', '.1f')} d, rise {pm('rise', '.3f')} d, "
         f"collapse {pm('collapse', '.3f')} d (mean ± spread)", 100), fontsize=8)
     fig.tight_layout()
-    atomic.savefig(fig, path, dpi=130)
-    plt.close(fig)
+    _save(fig, path, s[["t", "f", "X_w", "x_stage", "h"]], dpi=130)
 
 
 def _protocol(run_dir: Path) -> str:
@@ -293,8 +313,7 @@ def stickslip_transition(table: pd.DataFrame, path: Path) -> None:
     ax_s.legend(fontsize=8)
     fig.suptitle("Stick-slip against the stage velocity (error bars: spread over the falls of f)", fontsize=9)
     fig.tight_layout()
-    atomic.savefig(fig, path, dpi=130)
-    plt.close(fig)
+    _save(fig, path, table, dpi=130)
 
 
 def chute_profiles(run_dirs: list[Path], path: Path, e: float, d_w: float, wall_gap: float, theta: list[float]) -> None:
@@ -333,5 +352,5 @@ def chute_profiles(run_dirs: list[Path], path: Path, e: float, d_w: float, wall_
     fig.suptitle(f"Chute flow at fixed angles, e = {e:g}, d_w = {d_w:g} wall (gaps {wall_gap:g} d): profiles over the second half of "
                  "each run; the exact stress profiles against the force balance P_xy/P_yy = tan(theta)", fontsize=9)
     fig.tight_layout()
-    atomic.savefig(fig, path, dpi=130)
-    plt.close(fig)
+    data = pd.concat([t.assign(theta=st["theta"]) for st, t in steady]) if steady else pd.DataFrame()
+    _save(fig, path, data, dpi=130)

@@ -76,14 +76,27 @@ def _expand(config: dict):
                 raise ParamError(f"config profile {profile!r}, {geometry}: {', '.join(both)} is both fixed and swept; "
                                  "give it in one of the two")
             keys = tuple(sweep)
+            realisations = int(g.get("realisations", 1))
+            if realisations > 1 and ("seed" in sweep):
+                raise ParamError(f"config profile {profile!r}, {geometry}: realisations and a sweep of seed both "
+                                 "choose the seeds; give one of the two")
             for combo in itertools.product(*(sweep[k] for k in keys)):
-                p = _parse(cls, {**fixed, **dict(zip(keys, combo))}, f"profile {profile!r}, {geometry}")
-                key = f"{geometry}/{p.name(extra=keys)}"
-                if key in seen:
-                    raise ParamError(f"config profile {profile!r}, {geometry}: two runs are both named {key}; "
-                                     "sweep the key that tells them apart, so that it joins the name")
-                seen.add(key)
-                yield key, p, g
+                base = _parse(cls, {**fixed, **dict(zip(keys, combo))}, f"profile {profile!r}, {geometry}")
+                for p in realisations_of(base, realisations):
+                    # the first realisation keeps the block's seed and its name; the others add theirs
+                    extra = keys + (("seed",) if p.seed != base.seed else ())
+                    key = f"{geometry}/{p.name(extra=extra)}"
+                    if key in seen:
+                        raise ParamError(f"config profile {profile!r}, {geometry}: two runs are both named {key}; "
+                                         "sweep the key that tells them apart, so that it joins the name")
+                    seen.add(key)
+                    yield key, p, g
+
+
+def realisations_of(p: Params, n: int) -> list[Params]:
+    """``n`` independent realisations of a state point: the seeds p.seed, p.seed + 1, ...; each
+    starts from its own initial velocities and so, through its own settling, its own packing."""
+    return [p.replace(seed=p.seed + k) for k in range(n)]
 
 
 def runs(config: dict) -> dict[str, Params]:

@@ -17,11 +17,18 @@ def test_flatness_measures_a_known_slope_and_the_drop():
     assert f["drop_ratio"] == pytest.approx(2.0 / np.mean(p[5:]), rel=1e-6)
 
 
-def test_mu_of_I_fit_recovers_its_parameters():
+def test_mu_of_I_fit_recovers_its_parameters_with_errors_from_the_runs():
+    # 20 runs of 10 bins each; each run carries an offset of its own (its bins share a
+    # trajectory), so the bins are not independent: the fit's covariance over the bins is too
+    # small, and the bootstrap over the runs is not
     rng = np.random.default_rng(1)
+    runs = np.repeat(np.arange(20), 10)
     i = np.logspace(-3, 0, 200)
-    err = np.full(len(i), 0.01)
-    mu = rheology.mu_of_I(i, 0.26, 0.65, 0.28) + rng.normal(0, 0.01, len(i))
-    fit = rheology.fit_mu_of_I(pd.DataFrame(dict(I=i, mu=mu, mu_err=err)))
+    rng.shuffle(i)
+    offset = rng.normal(0, 0.02, 20)[runs]
+    mu = rheology.mu_of_I(i, 0.26, 0.65, 0.28) + offset + rng.normal(0, 0.005, len(i))
+    fit = rheology.fit_mu_of_I(pd.DataFrame(dict(I=i, mu=mu, mu_err=np.full(len(i), 0.005), run=runs)))
+    assert fit["n_runs"] == 20 and fit["n_resamples"] > 150
+    assert fit["mu_s_err"] > 2 * fit["mu_s_err_fit"]
     for key, true in (("mu_s", 0.26), ("mu_2", 0.65), ("I_0", 0.28)):
         assert abs(fit[key] - true) < 3 * fit[f"{key}_err"], key

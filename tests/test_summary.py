@@ -5,22 +5,47 @@ from granflow_wf import paper
 from granflow_wf.analysis import summary
 
 
-def test_a_number_agrees_within_the_larger_uncertainty_and_not_beyond():
-    assert summary.compare("g", 1.68, 0.01, paper.GAMMA_C, paper.GAMMA_C_ERR).verdict == summary.AGREES
-    assert summary.compare("g", 1.60, 0.12, paper.GAMMA_C, paper.GAMMA_C_ERR).verdict == summary.AGREES
-    row = summary.compare("g", 1.39, 0.09, paper.GAMMA_C, paper.GAMMA_C_ERR)
-    assert row.verdict == summary.DISAGREES and "3.0 σ" in row.test
-    assert summary.compare("g", math.nan, 0.1, 1.7, 0.05).verdict == summary.MISSING
+def test_a_synthetic_offset_of_one_sigma_agrees_and_of_three_does_not():
+    # ours and the paper's errors combine in quadrature: sigma_c = hypot(0.3, 0.4) = 0.5
+    ref, ref_err, err = 10.0, 0.4, 0.3
+    for offset, verdicts in ((0.5, {summary.AGREES}), (1.5, {summary.TENSION, summary.DISAGREES}),
+                             (1.6, {summary.DISAGREES}), (1.2, {summary.TENSION})):
+        row = summary.compare("x", ref + offset, err, ref, ref_err)
+        assert row.verdict in verdicts, (offset, row)
+        assert math.isclose(row.z, offset / 0.5)
+    assert summary.compare("x", math.nan, 0.1, 1.7, 0.05).verdict == summary.MISSING
 
 
-def test_the_markdown_counts_verdicts_and_keeps_its_table_whole():
+def test_a_failed_precondition_makes_a_row_not_comparable_but_keeps_its_number():
+    row = summary.compare("x", 10.0, 0.1, 10.0, 0.1, preconditions=[("bottom wall holds", True), ("top wall grips", False)])
+    assert row.verdict == summary.NOT_COMPARABLE and row.z == 0.0
+    assert "bottom wall holds ✓" in row.preconditions and "top wall grips ✗" in row.preconditions
+
+
+def test_a_claim_is_an_interval_test():
+    # inside the region with its 90% interval: agrees; entirely outside: disagrees; across: tension
+    assert summary.interval("f", "flat", 0.1, 0.1, -0.5, 0.5).verdict == summary.AGREES
+    assert summary.interval("f", "flat", 0.45, 0.1, -0.5, 0.5).verdict == summary.TENSION
+    assert summary.interval("f", "flat", 2.0, 0.1, -0.5, 0.5).verdict == summary.DISAGREES
+    # few realisations widen the interval (Student's t)
+    assert summary.interval("f", "flat", 0.3, 0.1, -0.5, 0.5).verdict == summary.AGREES
+    assert summary.interval("f", "flat", 0.3, 0.1, -0.5, 0.5, dof=2).verdict == summary.TENSION
+
+
+def test_the_markdown_counts_verdicts_and_keeps_its_table_whole(tmp_path):
+    import pandas as pd
+    from dataclasses import asdict
+
     rows = [summary.compare("a", 1.0, 0.1, 1.0, 0.1), summary.compare("b |x|", 3.0, 0.1, 1.0, 0.1),
             summary.statement("c", "yes", "—", None, "t")]
-    text = summary.markdown(rows, "t")
-    assert "1 of 3 agree, 1 disagree, 1 have no result." in text
-    # a | inside a cell is escaped, so every row has the header's five columns
-    table = [line for line in text.splitlines() if line.startswith("| ")]
-    assert all(line.replace("\\|", "").count("|") == 6 for line in table)
+    table = pd.DataFrame([asdict(r) for r in rows])
+    assert list(table.columns[:11]) == ["what", "paper", "paper_error", "ours", "ours_error", "error_kind",
+                                        "realisations", "z", "verdict", "test", "preconditions"]
+    text = summary.markdown(table, "t")
+    assert "3 comparisons: 1 agrees, 0 tension, 1 disagrees, 0 not comparable, 1 no result." in text
+    # a | inside a cell is escaped, so every row has the header's eight columns
+    lines = [line for line in text.splitlines() if line.startswith("| ")]
+    assert all(line.replace("\\|", "").count("|") == 9 for line in lines)
 
 
 def test_the_pxx_row_reads_the_papers_smoothed_profile_near_the_boundary():
@@ -31,8 +56,8 @@ def test_the_pxx_row_reads_the_papers_smoothed_profile_near_the_boundary():
     nu = np.where(y < 25, 0.85, 0.0)
     fig4 = {"y_b": {"value": 16.0, "error": 0.1}}
     flat = pd.DataFrame(dict(y=y, nu=nu, P_xx=np.full_like(y, 50.0), P_xx_err=np.full_like(y, 3.0)))
-    assert summary._pxx_enhancement(fig4, flat).verdict == summary.DISAGREES
+    assert summary._pxx_enhancement(fig4, flat).verdict != summary.AGREES
     peaked = flat.assign(P_xx=50.0 + 70.0 * np.exp(-((y - 15.0) ** 2) / 0.5))
     row = summary._pxx_enhancement(fig4, peaked)
-    assert row.verdict == summary.AGREES and "crystal's middle 50" in row.ours
+    assert row.verdict == summary.AGREES and "median 50" in row.note
     assert summary._pxx_enhancement({"y_b": {"value": None, "error": None}}, peaked).verdict == summary.MISSING

@@ -25,6 +25,13 @@ from .profiles import PlanarProfiles, inside_packing
 FLOW_THRESHOLD = 0.1
 #: gamma_c is the slope of V_x over this height just above the boundary, in d
 BOUNDARY_FIT = 1.5
+#: the other reasonable heights of that fit, from one layer to three and a half: half the spread
+#: of gamma_c over all of them is its systematic error
+BOUNDARY_FITS = (1.0, 1.5, 2.0, 3.0)
+#: a run is steady when no observable drifts: the slopes of the grains' momentum, of h and of
+#: y_b over the averaged window are each within the bound that any of the three exceeds by
+#: chance with this probability
+STEADY_ALPHA = 0.01
 #: a static region must be at least this tall for there to be a boundary, in d
 MIN_STATIC = 1.0
 #: grain material density, for the inertial number: m over the disk's area
@@ -43,26 +50,26 @@ def shear_rate(y: np.ndarray, v_x: np.ndarray, nu: np.ndarray) -> np.ndarray:
     return out
 
 
-def boundary(y: np.ndarray, v_x: np.ndarray, nu: np.ndarray) -> tuple[float, float]:
+def boundary(y: np.ndarray, v_x: np.ndarray, nu: np.ndarray, fit_height: float = BOUNDARY_FIT) -> tuple[float, float]:
     """(y_b, gamma_c): where the flowing region ends, and its shear rate there.
 
     The flowing region is the run of bins at the top of the packing whose V_x exceeds
     FLOW_THRESHOLD; gamma_c is the slope of a straight line through its V_x over the first
-    BOUNDARY_FIT above its lowest bin, and y_b is where that line reaches V_x = 0."""
+    ``fit_height`` above its lowest bin, and y_b is where that line reaches V_x = 0."""
     inside = np.nonzero(inside_packing(nu) & np.isfinite(v_x))[0]
     flowing = v_x[inside] > FLOW_THRESHOLD
     static = np.nonzero(~flowing)[0]
     if len(inside) == 0 or not flowing[-1] or len(static) * (y[1] - y[0]) < MIN_STATIC:
         return math.nan, math.nan  # nothing flows at the top, or nothing is static below
     first = inside[static[-1] + 1]
-    fit = (y >= y[first]) & (y <= y[first] + BOUNDARY_FIT) & np.isfinite(v_x)
+    fit = (y >= y[first]) & (y <= y[first] + fit_height) & np.isfinite(v_x)
     if fit.sum() < 3:
         return math.nan, math.nan  # one layer slides over the static packing: no profile to fit
     slope, intercept = np.polyfit(y[fit], v_x[fit], 1)
     y_b = -intercept / slope
     # the boundary lies near the fitted window, between the static bins and the flowing ones;
     # a line that reaches V_x = 0 far from it does not describe one
-    if slope <= 0 or not y[inside[static[-1]]] - BOUNDARY_FIT <= y_b <= y[first] + BOUNDARY_FIT:
+    if slope <= 0 or not y[inside[static[-1]]] - fit_height <= y_b <= y[first] + fit_height:
         return math.nan, math.nan
     return float(y_b), float(slope)
 
@@ -139,6 +146,14 @@ def analyze(run: RunDir | Path, bin_width: float = 0.25) -> tuple[pd.DataFrame, 
         layers = [flowing_layers(centres, n, whole["y_b"] + k * summary["y_b"]["error"], p["L"]) for k in (-1, 0, 1)]
         summary["flowing_layers"] = {"value": layers[1], "error": abs(layers[0] - layers[2]) / 2}
 
+    if math.isfinite(whole["gamma_c"]):
+        # how much the fit's height moves gamma_c: a systematic error beside the statistical one
+        by_height = {f"{h:g}": boundary(y, prof.V_x, prof.nu, h)[1] for h in BOUNDARY_FITS}
+        found = [g for g in by_height.values() if math.isfinite(g)]
+        summary["gamma_c"].update(systematic=0.5 * (max(found) - min(found)), by_fit_height=by_height)
+    summary["theta_r_balance_deg"] = _theta_r_balance(summary)
+    summary["stationarity"] = stationarity(summary, series[series.t > t_steady], prof, blocks, p["dt"])
+
     gd = shear_rate(y, prof.V_x, prof.nu)
     table = pd.DataFrame(dict(y=y, nu=prof.nu, nu_err=prof.nu_err, V_x=prof.V_x, V_x_err=prof.V_x_err,
                               gamma_dot=gd))
@@ -153,6 +168,47 @@ def analyze(run: RunDir | Path, bin_width: float = 0.25) -> tuple[pd.DataFrame, 
                               P_xy=prof.paper.P_xy, P_xx_err=prof.paper.P_xx_err, P_yy_err=prof.paper.P_yy_err,
                               P_xy_err=prof.paper.P_xy_err, nu_err=prof.paper.nu_err))
     return table, summary, paper
+
+
+def _theta_r_balance(s: dict) -> dict:
+    """The stress route to theta_r from momentum balance alone: in a steady cell P_xy is the same
+    at every height, the top wall's traction, and P_yy at the boundary is the top wall's load
+    plus the weight of the grains above the boundary, one mg/d for each flowing layer (a layer
+    is L/d grains of weight m g over the length L)."""
+    if "flowing_layers" not in s:
+        return {"value": None, "error": None}
+    pxy, pyy, layers = (s[k]["value"] for k in ("Pxy_top", "Pyy_top", "flowing_layers"))
+    e_xy, e_yy, e_layers = (s[k]["error"] for k in ("Pxy_top", "Pyy_top", "flowing_layers"))
+    p_yy_b = pyy + layers * model.M * model.G / model.D
+    mu = pxy / p_yy_b
+    mu_err = mu * math.hypot(e_xy / pxy, math.hypot(e_yy, e_layers) / p_yy_b)
+    return {"value": math.degrees(math.atan(mu)), "error": math.degrees(mu_err / (1 + mu * mu)),
+            "P_yy_b": p_yy_b}
+
+
+def stationarity(s: dict, steady: pd.DataFrame, prof, blocks: list[dict], dt: float) -> dict:
+    """Does anything drift over the averaged window? The slope of the grains' x momentum (from
+    the frames), of h (from the series) and of y_b (block by block), each with its error and as
+    the drift over the window relative to the mean; steady when each slope is within the bound
+    that any of them exceeds by chance with probability STEADY_ALPHA (Student's t)."""
+    t_frames = prof.steps * dt
+    checks = {"momentum_x": (t_frames, prof.momentum), "h": (steady.t.to_numpy(), steady.h.to_numpy())}
+    y_b = np.array([b.get("y_b", math.nan) for b in blocks], float)
+    found = np.isfinite(y_b)
+    if found.sum() >= 4:
+        # at the blocks' times (the mean time of each block of frames) that have a boundary
+        checks["y_b"] = (stats.block_means(t_frames, len(blocks))[found], y_b[found])
+    window = float(t_frames[-1] - t_frames[0])
+    bound = stats.critical_z(len(checks), dof=stats.N_BLOCKS - 2, alpha=STEADY_ALPHA)
+    out = {}
+    for name, (t, x) in checks.items():
+        slope, err = stats.trend(t, x, min(stats.N_BLOCKS, len(x)))
+        out[name] = dict(slope=slope, error=err, drift=slope * window / abs(float(np.mean(x))),
+                         steady=bool(abs(slope) <= bound * err))
+    out["steady"] = all(v["steady"] for v in out.values())
+    out["bound"] = bound
+    out["window"] = window
+    return out
 
 
 def write(run: RunDir | Path) -> dict:
@@ -190,7 +246,10 @@ def snapshot(run: RunDir | Path) -> dict:
         scale = float(np.abs(vx[grains]).max())
         title = (f"chute, theta = {p['theta_end']:g} deg, surface at y = "
                  f"{xy[grains, 1].max() - bottom:.1f} d, v_max = {scale:.2g} $(gd)^{{1/2}}$")
+        label = r"$v_x / v_{max}$"
     else:
         scale = p["U"]
         title = f"U = {p['U']:g} $(gd)^{{1/2}}$, h = {xy[types == build.TOP_WALL, 1].mean() - bottom:.1f} d"
-    return dict(xy=xy, d=2 * ts.data["radius"].astype(float), type=types, vx=vx, vscale=scale, L=p["L"], title=title)
+        label = r"$v_x / U$"
+    return dict(xy=xy, d=2 * ts.data["radius"].astype(float), type=types, vx=vx, vscale=scale, vlabel=label, L=p["L"],
+                title=title)

@@ -144,6 +144,8 @@ class PlanarProfiles(AnalysisBase):
         res.y = (self.edges[:-1] + self.edges[1:]) / 2
         res.n_frames = self.n_frames
         res.steps = self._steps
+        # the grains' total momentum along the planes in each frame: steady when it does not drift
+        res.momentum = self._kin[:, 1].sum(axis=1)
         area = self.bin_width * self.L
         _fill(res, self._kin, self._contact, self._area, area, self.n_blocks, smooth=None)
         paper = Results()

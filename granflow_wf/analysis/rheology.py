@@ -32,17 +32,55 @@ def _load(run_dir: Path) -> tuple[dict, dict]:
     return run.record["params"], run.json(run.geometry.OUTPUTS[-1])
 
 
-def stress_vs_U(run_dirs: list[Path]) -> pd.DataFrame:
-    """One row a run: its parameters and its steady wall stresses, h and boundary numbers."""
+#: what tells a state point apart: every parameter of the table but the seed
+STATE = ("e", "P_ext", "U", "d_w", "N", "L", "t_shear")
+#: each run's steady numbers in the table, with their block errors
+QUANTITIES = ("Pxy_top", "Pxy_bottom", "Pyy_top", "h", "dilatancy", "gamma_c", "y_b", "flowing_layers",
+              "V_static", "top_slip", "theta_r_b_deg", "theta_r_balance_deg")
+#: the numbers that exist only where the run has a phase boundary: the table counts them
+AT_BOUNDARY = ("gamma_c", "y_b", "flowing_layers", "theta_r_b_deg", "theta_r_balance_deg")
+
+
+def runs_table(run_dirs: list[Path]) -> pd.DataFrame:
+    """One row a run: its parameters, its steady wall stresses, h and boundary numbers with
+    their block errors, gamma_c's systematic error and whether the run was steady."""
     rows = []
     for d in run_dirs:
         p, s = _load(d)
-        row = dict(run=Path(d).name, **{k: p[k] for k in ("e", "P_ext", "U", "d_w", "N", "L", "t_shear", "seed")})
-        for key in ("Pxy_top", "Pxy_bottom", "Pyy_top", "h", "dilatancy", "gamma_c", "y_b", "flowing_layers",
-                    "V_static", "top_slip"):
+        row = dict(run=Path(d).name, **{k: p[k] for k in STATE + ("seed",)})
+        for key in QUANTITIES:
             v = s.get(key) or {}
             row[key], row[f"{key}_err"] = v.get("value"), v.get("error")
+        row["gamma_c_sys"] = (s.get("gamma_c") or {}).get("systematic")
         row["t_steady"] = s["t_steady"]
+        row["steady"] = (s.get("stationarity") or {}).get("steady")
+        rows.append(row)
+    return pd.DataFrame(rows).sort_values(["e", "P_ext", "U", "seed"]).reset_index(drop=True)
+
+
+def stress_vs_U(runs: pd.DataFrame) -> pd.DataFrame:
+    """One row a state point, over its realisations (the runs that differ in the seed alone):
+    each number's mean; its error ``_err`` from the spread of the realisations (the standard
+    error of their mean) where there are two or more, else the run's block error; beside it
+    ``_err_blocks``, the block errors combined. The walls' largest slips over the realisations,
+    and whether every one was steady, are the preconditions of a comparison."""
+    rows = []
+    for state, g in runs.groupby(list(STATE), sort=False):
+        row = dict(zip(STATE, state), run=g.run.iloc[0], n_realisations=len(g),
+                   seeds=" ".join(str(s) for s in g.seed), error_kind="realisations" if len(g) > 1 else "blocks")
+        for key in QUANTITIES:
+            ok = g[g[key].notna()]
+            values, blocks = ok[key].astype(float), ok[f"{key}_err"].astype(float)
+            row[key] = values.mean() if len(ok) else math.nan
+            row[f"{key}_err_blocks"] = math.sqrt((blocks**2).sum()) / len(ok) if len(ok) else math.nan
+            row[f"{key}_err"] = values.std(ddof=1) / math.sqrt(len(ok)) if len(ok) > 1 else row[f"{key}_err_blocks"]
+            if key in AT_BOUNDARY:
+                row[f"{key}_n"] = len(ok)
+        row["gamma_c_sys"] = g.gamma_c_sys.astype(float).mean()
+        row["V_static_max_abs"] = g.V_static.abs().max()
+        row["top_slip_max"] = g.top_slip.max()
+        row["steady"] = bool(g.steady.fillna(False).all())
+        row["t_steady"] = g.t_steady.mean()
         rows.append(row)
     return pd.DataFrame(rows).sort_values(["e", "P_ext", "U"]).reset_index(drop=True)
 
@@ -124,25 +162,53 @@ def mu_of_I(I, mu_s, mu_2, I_0):
     return mu_s + (mu_2 - mu_s) / (1 + I_0 / I)
 
 
-def fit_mu_of_I(points: pd.DataFrame) -> dict:
+#: resamples of the runs for the errors of the mu(I) fit
+BOOTSTRAP = 200
+
+
+def _fit(pts: pd.DataFrame):
+    popt, pcov = curve_fit(mu_of_I, pts.I, pts.mu, p0=(0.25, 0.6, 0.3), sigma=pts.mu_err, absolute_sigma=False,
+                           maxfev=20000)
+    return popt, np.sqrt(np.diag(pcov))
+
+
+def fit_mu_of_I(points: pd.DataFrame, resamples: int = BOOTSTRAP) -> dict:
+    """mu(I) through every flowing bin of every run. The bins of one run are correlated (they
+    share its trajectory), so the errors come from a bootstrap over the runs, each resample a
+    draw of the runs with replacement, not from the fit's covariance over the bins (given
+    beside, as ``_err_fit``)."""
     points = points.astype({c: float for c in ("I", "mu", "mu_err")})
     ok = np.isfinite(points.mu) & np.isfinite(points.I) & (points.mu_err > 0) & np.isfinite(points.mu_err)
     pts = points[ok]
     if len(pts) <= 3:
         raise ValueError(f"{len(pts)} flowing bins are too few to fit mu(I)")
-    popt, pcov = curve_fit(mu_of_I, pts.I, pts.mu, p0=(0.25, 0.6, 0.3), sigma=pts.mu_err, absolute_sigma=False,
-                           maxfev=20000)
-    err = np.sqrt(np.diag(pcov))
-    return dict(mu_s=float(popt[0]), mu_s_err=float(err[0]), mu_2=float(popt[1]), mu_2_err=float(err[1]),
-                I_0=float(popt[2]), I_0_err=float(err[2]), n_points=int(len(pts)),
-                tan_theta_r_paper=float(math.tan(math.radians(paper.THETA_R_STRESS))))
+    popt, err = _fit(pts)
+    by_run = {run: g for run, g in pts.groupby("run")}
+    names = list(by_run)
+    rng = np.random.default_rng(0)
+    draws = []
+    for _ in range(resamples if len(names) > 2 else 0):
+        sample = pd.concat([by_run[n] for n in rng.choice(names, len(names))])
+        try:
+            draws.append(_fit(sample)[0])
+        except (RuntimeError, ValueError):  # a resample the fit does not converge on is left out
+            continue
+    boot = np.std(draws, axis=0, ddof=1) if len(draws) > 2 else np.full(3, math.nan)
+    out = dict(n_points=int(len(pts)), n_runs=len(names), n_resamples=len(draws),
+               tan_theta_r_paper=float(math.tan(math.radians(paper.THETA_R_STRESS))))
+    for k, name in enumerate(("mu_s", "mu_2", "I_0")):
+        out.update({name: float(popt[k]), f"{name}_err": float(boot[k]), f"{name}_err_fit": float(err[k])})
+    return out
 
 
 def write_tables(run_dirs: list[Path], out_dir: Path) -> dict:
-    """results/tables/: stress_vs_U.csv, flow_curves.csv, mu_I_points.csv and rheology.json."""
+    """results/tables/: stress_vs_U.csv (a row a state point, over its realisations),
+    stress_vs_U_runs.csv (a row a run), flow_curves.csv, mu_I_points.csv and rheology.json."""
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
-    table = stress_vs_U(run_dirs)
+    runs = runs_table(run_dirs)
+    atomic.to_csv(runs, out_dir / "stress_vs_U_runs.csv")
+    table = stress_vs_U(runs)
     atomic.to_csv(table, out_dir / "stress_vs_U.csv")
     summary = {"curves": []}
     for (e, P, d_w), curve in table.groupby(["e", "P_ext", "d_w"]):

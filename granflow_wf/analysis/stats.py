@@ -43,6 +43,15 @@ def welch_dof(sa, na: int, sb, nb: int):
     return (sa + sb) ** 2 / (sa**2 / (na - 1) + sb**2 / (nb - 1))
 
 
+def trend(t: np.ndarray, x: np.ndarray, n_blocks: int = N_BLOCKS) -> tuple[float, float]:
+    """The slope of x against t and its standard error: a straight line through the means of
+    ``n_blocks`` contiguous blocks (the samples themselves are correlated), its error from the
+    scatter about it (n_blocks - 2 degrees of freedom)."""
+    tb, xb = block_means(t, n_blocks), block_means(x, n_blocks)
+    (slope, _), cov = np.polyfit(tb, xb, 1, cov=True)
+    return float(slope), float(np.sqrt(cov[0, 0]))
+
+
 def agree(a: float, sa: float, b: float, sb: float, k: float = 3.0) -> bool:
     """|a - b| within k combined standard errors."""
     return bool(abs(a - b) <= k * np.hypot(sa, sb))

@@ -1,13 +1,26 @@
-"""The study against the paper: each of its numbers next to ours, with a verdict.
+"""The study against the paper: each of its numbers next to ours, with a verdict a referee accepts.
 
 Reads what the other reductions wrote (the tables, the validation of the collisions, the runs
-of Figs. 1, 3 and 4) and writes ``summary.md`` and ``summary.csv``. Which rows of the tables
-are compared follows from the runs that the config's ``figures`` names: the Fig. 4 system's
-wall, shear and load, the U of Figs. 1(a, b), and the wall of Fig. 1(c). A number agrees
-when ours lies within the paper's stated uncertainty or within ours, whichever is larger; the
-distance in combined standard errors is given beside it. The paper's qualitative statements get
-a test that is spelled out in the row. Nothing is left out because it disagrees: a missing
-result is written as such.
+of Figs. 1, 3 and 4) and writes ``summary.csv``, one row a comparison, and ``summary.md``
+rendered from it. Which rows of the tables are compared follows from the runs that the config's
+``figures`` names: the Fig. 4 system's wall, shear and load, the U of Figs. 1(a, b), and the
+wall of Fig. 1(c).
+
+The verdicts:
+
+- a number: z = |ours − paper| / σ_c with σ_c = sqrt(σ_paper² + σ_ours²); **agrees** for
+  z ≤ 2, **tension** for 2 < z ≤ 3, **disagrees** for z > 3. σ_paper is the paper's stated
+  uncertainty, or the reading error declared in ``paper.py`` where it writes "about";
+  σ_ours is the standard error from independent realisations where the state point has two or
+  more, else from blocks of one run (the row says which, and over how many realisations);
+- a claim ("flat at large U", "h grows with U"): an interval test. Our number's 90% interval
+  (Student's t) lies inside the region the claim allows: **agrees**; entirely outside it:
+  **disagrees**; across its edge: **tension**. The region is declared in ``paper.py``;
+- **not comparable**: a precondition fails (a wall slides, the run is not steady). The row still
+  shows our number and its z;
+- **no result**: we have no number (no phase boundary, no run).
+
+Nothing is left out because it disagrees.
 """
 from __future__ import annotations
 
@@ -17,56 +30,117 @@ from dataclasses import asdict, dataclass
 from pathlib import Path
 
 import pandas as pd
+from scipy import stats as _scipy_stats
 
 from .. import atomic, paper
 from ..rundir import RunDir
 from . import chute
 from .profiles import inside_packing
-from .rheology import FLOWING_CURVE_POINT
+from .rheology import FLOWING_CURVE_POINT, STATE
 
-AGREES, DISAGREES, MISSING = "agrees", "disagrees", "no result"
+AGREES, TENSION, DISAGREES, NOT_COMPARABLE, MISSING = "agrees", "tension", "disagrees", "not comparable", "no result"
+VERDICTS = (AGREES, TENSION, DISAGREES, NOT_COMPARABLE, MISSING)
+#: z = |Δ| / σ_c up to which a number agrees, and beyond which it disagrees
+AGREE_Z, DISAGREE_Z = 2.0, 3.0
+#: the coverage of the interval that a claim's test asks for
+INTERVAL = 0.90
+#: the bottom wall holds the static assembly when |V_static| is below both, (gd)^1/2 and a
+#: fraction of U; the top wall grips when the grains beside it lag behind U by less than this
+#: fraction of U
+BOTTOM_HOLDS = (0.02, 0.01)
+TOP_GRIPS = 0.3
 
 
 @dataclass
 class Row:
+    """One comparison: the columns of summary.csv."""
+
     what: str
-    paper: str
-    ours: str
+    paper: float | str
+    paper_error: float | None
+    ours: float | str | None
+    ours_error: float | None
+    error_kind: str
+    realisations: int | None
+    z: float | None
     verdict: str
     test: str
+    preconditions: str = ""
+    #: words beside our number: what it is, or why it is missing
+    note: str = ""
 
 
-def _pm(value, error, digits=2) -> str:
-    if value is None or not math.isfinite(value):
-        return "—"
-    if error is None or not math.isfinite(error) or error == 0:
-        return f"{value:.{digits}f}"
-    return f"{value:.{digits}f} ± {error:.{digits}f}"
+def verdict_of(z: float) -> str:
+    return AGREES if z <= AGREE_Z else TENSION if z <= DISAGREE_Z else DISAGREES
 
 
-def _measured(summary: dict, key: str) -> tuple[float, float]:
-    """A boundary number and its error; nan where the run has none (e.g. no phase boundary)."""
-    v = summary.get(key) or {}
-    value, error = v.get("value"), v.get("error")
-    return (math.nan if value is None else float(value)), (math.nan if error is None else float(error))
+def _finite(x) -> bool:
+    return x is not None and isinstance(x, (int, float)) and math.isfinite(x)
 
 
-def compare(what: str, value, error, ref: float, ref_err: float, digits=2, note: str = "") -> Row:
-    """A number against the paper's: agrees within max(paper's uncertainty, ours)."""
-    paper_text = f"{ref:.{digits}f} ± {ref_err:.{digits}f}"
-    if value is None or not math.isfinite(value):
-        return Row(what, paper_text, note or "—", MISSING, "")
-    error = error if error is not None and math.isfinite(error) else 0.0
-    diff = abs(value - ref)
+def _checked(preconditions: list[tuple[str, bool]]) -> tuple[str, bool]:
+    """The preconditions as text (each with ✓ or ✗), and whether all hold."""
+    text = "; ".join(f"{name} {'✓' if ok else '✗'}" for name, ok in preconditions)
+    return text, all(ok for _, ok in preconditions)
+
+
+def compare(what: str, value, error, ref: float, ref_err: float, *, error_kind: str = "",
+            realisations: int | None = None, preconditions: list[tuple[str, bool]] = (), note: str = "") -> Row:
+    """A number against the paper's, by z = |Δ| / σ_c."""
+    pre, ok = _checked(list(preconditions))
+    if not _finite(value):
+        return Row(what, ref, ref_err, None, None, error_kind, realisations, None, MISSING, "", pre, note)
+    error = float(error) if _finite(error) else 0.0
     sigma = math.hypot(error, ref_err)
-    verdict = AGREES if diff <= max(error, ref_err) else DISAGREES
-    test = f"|Δ| = {diff:.{digits}f} = {diff / sigma:.1f} σ" if sigma > 0 else f"|Δ| = {diff:.{digits}f}"
-    return Row(what, paper_text, _pm(value, error, digits) + (f" ({note})" if note else ""), verdict, test)
+    z = abs(value - ref) / sigma if sigma > 0 else (0.0 if value == ref else math.inf)
+    test = f"|Δ| = {abs(value - ref):.3g} = {z:.1f} σ_c (z ≤ {AGREE_Z:g} agrees, > {DISAGREE_Z:g} disagrees)"
+    return Row(what, ref, ref_err, float(value), error, error_kind, realisations, z,
+               verdict_of(z) if ok else NOT_COMPARABLE, test, pre, note)
 
 
-def statement(what: str, paper_text: str, ours: str, holds: bool | None, test: str) -> Row:
-    verdict = MISSING if holds is None else (AGREES if holds else DISAGREES)
-    return Row(what, paper_text, ours, verdict, test)
+def interval(what: str, paper_words: str, value, error, lo: float, hi: float, *, dof: float = math.inf,
+             error_kind: str = "", realisations: int | None = None, preconditions: list[tuple[str, bool]] = (),
+             region: str = "", note: str = "") -> Row:
+    """A claim as an interval test: ours ± t σ (INTERVAL coverage, ``dof`` degrees of freedom)
+    inside [lo, hi] agrees, entirely outside disagrees, across an edge is in tension."""
+    pre, ok = _checked(list(preconditions))
+    if not _finite(value):
+        return Row(what, paper_words, None, None, None, error_kind, realisations, None, MISSING, region, pre, note)
+    error = float(error) if _finite(error) else 0.0
+    half = float(_scipy_stats.t.ppf(0.5 + INTERVAL / 2, dof)) * error
+    a, b = value - half, value + half
+    verdict = AGREES if lo <= a and b <= hi else DISAGREES if b < lo or a > hi else TENSION
+    test = f"{INTERVAL:.0%} interval [{a:.3g}, {b:.3g}] against {region or f'[{lo:g}, {hi:g}]'}"
+    return Row(what, paper_words, None, float(value), error, error_kind, realisations, None,
+               verdict if ok else NOT_COMPARABLE, test, pre, note)
+
+
+def statement(what: str, paper_words: str, ours: str, holds: bool | None, test: str,
+              preconditions: list[tuple[str, bool]] = ()) -> Row:
+    """A claim tested by counting (no error bar): it holds, or it does not."""
+    pre, ok = _checked(list(preconditions))
+    verdict = MISSING if holds is None else NOT_COMPARABLE if not ok else AGREES if holds else DISAGREES
+    return Row(what, paper_words, None, ours, None, "", None, None, verdict, test, pre)
+
+
+def walls(row) -> list[tuple[str, bool]]:
+    """A Couette state point's preconditions, over all its realisations: the bottom wall holds,
+    the top wall grips, every realisation is steady."""
+    v, slip, U = row.V_static_max_abs, row.top_slip_max, row.U
+    absolute, relative = BOTTOM_HOLDS
+    return [(f"bottom wall holds at U = {U:g} (|V_static| ≤ {v:.3f})", bool(v < absolute and v < relative * U)),
+            (f"top wall grips (top slip {slip / U:.2f} U)", bool(slip / U < TOP_GRIPS)),
+            ("steady", bool(row.steady))]
+
+
+def _state(stress: pd.DataFrame, p) -> pd.Series | None:
+    """The stress table's row of the state point of the run ``p``."""
+    match = stress[(stress[list(STATE)] == pd.Series({k: getattr(p, k) for k in STATE})).all(axis=1)]
+    return match.iloc[0] if len(match) else None
+
+
+def _kind(row) -> tuple[str, int]:
+    return row.error_kind, int(row.n_realisations)
 
 
 def _restitution(collisions: pd.DataFrame) -> list[Row]:
@@ -76,22 +150,27 @@ def _restitution(collisions: pd.DataFrame) -> list[Row]:
         r = head_on[head_on.e == e]
         value = float(r.e_lammps.iloc[0]) if len(r) else None
         rows.append(compare(f"restitution of γ_n = {gamma_n:g}, head-on (LAMMPS, paper's dt)", value, None, e,
-                            paper.RESTITUTION_ERR, digits=3))
+                            paper.RESTITUTION_ERR, error_kind="exact"))
     return rows
 
 
 def _couette(fig4: RunDir, fig1_U: list[float], stress: pd.DataFrame, rheology: dict, flow: pd.DataFrame) -> list[Row]:
-    f4 = fig4.json(fig4.geometry.OUTPUTS[-1])
-    rows = [compare("critical shear rate γ̇_c, Fig. 4 system ((g/d)^1/2)", *_measured(f4, "gamma_c"),
-                    paper.GAMMA_C, paper.GAMMA_C_ERR)]
-    layers, layers_err = _measured(f4, "flowing_layers")
-    lo, hi = paper.FLOWING_LAYERS
-    rows.append(statement("flowing layers over the static assembly, Fig. 4 system", f"{lo}–{hi}",
-                          _pm(layers, layers_err, 1),
-                          None if not math.isfinite(layers) else lo - layers_err <= layers <= hi + layers_err,
-                          f"inside {lo}–{hi}"))
-    # dilatancy: the wall spacing of the two states of Figs. 1(a, b) "increases rapidly" with U
     p4 = fig4.params
+    at4 = _state(stress, p4)
+    rows = []
+    if at4 is not None:
+        kind, n = _kind(at4)
+        # the statistical error and the systematic one of the fit's height, in quadrature
+        err = math.hypot(at4.gamma_c_err, at4.gamma_c_sys) if _finite(at4.gamma_c_sys) else at4.gamma_c_err
+        rows.append(compare("critical shear rate γ̇_c, Fig. 4 system ((g/d)^1/2)", at4.gamma_c, err, paper.GAMMA_C,
+                            paper.GAMMA_C_ERR, error_kind=f"{kind} + fit height", realisations=n,
+                            preconditions=walls(at4),
+                            note=f"statistical {at4.gamma_c_err:.2f}, fit height {at4.gamma_c_sys:.2f}"))
+        lo, hi = paper.FLOWING_LAYERS
+        rows.append(interval("flowing layers over the static assembly, Fig. 4 system", f"{lo}–{hi}",
+                             at4.flowing_layers, at4.flowing_layers_err, lo, hi, dof=max(n - 1, 1) if n > 1 else math.inf,
+                             error_kind=kind, realisations=n, preconditions=walls(at4)))
+    # dilatancy: the wall spacing of the two states of Figs. 1(a, b) "increases rapidly" with U
     u_lo, u_hi = min(fig1_U), max(fig1_U)
     for (e, P), c in stress[stress.d_w == p4.d_w].groupby(["e", "P_ext"]):
         c = c.drop_duplicates("U").set_index("U")
@@ -99,38 +178,48 @@ def _couette(fig4: RunDir, fig1_U: list[float], stress: pd.DataFrame, rheology: 
             continue
         rise = c.h[u_hi] - c.h[u_lo]
         err = math.hypot(c.h_err[u_hi], c.h_err[u_lo])
-        rows.append(statement(f"dilatancy: h grows with U, Figs. 1(a, b) (e = {e:g}, P_ext = {P:g})",
-                              "increases rapidly with U", f"h({u_hi:g}) − h({u_lo:g}) = {rise:+.2f} ± {err:.2f} d "
-                              f"(h({u_lo:g}) = {c.h[u_lo]:.2f} d)", rise > 3 * err, f"h({u_hi:g}) − h({u_lo:g}) > 3σ"))
+        n = int(min(c.n_realisations[u_hi], c.n_realisations[u_lo]))
+        rows.append(interval(f"dilatancy: h grows with U, Figs. 1(a, b) (e = {e:g}, P_ext = {P:g})",
+                             "increases rapidly with U", rise, err, 0.0, math.inf, error_kind=c.error_kind[u_hi],
+                             realisations=n, region="(0, ∞): h grows",
+                             note=f"h({u_hi:g}) − h({u_lo:g}) in d, h({u_lo:g}) = {c.h[u_lo]:.2f} d"))
     for c in (c for c in rheology["curves"] if c["d_w"] == p4.d_w):
         where = f"e = {c['e']:g}, P_ext = {c['P_ext']:g}"
-        change, change_err = c["relative_change"], c["relative_change_err"]
-        rows.append(statement(f"Fig. 2: P_xy flat at large U ({where})", "flat (no γ̇² growth)",
-                              f"{change:+.3f} ± {change_err:.3f} from U = {c['U_lo']:g} to {c['U_hi']:g} "
-                              f"(γ̇² would give {c['bagnold_change']:+.1f})",
-                              abs(change) <= 2 * change_err, "relative change within 2σ of 0"))
-        rows.append(statement(f"Fig. 2: drastic drop at small U ({where})", "drastic drop",
-                              f"P_xy(U = {c['U_min']:g}) / plateau = {c['drop_ratio']:.3f} ± {c['drop_ratio_err']:.3f}",
-                              c["drop_ratio"] + 2 * c["drop_ratio_err"] < 0.5, "below half of the plateau by > 2σ"))
+        curve = stress[(stress.e == c["e"]) & (stress.P_ext == c["P_ext"]) & (stress.d_w == c["d_w"])]
+        upper = curve[curve.U >= c["U_lo"]]
+        held = [(f"the walls hold and grip at U = {c['U_lo']:g}–{c['U_hi']:g}",
+                 all(all(ok for _, ok in walls(r)) for r in upper.itertuples()))]
+        # flat: P_xy ∝ U^α over the upper half, |α| below the bound declared in paper.py
+        span = math.log(c["U_hi"] / c["U_lo"])
+        alpha = math.log1p(c["relative_change"]) / span
+        alpha_err = c["relative_change_err"] / ((1 + c["relative_change"]) * span)
+        rows.append(interval(f"Fig. 2: P_xy flat at large U ({where})", "flat (no γ̇² growth)", alpha, alpha_err,
+                             -paper.FLAT_EXPONENT, paper.FLAT_EXPONENT, error_kind="fit over the upper half",
+                             preconditions=held, region=f"|α| < {paper.FLAT_EXPONENT:g} (Bagnold's γ̇²: α = 2)",
+                             note=f"α of P_xy ∝ U^α from U = {c['U_lo']:g} to {c['U_hi']:g}"))
+        smallest = curve[curve.U == c["U_min"]]
+        rows.append(interval(f"Fig. 2: drastic drop at small U ({where})", "drastic drop", c["drop_ratio"],
+                             c["drop_ratio_err"], 0.0, paper.DRASTIC_DROP, error_kind="blocks",
+                             preconditions=walls(smallest.iloc[0]) if len(smallest) else [],
+                             region=f"P_xy(U = {c['U_min']:g}) / plateau < {paper.DRASTIC_DROP:g}"))
     # the critical shear rate grows with P_ext and falls with e: from the lowest other load (the
     # lowest other e) of the sweep to the Fig. 4 system's, at its wall and the sweep's top U
     at = stress[(stress.U == stress.U.max()) & (stress.d_w == p4.d_w)].set_index(["e", "P_ext"])
     b = (p4.e, p4.P_ext)
     loads = sorted(P for e, P in at.index if e == p4.e and P != p4.P_ext)
     restitutions = sorted(e for e, P in at.index if P == p4.P_ext and e != p4.e)
-    trends = ([(f"γ̇_c grows with P_ext (e = {p4.e:g}, P_ext {loads[0]:g} → {p4.P_ext:g})", (p4.e, loads[0]))]
+    trends = ([(f"γ̇_c grows with P_ext (e = {p4.e:g}, P_ext {loads[0]:g} → {p4.P_ext:g})", (p4.e, loads[0]), +1)]
               if loads else [])
     trends += ([(f"γ̇_c falls with e (P_ext = {p4.P_ext:g}, e {restitutions[0]:g} → {p4.e:g})",
-                 (restitutions[0], p4.P_ext))] if restitutions else [])
-    for label, a in trends:
+                 (restitutions[0], p4.P_ext), -1)] if restitutions else [])
+    for label, a, sign in trends:
         if b in at.index:
             ra, rb = at.loc[[a]].iloc[0], at.loc[[b]].iloc[0]
-            d, s = rb.gamma_c - ra.gamma_c, math.hypot(rb.gamma_c_err, ra.gamma_c_err)
-            want = d > 0 if "grows" in label else d < 0
-            rows.append(statement(label + f", U = {stress.U.max():g}", "yes",
-                                  f"{_pm(ra.gamma_c, ra.gamma_c_err)} → {_pm(rb.gamma_c, rb.gamma_c_err)}",
-                                  None if not math.isfinite(d) else bool(want and abs(d) > 2 * s),
-                                  "the change has the paper's sign and exceeds 2σ"))
+            d, s = sign * (rb.gamma_c - ra.gamma_c), math.hypot(rb.gamma_c_err, ra.gamma_c_err)
+            rows.append(interval(label + f", U = {stress.U.max():g}", "yes", d, s, 0.0, math.inf,
+                                 error_kind=rb.error_kind, realisations=int(min(ra.n_realisations, rb.n_realisations)),
+                                 preconditions=walls(ra) + walls(rb), region="(0, ∞): the paper's sign",
+                                 note=f"the change in the paper's direction, {ra.gamma_c:.2f} → {rb.gamma_c:.2f}"))
     for target, c in flow.groupby("P_yy_target"):
         static, flowing = c[c.gamma_dot < FLOWING_CURVE_POINT], c[c.gamma_dot >= FLOWING_CURVE_POINT]
         ours = (f"{len(static)} static points, |γ̇| ≤ {static.gamma_dot.abs().max():.2f}; {len(flowing)} flowing, "
@@ -142,9 +231,10 @@ def _couette(fig4: RunDir, fig1_U: list[float], stress: pd.DataFrame, rheology: 
                               "static and flowing points, and the slowest flowing γ̇ > 3 × the fastest static |γ̇|"))
     fit = rheology.get("mu_I_fit")
     if fit and "mu_s" in fit:
-        rows.append(compare("μ(I) fit: μ_s against tan θ_r (beyond the paper)", fit["mu_s"], fit["mu_s_err"],
-                            fit["tan_theta_r_paper"], math.tan(math.radians(paper.THETA_R_STRESS + paper.THETA_R_STRESS_ERR))
-                            - fit["tan_theta_r_paper"], digits=3))
+        tan = math.tan(math.radians(paper.THETA_R_STRESS))
+        tan_err = math.tan(math.radians(paper.THETA_R_STRESS + paper.THETA_R_STRESS_ERR)) - tan
+        rows.append(compare("μ(I) fit: μ_s against tan θ_r (beyond the paper)", fit["mu_s"], fit["mu_s_err"], tan,
+                            tan_err, error_kind=f"bootstrap over {fit.get('n_runs', '?')} runs"))
     return rows
 
 
@@ -152,21 +242,21 @@ def _pxx_enhancement(fig4: dict, profile: pd.DataFrame) -> Row:
     """Fig. 4c in the paper's protocol (bins by centre, Gaussian of 0.5 d): P_xx's peak within
     1.5 d below the boundary against the crystal's middle (3 d above the wall to 3 d below the
     boundary). The exact profile is no test here: it spikes at every crystal row."""
-    y_b, _ = _measured(fig4, "y_b")
-    what, paper_text = "P_xx enhanced near the phase boundary (Fig. 4c, the paper's smoothed bins)", "enhanced"
-    test = "the peak exceeds the crystal's median by > 3 of the peak's errors"
-    if not math.isfinite(y_b):
-        return statement(what, paper_text, "no phase boundary", None, test)
+    y_b = (fig4.get("y_b") or {}).get("value")
+    what, paper_words = "P_xx enhanced near the phase boundary (Fig. 4c, the paper's smoothed bins)", "enhanced"
+    if not _finite(y_b):
+        return statement(what, paper_words, "no phase boundary", None, "")
     filled = profile[inside_packing(profile.nu)]
     near = filled[(filled.y >= y_b - 1.5) & (filled.y <= y_b + 0.5)]
     crystal = filled[(filled.y >= filled.y.min() + 3) & (filled.y <= y_b - 3)]
     if near.empty or crystal.empty:
-        return statement(what, paper_text, "too few bins", None, test)
+        return statement(what, paper_words, "too few bins", None, "")
     peak = near.loc[near.P_xx.idxmax()]
     middle = float(crystal.P_xx.median())
-    return statement(what, paper_text, f"peak {peak.P_xx:.0f} ± {peak.P_xx_err:.0f} mg/d at y = {peak.y:.1f} d "
-                     f"(y_b = {y_b:.1f}); crystal's middle {middle:.0f} (median over {crystal.y.min():.0f}–"
-                     f"{crystal.y.max():.0f} d)", bool(peak.P_xx - middle > 3 * peak.P_xx_err), test)
+    return interval(what, paper_words, float(peak.P_xx - middle), float(peak.P_xx_err), 0.0, math.inf,
+                    error_kind="blocks", realisations=1, region="(0, ∞): a peak above the crystal",
+                    note=f"peak {peak.P_xx:.0f} mg/d at y = {peak.y:.1f} d (y_b = {y_b:.1f}) over the crystal's "
+                         f"median {middle:.0f} ({crystal.y.min():.0f}–{crystal.y.max():.0f} d)")
 
 
 def _stickslip(s: dict) -> list[Row]:
@@ -181,26 +271,38 @@ def _stickslip(s: dict) -> list[Row]:
                       "≥ 3 slips, each after a stick; rise > 2 s.e. and collapse < −2 s.e. (s.e. over the slips)")]
 
 
-def _angles(angles: pd.DataFrame, fig4: RunDir, fig1c: RunDir | None) -> list[Row]:
+def _angles(angles: pd.DataFrame, fig4: RunDir, fig1c: RunDir | None, stress: pd.DataFrame) -> list[Row]:
     """theta_m by the surface criterion; the chute's theta_r from fixed angles on the wall of
-    Fig. 1(c); the stress route at the Fig. 4 run's boundary (the paper gives it for one e)."""
+    Fig. 1(c); the stress route at the Fig. 4 state point (the paper gives it for one e), from
+    the stress at the boundary and from momentum balance."""
     rows = []
     wall = (fig1c.params.d_w, fig1c.derived["wall_gap"]) if fig1c is not None else None
     for r in angles.itertuples():
         if r.quantity == "theta_m" and r.criterion == chute.SURFACE_MOVES:
-            rows.append(compare(f"θ_m, e = {r.e:g} ({r.route})", r.value, r.error, r.paper, r.paper_error, 1))
+            rows.append(compare(f"θ_m, e = {r.e:g} ({r.route})", r.value, r.error, r.paper, r.paper_error,
+                                error_kind="spread over ramp rates and thresholds", realisations=1))
         elif (r.quantity == "theta_r" and r.protocol == "fixed" and r.criterion == chute.MOTION_CEASES
               and wall is not None and r.d_w == wall[0] and math.isclose(r.wall_gap, wall[1])):
-            bounded = not math.isfinite(r.value) and math.isfinite(r.lowest_tried)
-            note = f"below {r.lowest_tried:g} degrees (the lowest tried)" if bounded else ""
-            rows.append(compare(f"θ_r, chute route, e = {r.e:g} ({r.route})", r.value, r.error, r.paper, r.paper_error,
-                                1, note))
-            if bounded and r.lowest_tried < r.paper - r.paper_error:
-                # an upper bound below the paper's range is a disagreement, not a missing result
-                rows[-1].verdict, rows[-1].test = DISAGREES, f"ours < {r.lowest_tried:g} < {r.paper - r.paper_error:g}"
-        elif r.quantity == "theta_r" and r.protocol == "couette" and r.run == fig4.dir.name and pd.notna(r.paper):
-            rows.append(compare(f"θ_r, stress route, e = {r.e:g} ({r.route})", r.value, r.error, r.paper,
-                                r.paper_error, 1))
+            what = f"θ_r, chute route, e = {r.e:g} ({r.route})"
+            if not math.isfinite(r.value) and math.isfinite(r.lowest_tried):
+                # an upper bound: theta_r lies below the lowest angle tried, where it still flowed;
+                # z is how far the paper's value lies above it, in the paper's errors
+                z = max(0.0, r.paper - r.lowest_tried) / r.paper_error
+                rows.append(Row(what, r.paper, r.paper_error, r.lowest_tried, None, "upper bound", 1, z, verdict_of(z),
+                                f"ours < {r.lowest_tried:g}, {z:.1f} σ_paper below the paper's value",
+                                note=f"below {r.lowest_tried:g} degrees, the lowest angle tried"))
+            else:
+                rows.append(compare(what, r.value, r.error, r.paper, r.paper_error, error_kind="bracket", realisations=1))
+    at4 = _state(stress, fig4.params)
+    if at4 is not None and fig4.params.e == paper.THETA_R_STRESS_E:
+        kind, n = _kind(at4)
+        where = f"U = {fig4.params.U:g}, P_ext = {fig4.params.P_ext:g}"
+        for key, how in (("theta_r_b_deg", "P_xy/P_yy of the stress profiles at the boundary"),
+                         ("theta_r_balance_deg", "momentum balance: the wall's P_xy over its load plus the weight above")):
+            if key in at4:
+                rows.append(compare(f"θ_r, stress route, e = {fig4.params.e:g}, {where} ({how})", at4[key],
+                                    at4[f"{key}_err"], paper.THETA_R_STRESS, paper.THETA_R_STRESS_ERR,
+                                    error_kind=kind, realisations=n, preconditions=walls(at4)))
     return rows
 
 
@@ -208,41 +310,84 @@ def build(tables: Path, collisions: Path, fig4: Path, fig1: list[Path], fig1c: l
           fig3: list[Path]) -> list[Row]:
     """The rows, from the tables' directory, the collisions table and the runs of the figures."""
     tables, fig4 = Path(tables), RunDir(fig4)
+    stress = pd.read_csv(tables / "stress_vs_U.csv")
     rows = _restitution(pd.read_csv(collisions))
     fig1_U = [RunDir(d).params.U for d in fig1]
-    rows += _couette(fig4, fig1_U, pd.read_csv(tables / "stress_vs_U.csv"),
-                     json.loads((tables / "rheology.json").read_text()), pd.read_csv(tables / "flow_curves.csv"))
+    rows += _couette(fig4, fig1_U, stress, json.loads((tables / "rheology.json").read_text()),
+                     pd.read_csv(tables / "flow_curves.csv"))
     rows.append(_pxx_enhancement(fig4.json(fig4.geometry.OUTPUTS[-1]), pd.read_csv(fig4 / fig4.geometry.OUTPUTS[1])))
     if fig3:
         run = RunDir(fig3[0])
         rows += _stickslip(run.json(run.geometry.OUTPUTS[0]))
     if (tables / "angles.csv").exists():
-        rows += _angles(pd.read_csv(tables / "angles.csv"), fig4, RunDir(fig1c[0]) if fig1c else None)
+        rows += _angles(pd.read_csv(tables / "angles.csv"), fig4, RunDir(fig1c[0]) if fig1c else None, stress)
     return rows
 
 
-def markdown(rows: list[Row], title: str) -> str:
-    counts = {v: sum(r.verdict == v for r in rows) for v in (AGREES, DISAGREES, MISSING)}
+def _pm(value, error, digits=2) -> str:
+    if not _finite(value):
+        return "—"
+    if not _finite(error) or error == 0:
+        return f"{value:.{digits}f}"
+    return f"{value:.{digits}f} ± {error:.{digits}f}"
+
+
+def _shown(value, error) -> str:
+    """A number with its error to the error's second significant digit."""
+    if isinstance(value, str) or value is None:
+        return value or "—"
+    if not _finite(error) or error == 0:
+        return f"{value:.4g}"
+    digits = max(0, 1 - math.floor(math.log10(error)))
+    return f"{value:.{digits}f} ± {error:.{digits}f}"
+
+
+def markdown(table: pd.DataFrame, title: str) -> str:
+    """summary.md from summary.csv's table."""
+    words = ("error_kind", "test", "preconditions", "note")
+
+    def cell(key, v):
+        if isinstance(v, float) and math.isnan(v):
+            return "" if key in words else None
+        if key in ("paper", "ours"):  # a number, or words
+            try:
+                return float(v)
+            except (TypeError, ValueError):
+                return v
+        return int(v) if key == "realisations" and v is not None else v
+
+    rows = [Row(**{k: cell(k, v) for k, v in r.items()}) for r in table.to_dict("records")]
+    counts = {v: sum(r.verdict == v for r in rows) for v in VERDICTS}
     lines = [f"# {title}", "",
-             f"{counts[AGREES]} of {len(rows)} agree, {counts[DISAGREES]} disagree, {counts[MISSING]} have no result.",
-             "", "A number agrees when ours lies within the paper's uncertainty or ours, whichever is larger. "
-             "Where the paper gives none, its uncertainty is half a unit of the last digit it quotes. "
-             "Our errors are standard errors (block averages over the steady state) unless a row says otherwise.",
-             "", "| what | paper | ours | verdict | test |", "|---|---|---|---|---|"]
-    cells = [[c.replace("|", "\\|") for c in (r.what, r.paper, r.ours, f"**{r.verdict}**", r.test)] for r in rows]
-    lines += ["| " + " | ".join(c) + " |" for c in cells]
+             f"{len(rows)} comparisons: " + ", ".join(f"{counts[v]} {v}" for v in VERDICTS) + ".", "",
+             f"A number: z = |ours − paper| / σ_c, σ_c = sqrt(σ_paper² + σ_ours²); it agrees for z ≤ {AGREE_Z:g}, is in "
+             f"tension up to {DISAGREE_Z:g} and disagrees beyond. σ_paper is the paper's stated uncertainty, or a reading "
+             "error declared in `granflow_wf/paper.py` where it writes \"about\". A claim: our "
+             f"{INTERVAL:.0%} interval inside the region it allows agrees, outside it disagrees, across its edge is in "
+             "tension. A row whose preconditions fail (✗: a wall slides, a run is not steady) is not comparable. "
+             "The error column says where our error comes from: the spread of independent realisations (n of them), "
+             "blocks of one run, a bracket of angles, or an exact number. Generated from summary.csv.",
+             "", "| what | paper | ours | error from | z | verdict | test | preconditions |",
+             "|---|---|---|---|---|---|---|---|"]
+    for r in rows:
+        ours = _shown(r.ours, r.ours_error) + (f" ({r.note})" if r.note else "")
+        kind = r.error_kind + (f", n = {r.realisations}" if r.realisations and r.error_kind == "realisations" else "")
+        cells = (r.what, _shown(r.paper, r.paper_error), ours, kind, "" if r.z is None else f"{r.z:.1f}",
+                 f"**{r.verdict}**", r.test or "", r.preconditions or "")
+        lines.append("| " + " | ".join(str(c).replace("|", "\\|") for c in cells) + " |")
     return "\n".join(lines) + "\n"
 
 
 def write(out_md: Path, tables: list[Path], collisions: Path, fig4: list[Path], fig1: list[Path],
           fig1c: list[Path], fig3: list[Path], title: str = "granflow against Thompson & Grest (1991)") -> list[Row]:
-    """summary.md and summary.csv beside it, from the workflow's inputs: files of the tables and
-    files inside the figures' runs (fig1c and fig3 may be empty, in a profile without a chute or
-    stick-slip)."""
+    """summary.csv and summary.md rendered from it, from the workflow's inputs: files of the
+    tables and files inside the figures' runs (fig1c and fig3 may be empty, in a profile
+    without a chute or stick-slip)."""
     def runs(files):
         return [Path(f).parent for f in files]
 
     rows = build(Path(tables[0]).parent, collisions, runs(fig4)[0], runs(fig1), runs(fig1c), runs(fig3))
-    atomic.write_text(Path(out_md), markdown(rows, title))
-    atomic.to_csv(pd.DataFrame([asdict(r) for r in rows]), Path(out_md).with_suffix(".csv"))
+    csv = Path(out_md).with_suffix(".csv")
+    atomic.to_csv(pd.DataFrame([asdict(r) for r in rows]), csv)
+    atomic.write_text(Path(out_md), markdown(pd.read_csv(csv, keep_default_na=False, na_values=[""]), title))
     return rows

@@ -54,6 +54,7 @@ rule stress_curves:
         couette_summaries,
     output:
         table=report(f"{ROOT}/tables/stress_vs_U.csv", caption="../report/stress_vs_U.rst", category="5. Tables"),
+        runs=f"{ROOT}/tables/stress_vs_U_runs.csv",
         flow=report(f"{ROOT}/tables/flow_curves.csv", caption="../report/flow_curves.rst", category="5. Tables"),
         points=f"{ROOT}/tables/mu_I_points.csv",
         summary=f"{ROOT}/tables/rheology.json",

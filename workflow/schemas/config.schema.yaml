@@ -26,6 +26,13 @@ $defs:
         description: MPI ranks of each of the block's runs (the simulate rule's `tasks` resource)
         type: integer
         minimum: 1
+      realisations:
+        description: >
+          independent realisations of each of the block's state points (seeds seed, seed + 1, ...,
+          each with its own settled packing); the tables give their mean and the standard error
+          from their spread
+        type: integer
+        minimum: 1
   settings:
     type: object
     propertyNames: {pattern: "^[A-Za-z_][A-Za-z0-9_]*$"}
