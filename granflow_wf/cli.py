@@ -23,7 +23,8 @@ def _render(args) -> int:
             raise params.ParamError(f"--dialect {args.dialect} and --set engine={sets['engine']} disagree: give one")
         sets["engine"] = args.dialect
     p = cls.parse(sets)
-    out = render.render(p, Path(args.out) if args.out else Path("results/runs") / p.geometry / p.name())
+    out = render.render(p, Path(args.out) if args.out else Path("results/runs") / p.geometry / p.unique_name(),
+                        overwrite=args.overwrite)
     print(f"rendered {p.geometry} {p.name()} -> {out}")
     return 0
 
@@ -71,7 +72,9 @@ def parser() -> argparse.ArgumentParser:
     r.add_argument("geometry", help=f"one of: {', '.join(GEOMETRIES)}")
     r.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                    help="override a parameter (repeatable); `granflow keys GEOMETRY` lists them")
-    r.add_argument("--out", help="run directory (default results/runs/GEOMETRY/NAME)")
+    r.add_argument("--out", help="run directory (default results/runs/GEOMETRY/NAME, NAME unique to the parameters)")
+    r.add_argument("--overwrite", action="store_true",
+                   help="render over a run that has finished or started, clearing its outputs")
     r.add_argument("--dialect", choices=params.DECK_ENGINES,
                    help="the engine to write the deck for: lammps (default) or liggghts (the same as --set engine=...)")
     r.set_defaults(func=_render)

@@ -17,6 +17,7 @@ alone cannot tell that old restart files belong to another deck).
 from __future__ import annotations
 
 import ctypes
+import fcntl
 import json
 import os
 import shlex
@@ -30,7 +31,8 @@ from importlib import metadata
 from pathlib import Path
 
 from . import atomic
-from .rundir import DECK, DECK_HASH, DONE, DUMPS, LOG, PACKING_STATE, RESTARTS, RESUME_DECK, RunDir, RunDirError
+from .rundir import (DECK, DECK_HASH, DONE, DUMPS, LAUNCH_DECK, LOCK, LOG, PACKING_STATE, RESTART_PROBE, RESTARTS,
+                     RESUME_DECK, RunDir, RunDirError)
 
 _MPI_LIBRARY = "libmpi.so.12"
 
@@ -194,6 +196,36 @@ def _start_from_packing(run: RunDir, packing: Path) -> tuple[str, int]:
     return RESTARTS[0], step
 
 
+@contextmanager
+def _locked(run_dir: Path):
+    """Hold the run directory's lock (flock) while the block runs: a second runner on the same
+    directory is refused at once, and the lock goes with the process, however it ends."""
+    try:
+        fd = os.open(run_dir / LOCK, os.O_RDWR | os.O_CREAT | os.O_NOFOLLOW, 0o644)
+    except OSError as err:
+        raise RunError(run_dir, f"cannot open its lock {LOCK} ({err.strerror}): it must be a plain file") from None
+    try:
+        fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except BlockingIOError:
+        os.close(fd)
+        raise RunError(run_dir, f"another granflow run is running this directory (it holds {LOCK}); "
+                                "let it finish, or stop it first") from None
+    try:
+        yield
+    finally:
+        os.close(fd)
+
+
+def _refuse_links(run: RunDir) -> None:
+    """An engine opens its outputs by name and would write through a link: refuse any output
+    that is a link, or anything but a plain file."""
+    for name in run.outputs():
+        path = run / name
+        if path.is_symlink() or (path.exists() and not path.is_file()):
+            raise RunError(run.dir, f"{name} is {'a link' if path.is_symlink() else 'not a plain file'}; an engine "
+                                    "would write through it: remove it and run again")
+
+
 def run(run_dir: Path, screen: bool = True, engine: str | None = None, packing: Path | None = None,
         ranks: int = 1, mpi: str = "mpiexec") -> dict:
     """Run ``run_dir/in.lammps`` with the engine it is written for (LAMMPS, or LIGGGHTS), or the
@@ -206,7 +238,20 @@ def run(run_dir: Path, screen: bool = True, engine: str | None = None, packing: 
     if not isinstance(ranks, int) or ranks < 1:
         raise RunError(run_dir, f"ranks = {ranks!r} is not allowed: ranks must be a whole number ≥ 1")
     run_dir = Path(run_dir).resolve()
+    if not run_dir.is_dir():
+        raise RunError(run_dir, "no such run directory: render the run first (granflow render ...)")
+    with _locked(run_dir):
+        return _run(run_dir, screen, engine, packing, ranks, mpi)
+
+
+def _run(run_dir: Path, screen: bool, engine: str | None, packing: Path | None, ranks: int, mpi: str) -> dict:
     run = RunDir(run_dir)
+    try:
+        record = run.record
+        run.params  # noqa: B018 -- a hand-edited params.json must still be a valid parameter set
+    except RunDirError as err:
+        raise RunError(run_dir, str(err)) from None
+    _refuse_links(run)
     if engine == "reference":
         from . import reference
 
@@ -217,11 +262,6 @@ def run(run_dir: Path, screen: bool = True, engine: str | None = None, packing: 
                            log=reference.LOG) from err
     if not (run_dir / DECK).exists():
         raise RunError(run_dir, f"no {DECK} here: render the run first (granflow render ...)")
-    try:
-        record = run.record
-        run.params  # noqa: B018 -- a hand-edited params.json must still be a valid parameter set
-    except RunDirError as err:
-        raise RunError(run_dir, str(err)) from None
     dialect = run.dialect
     if engine not in (None, dialect):
         raise RunError(run_dir, f"this deck is written for {dialect}, not {engine}: render it with "
@@ -229,7 +269,7 @@ def run(run_dir: Path, screen: bool = True, engine: str | None = None, packing: 
                        record.get("params"))
     if dialect == "liggghts" and ranks > 1:
         raise RunError(run_dir, f"ranks = {ranks} is not allowed for a LIGGGHTS deck: granflow runs LIGGGHTS "
-                                "on one rank (README, 'The LIGGGHTS dialect')", record.get("params"))
+                                "on one rank (docs/model.md, the LIGGGHTS dialect)", record.get("params"))
     (run_dir / DONE).unlink(missing_ok=True)
     resume = resume_point(run)
     started_from = None
@@ -282,9 +322,8 @@ def _execute(run_dir: Path, args: list[str], before: list[str], deck: str) -> in
         lmp.close()
 
 
-#: LIGGGHTS runs as a subprocess of a small deck that opens the log, says where it starts,
-#: includes the run's deck and reports the last step
-LAUNCH_DECK = "launch.liggghts"
+#: LIGGGHTS runs as a subprocess of a small deck (LAUNCH_DECK) that opens the log, says where it
+#: starts, includes the run's deck and reports the last step
 _LIGGGHTS_STEPS = "granflow-liggghts: last step "
 
 
@@ -292,7 +331,7 @@ def liggghts_executable() -> str:
     found = shutil.which("liggghts")
     if not found:
         raise RuntimeError("a LIGGGHTS deck needs the liggghts executable, which is not on PATH "
-                           "(Debian and Ubuntu: apt-get install liggghts; README, 'The LIGGGHTS dialect')")
+                           "(Debian and Ubuntu: apt-get install liggghts; docs/model.md, the LIGGGHTS dialect)")
     return found
 
 
@@ -337,7 +376,7 @@ def _execute_liggghts(run_dir: Path, resume: tuple[str, int] | None, before: lis
 
 def _liggghts_restart_step(path: Path) -> int | None:
     """The step of a LIGGGHTS restart file: a tiny deck reads it and prints its step."""
-    probe = path.parent / ".restart_probe.liggghts"
+    probe = path.parent / RESTART_PROBE
     atomic.write_text(probe, 'atom_modify map array\nread_restart ${file}\nprint "granflow-step $(step)"\n')
     try:
         code, lines = _liggghts(path.parent, probe.name, {"file": path.name}, screen=False)

@@ -49,7 +49,11 @@ def _allowed(meta) -> str:
     return " and ".join(parts) if parts else "any finite number"
 
 
-_TOKEN = re.compile(r"^[A-Za-z0-9_]+$")
+_TOKEN = re.compile(r"[A-Za-z0-9_]+")
+#: the most steps a duration may take: LAMMPS's run command counts them in a 32-bit integer
+MAX_STEPS = 2**31 - 1
+#: the unit of the fields that are durations
+TIME = "(d/g)^1/2"
 
 
 #: the engines a deck can be written for (templates/dialects/ENGINE.j2)
@@ -152,11 +156,27 @@ class Params:
             raise ParamError(f"tangential = {self.tangential!r} is not allowed with engine = 'liggghts': the LIGGGHTS "
                              "dialect writes Eq. (1) only (tangential = 'eq1'); LIGGGHTS' own tangential history "
                              "model is not LAMMPS's gran/hooke/history")
-        if self.dt > (limit := model.max_time_step(self.gamma_n, self.k_n)):
+        if not self.dt <= (limit := model.max_time_step(self.gamma_n, self.k_n)):
             raise ParamError(
-                f"dt = {self.dt:g} does not resolve a collision: t_col = {self.t_col:.4g}, and dt must be "
-                f"≤ t_col/{model.MIN_STEPS_PER_COLLISION} = {limit:.4g}"
+                f"dt = {self.dt:g} does not resolve a collision of k_n = {self.k_n:g}, e = {self.e:g}: t_col = "
+                f"{self.t_col:.4g}, and dt must be ≤ t_col/{model.MIN_STEPS_PER_COLLISION} = {limit:.4g}"
             )
+        for f in dataclasses.fields(self):
+            if f.metadata["unit"] == TIME and f.name != "dt" and not getattr(self, f.name) / self.dt <= MAX_STEPS:
+                raise ParamError(f"{f.name} = {getattr(self, f.name)!r} is not allowed: at dt = {self.dt:g} it would take "
+                                 f"{getattr(self, f.name) / self.dt:.3g} steps; {f.name} must be ≤ "
+                                 f"{MAX_STEPS * self.dt:.4g} (d/g)^1/2, {MAX_STEPS:,} steps")
+
+    def check_derived(self) -> dict[str, Any]:
+        """``derived()``, refused when a value overflows (a field far too large for its fellows)."""
+        out = self.derived()
+        bad = [k for k, v in out.items() if isinstance(v, float) and not math.isfinite(v)]
+        if bad:
+            huge = [f.name for f in dataclasses.fields(self) if isinstance(getattr(self, f.name), (int, float))
+                    and not isinstance(getattr(self, f.name), bool) and abs(getattr(self, f.name)) > 1e100]
+            raise ParamError(f"{', '.join(huge) or 'the parameters'}: the derived {', '.join(bad)} overflow "
+                             f"({', '.join(f'{k} = {out[k]}' for k in bad)}); choose smaller values")
+        return out
 
     @classmethod
     def _check(cls, f, value):
@@ -194,9 +214,11 @@ class Params:
                 )
             kwargs[key] = _convert(fields[key], raw)
         try:
-            return cls(**kwargs)
+            p = cls(**kwargs)
         except TypeError as err:  # a field without default left out
             raise ParamError(f"{cls.geometry}: {err}") from None
+        p.check_derived()
+        return p
 
     def replace(self, **changes) -> "Params":
         return dataclasses.replace(self, **changes)
@@ -231,6 +253,16 @@ class Params:
         adds keys that a sweep varies beyond the geometry's usual ones."""
         return _label(self, list(self.name_keys) + [k for k in extra if k not in self.name_keys])
 
+    def unique_name(self) -> str:
+        """``name()``, plus a short hash of the fields that differ from their defaults beyond the
+        name's own keys, so that two parameter sets never share a default run directory."""
+        defaults = type(self)()
+        other = {f.name: getattr(self, f.name) for f in dataclasses.fields(self)
+                 if f.name not in self.name_keys and getattr(self, f.name) != getattr(defaults, f.name)}
+        if not other:
+            return self.name()
+        return f"{self.name()}_{hashlib.sha256(json.dumps(other, sort_keys=True).encode()).hexdigest()[:8]}"
+
     def as_dict(self) -> dict[str, Any]:
         return dataclasses.asdict(self)
 
@@ -256,14 +288,19 @@ def _label(p: Params, keys: list[str]) -> str:
 
 
 def _fmt(value) -> str:
-    return f"{value:g}" if isinstance(value, (int, float)) else str(value)
+    """The value as a name shows it: short (%g) where that reads back as the same number, else
+    in full, so that two values never share a name."""
+    if isinstance(value, (int, float)) and not isinstance(value, bool):
+        short = f"{value:g}"
+        return short if float(short) == value else repr(float(value))
+    return str(value)
 
 
 def _convert(f, raw):
     """Text from the command line or a YAML scalar to the field's type."""
     typ = f.type if isinstance(f.type, type) else {"float": float, "int": int, "str": str, "bool": bool}[f.type]
     if typ is str:
-        if not isinstance(raw, str) or not _TOKEN.match(raw):
+        if not isinstance(raw, str) or not _TOKEN.fullmatch(raw):
             raise ParamError(f"{f.name} = {raw!r} is not allowed: {f.name} must be {_allowed(f.metadata)}")
         return raw
     if isinstance(raw, bool):
@@ -285,7 +322,8 @@ class Walls(Params):
     """What every geometry with a bottom wall shares: N grains resting on a rigid row of wall
     grains of diameter d_w, periodic along x with length L; settling, series and restarts."""
 
-    N: int = _f(750, "number of grains", lo=1)
+    # the builder holds every grain in memory; ten million is far beyond a 2D study on a cluster
+    N: int = _f(750, "number of grains", lo=1, hi=10**7)
     L: float = _f(30.0, "cell length along x (periodic)", lo=1.0, unit="d")
     d_w: float = _f(2.0, "diameter of the wall grains", choices=(1.0, 2.0))
     wall_gap: float = _f(-1.0, "gap between neighbouring wall grains; -1 chooses the measured default "
@@ -379,6 +417,12 @@ class Cell(Walls):
     def m_wall_grain(self) -> float:
         """Each top-wall grain carries an equal share of M_w, so the wall accelerates as one body."""
         return self.M_w / self.n_wall
+
+    def __post_init__(self):
+        super().__post_init__()
+        if not self.m_wall_grain > 0:
+            raise ParamError(f"M_w = {self.M_w!r} is not allowed: shared over {self.n_wall} wall grains it leaves each "
+                             "a mass of 0; M_w must be a positive number that a grain's mass can hold")
 
     def configuration(self):
         return build.cell(self, top=True)

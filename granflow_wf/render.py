@@ -187,11 +187,22 @@ def versions() -> dict[str, str]:
     return out
 
 
-def render(p: Params, out: Path) -> Path:
+def render(p: Params, out: Path, overwrite: bool = False) -> Path:
     """Write the deck (and, for a geometry that writes restarts, its resume deck), the data file
-    and params.json for ``p`` into ``out``."""
+    and params.json for ``p`` into ``out``. A directory that holds a finished run is refused
+    unless ``overwrite``, which first clears every output of the old run. Every file is written
+    to a temporary name and renamed, so a link planted under its name is replaced, never
+    followed."""
     out = Path(out)
+    if (out / rundir.DONE).exists() and not overwrite:
+        raise RenderError(f"{out} holds a finished run ({rundir.DONE}): its results would no longer match its "
+                          "parameters; render with --overwrite to replace it and clear its outputs")
+    p.check_derived()
     out.mkdir(parents=True, exist_ok=True)
+    if overwrite:
+        for old in out.iterdir():
+            if old.name not in rundir.RENDERED and (old.is_symlink() or old.is_file()):
+                old.unlink()
     config = p.configuration()
     species = p.species()
     derived = p.derived()
@@ -225,7 +236,8 @@ def render(p: Params, out: Path) -> Path:
     decks = {rundir.DECK: deck(resume=False)}
     if p.RESTARTABLE:
         decks[rundir.RESUME_DECK] = deck(resume=True)
-    config.write(out / rundir.DATA_FILE, f"{p.geometry} {p.name()}")
+    with atomic.replacing(out / rundir.DATA_FILE) as tmp:
+        config.write(tmp, f"{p.geometry} {p.name()}")
     for name, text in decks.items():
         atomic.write_text(out / name, text)
     record = dict(geometry=p.geometry, name=p.name(), params=p.as_dict(), derived=derived,

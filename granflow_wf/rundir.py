@@ -48,6 +48,13 @@ CONTACTS = "contacts.dump"
 DUMPS = (DUMP, CONTACTS)
 #: the reference DEM's progress lines
 REFERENCE_LOG = "reference.log"
+#: the small deck that starts LIGGGHTS (it has no Python module), and its restart probe
+LAUNCH_DECK = "launch.liggghts"
+RESTART_PROBE = ".restart_probe.liggghts"
+#: held by the runner for the whole run (flock): one runner at a time
+LOCK = ".granflow.lock"
+#: what render writes; everything else in a run directory is an engine's or the analysis's
+RENDERED = (DECK, RESUME_DECK, DATA_FILE, PARAMS_FILE)
 #: the grain dump's per-atom columns beyond id, type, x, y, z, vx, vy, vz (the deck writes them)
 EXTRA_COLUMNS = ("omegaz", "radius", "mass", "fx", "fy")
 #: the names of the decks' series variables (the series header) in the analysis's words
@@ -127,6 +134,13 @@ class RunDir:
         """The engine the deck is written for."""
         return self.record["params"].get("engine", "lammps")
 
+    def outputs(self) -> tuple[str, ...]:
+        """Every file that an engine or the analysis may write here: none of them may be a link
+        (an engine would write through it) or anything but a plain file."""
+        g = self.geometry
+        return (LOG, DONE, DECK_HASH, *RESTARTS, PACKING_STATE, *DUMPS, REFERENCE_LOG, LAUNCH_DECK, RESTART_PROBE,
+                *g.SERIES, *g.OUTPUTS)
+
     def deck_hash(self) -> str:
         """One hash of the decks and the data file: restart files belong to exactly these."""
         h = hashlib.sha256()
@@ -142,7 +156,8 @@ class RunDir:
     def result(self) -> dict:
         """run.json: the engine, steps, timings and where the run started from."""
         if not self.is_done():
-            raise RunDirError(f"{self.dir}: the run has not finished (no {DONE}): its outputs are partial")
+            raise RunDirError(f"{self.dir}: not finished (no {DONE}): its outputs are partial; "
+                              f"`granflow run {self.dir}` resumes it")
         return json.loads((self.dir / DONE).read_text())
 
     def json(self, name: str) -> dict:

@@ -9,6 +9,8 @@ message that names the profile, the geometry and the key.
 from __future__ import annotations
 
 import itertools
+import math
+import os
 from pathlib import Path
 
 import yaml
@@ -28,10 +30,31 @@ def validate(config: dict) -> None:
 
     schema = yaml.safe_load(SCHEMA.read_text())
     schema["$defs"]["geometry"]["enum"] = list(GEOMETRIES)
+    schema["$defs"]["ranks"]["maximum"] = max_ranks(config)
     errors = sorted(jsonschema.Draft202012Validator(schema).iter_errors(config), key=lambda e: list(e.absolute_path))
     if errors:
         where = "/".join(str(k) for k in errors[0].absolute_path) or "the top level"
         raise ParamError(f"config, at {where}: {errors[0].message}")
+    # JSON numbers include NaN and the infinities, which no minimum refuses
+    for where, value in _numbers(config):
+        if not math.isfinite(value):
+            raise ParamError(f"config, at {where}: {value!r} is not a finite number")
+
+
+def max_ranks(config: dict) -> int:
+    """The most MPI ranks a run may ask for: the config's ``max_ranks``, or this machine's cores."""
+    return int(config.get("max_ranks") or os.cpu_count() or 1)
+
+
+def _numbers(x, where: str = ""):
+    if isinstance(x, dict):
+        for k, v in x.items():
+            yield from _numbers(v, f"{where}/{k}" if where else str(k))
+    elif isinstance(x, list):
+        for k, v in enumerate(x):
+            yield from _numbers(v, f"{where}/{k}")
+    elif isinstance(x, float):
+        yield where, x
 
 
 def _profile(config: dict) -> tuple[str, dict]:

@@ -137,8 +137,13 @@ def test_restart_files_of_another_deck_are_never_resumed(tmp_path):
     p = geometries.StickSlip.parse(dict(CELL, t_shear=2))
     out = render_and_run(p, tmp_path / "run")
     assert engine.resume_point(out) is not None  # its own restart files: resumable
+    # as Snakemake does it: the deck deleted, the run rendered again over its old outputs; the
+    # restart files the old deck wrote are not its own, even if they were left behind
+    restarts = {name: (out / name).read_bytes() for name in rundir.RESTARTS}
     (out / rundir.DECK).unlink()
-    render.render(p.replace(U_sp=0.5), out)
+    render.render(p.replace(U_sp=0.5), out, overwrite=True)
+    for name, data in restarts.items():
+        (out / name).write_bytes(data)
     assert engine.resume_point(out) is None
     result = engine.run(out, screen=False)
     assert result["resumed_from"] is None

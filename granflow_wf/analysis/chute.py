@@ -10,7 +10,7 @@ grains' stress on the bottom wall.
   first exceeds a threshold v_c and stays above it.
 - A lowering (theta > theta_end), from a flowing pile, gives the angle at which the mean V_x
   last falls below v_c for good. A flow started above theta_m carries so much momentum that
-  this lags far behind the angle (see the README), so the study takes theta_r from fixed
+  this lags far behind the angle (docs/results.md), so the study takes theta_r from fixed
   angles instead:
 - A fixed angle, reached from a flowing start, either keeps flowing or stops: theta_r lies
   between the highest angle at which it stops and the lowest at which it flows. A flowing run

@@ -113,7 +113,7 @@ def analyze(run: RunDir | Path, bin_width: float = 0.25) -> tuple[pd.DataFrame, 
 
     whole = derived(y, prof)
     blocks = [derived(y, b) for b in prof.blocks]
-    summary = {"t_steady": t_steady, "n_frames": int(prof.n_frames),
+    summary = {"U": p["U"], "t_steady": t_steady, "n_frames": int(prof.n_frames),
                "averaged_time": float(p["t_settle"] + p["t_shear"] - t_steady)}
     for key, value in whole.items():
         vals = np.array([b.get(key, math.nan) for b in blocks], float)

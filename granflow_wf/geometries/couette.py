@@ -37,5 +37,16 @@ class Couette(Cell):
             err = "" if v["error"] is None or not math.isfinite(v["error"]) else f" ± {v['error']:.2g}"
             return f"{key} = {v['value']:.4g}{err}"
 
-        return f"steady from t = {s['t_steady']:.1f}; " + "; ".join(
+        line = f"steady from t = {s['t_steady']:.1f} (d/g)^1/2; " + "; ".join(
             show(k) for k in ("gamma_c", "y_b", "flowing_layers", "h", "dilatancy", "Pxy_top", "P_xy_b", "P_yy_b"))
+        line += " (gamma_c in (g/d)^1/2, y_b and h in d, stresses in mg/d)"
+        # why a number may be missing, or not mean what it says: the walls, and the steady state
+        notes = [f"the bottom wall lets the static assembly slide (V_static = {s['V_static']['value']:.2f} (gd)^1/2)"
+                 if abs(s["V_static"]["value"]) >= 0.02 else "",
+                 f"the top wall slips over the grains (top_slip = {s['top_slip']['value']:.2f} (gd)^1/2)"
+                 if s["top_slip"]["value"] >= 0.3 * s.get("U", math.inf) else "",
+                 "" if (s.get("stationarity") or {}).get("steady", True) else
+                 "not steady: " + ", ".join(f"{k} drifts by {v['drift']:+.0%}" for k, v in s["stationarity"].items()
+                                            if isinstance(v, dict) and not v["steady"])]
+        notes = [n for n in notes if n]
+        return line + ("\nnote: " + "; ".join(notes) if notes else "")

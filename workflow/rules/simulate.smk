@@ -18,7 +18,8 @@ rule render:
     run:
         from granflow_wf import render
 
-        render.render(params.run, os.path.dirname(output.deck))
+        # a run rendered again (its template or parameters changed) starts over
+        render.render(params.run, os.path.dirname(output.deck), overwrite=True)
 
 
 rule simulate:

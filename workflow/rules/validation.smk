@@ -15,7 +15,7 @@ rule render_validation:
     run:
         from granflow_wf import render
 
-        render.render(params.run, os.path.dirname(output.deck))
+        render.render(params.run, os.path.dirname(output.deck), overwrite=True)
 
 
 rule simulate_validation:

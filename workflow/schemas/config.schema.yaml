@@ -9,6 +9,10 @@ $defs:
   geometry:
     description: a geometry's name; granflow_wf.study fills the list from granflow_wf.geometries
     enum: []
+  ranks:
+    description: a number of MPI ranks; granflow_wf.study sets the maximum (max_ranks)
+    type: integer
+    minimum: 1
   block:
     description: fixed settings, and sweeps whose product gives the runs
     type: object
@@ -17,15 +21,14 @@ $defs:
       fixed: {$ref: "#/$defs/settings"}
       sweep:
         type: object
-        propertyNames: {pattern: "^[A-Za-z_][A-Za-z0-9_]*$"}
+        propertyNames: {pattern: "\\A[A-Za-z_][A-Za-z0-9_]*\\Z"}
         additionalProperties:
           type: array
           minItems: 1
           items: {type: [number, string]}
       ranks:
         description: MPI ranks of each of the block's runs (the simulate rule's `tasks` resource)
-        type: integer
-        minimum: 1
+        $ref: "#/$defs/ranks"
       realisations:
         description: >
           independent realisations of each of the block's state points (seeds seed, seed + 1, ...,
@@ -35,13 +38,20 @@ $defs:
         minimum: 1
   settings:
     type: object
-    propertyNames: {pattern: "^[A-Za-z_][A-Za-z0-9_]*$"}
+    propertyNames: {pattern: "\\A[A-Za-z_][A-Za-z0-9_]*\\Z"}
     additionalProperties: {type: [number, string]}
 properties:
   profile:
     type: string
-    pattern: "^[A-Za-z0-9_]+$"
+    # \A and \Z, not ^ and $: $ also matches before a trailing newline
+    pattern: "\\A[A-Za-z0-9_]+\\Z"
     description: which entry of `profiles` to run
+  max_ranks:
+    type: integer
+    minimum: 1
+    description: >
+      the most MPI ranks a run may ask for (default: this machine's cores); a cluster profile
+      sets it to what its nodes hold
   engine:
     enum: [lammps, liggghts]
     description: >
@@ -105,7 +115,8 @@ properties:
               type: array
               minItems: 2
               maxItems: 2
-              items: {type: integer, minimum: 1}
+              uniqueItems: true
+              items: {$ref: "#/$defs/ranks"}
             t_steady: {type: number, minimum: 0}
         validation:
           type: object
@@ -119,6 +130,7 @@ properties:
               seeds:
                 type: array
                 minItems: 2
+                uniqueItems: true
                 items: {type: integer, minimum: 1}
               t_steady: {type: number, minimum: 0}
               engines:

@@ -9,6 +9,12 @@
 # Submit every job with sbatch, except the Snakefile's `localrules` (the small rules, below).
 executor: slurm
 
+# The most MPI ranks a run may ask for. Without it the config check caps ranks at the cores of
+# the host that runs Snakemake (the login node); set it to the cores of one compute node. A
+# --config on the command line replaces this whole key: repeat max_ranks there.
+config:
+  - max_ranks=64
+
 # How many SLURM jobs may be queued or running at once. The paper study has about 100 LAMMPS
 # jobs (runs and their settled packings). Lower this if your cluster caps jobs per user
 # (MaxSubmitJobs).

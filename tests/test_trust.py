@@ -1,0 +1,101 @@
+"""A run directory you can trust: bad values are named, links are never written through, one
+runner at a time, a finished run is not rendered over by accident, and default names never
+collide. Every link these tests plant points into their own tmp directory."""
+import re
+import subprocess
+import sys
+import time
+
+import pytest
+import yaml
+
+from granflow_wf import engine, geometries, params, render, rundir, study
+from granflow_wf.rundir import RunDir
+
+SMALL = dict(N=60, L=10, M_w=10, U=5, t_settle=0.5, t_shear=1, t_dump=0.2)
+
+
+@pytest.mark.parametrize("settings, key", [
+    (dict(t_shear=1e308), "t_shear"), (dict(t_sample=1e308), "t_sample"), (dict(t_restart=1e308), "t_restart"),
+    (dict(t_thermo=1e308), "t_thermo"), (dict(t_dump=1e308), "t_dump"), (dict(dt=5e-324), "t_"),
+    (dict(M_w=5e-324), "M_w"), (dict(N=10**12), "N"), (dict(k_n=1e308), "k_n"), (dict(P_ext=1e308), "P_ext"),
+])
+def test_values_that_overflowed_are_refused_naming_the_key(settings, key):
+    with pytest.raises(params.ParamError, match=key):
+        geometries.Couette.parse(settings)
+
+
+def test_a_link_planted_in_a_run_directory_is_never_written_through(tmp_path):
+    out = render.render(geometries.Couette.parse(SMALL), tmp_path / "run")
+    victim = tmp_path / "victim"
+    victim.write_text("precious")
+    for name in ("log.lammps", "wall.dat", "restart.b", "dump.lammpstrj"):
+        (out / name).symlink_to(victim)
+        with pytest.raises(engine.RunError, match=f"{name} is a link"):
+            engine.run(out, screen=False)
+        (out / name).unlink()
+    assert victim.read_text() == "precious"
+    # render replaces a link under its own files' names, and leaves the target alone
+    (out / rundir.DATA_FILE).unlink()
+    (out / rundir.DATA_FILE).symlink_to(victim)
+    render.render(geometries.Couette.parse(SMALL), out)
+    assert victim.read_text() == "precious" and not (out / rundir.DATA_FILE).is_symlink()
+
+
+def test_one_runner_at_a_time(tmp_path):
+    out = render.render(geometries.Couette.parse(dict(SMALL, t_shear=200)), tmp_path / "run")
+    first = subprocess.Popen([sys.executable, "-m", "granflow_wf.cli", "run", str(out), "--quiet"],
+                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    try:
+        deadline = time.time() + 60
+        while not (out / "wall.dat").exists() and time.time() < deadline:
+            time.sleep(0.05)
+        assert first.poll() is None, "the first run ended before the second could start"
+        with pytest.raises(engine.RunError, match="another granflow run is running this directory"):
+            engine.run(out, screen=False)
+    finally:
+        first.kill()
+        first.wait()
+    assert not (out / rundir.DONE).exists()
+
+
+def test_a_finished_run_is_not_rendered_over_unless_asked_and_then_starts_clean(tmp_path):
+    p = geometries.Couette.parse(SMALL)
+    out = render.render(p, tmp_path / "run")
+    engine.run(out, screen=False)
+    with pytest.raises(render.RenderError, match="holds a finished run"):
+        render.render(p.replace(U=10), out)
+    assert RunDir(out).params.U == 5
+    render.render(p.replace(U=10), out, overwrite=True)
+    assert RunDir(out).params.U == 10
+    left = {f.name for f in out.iterdir()}
+    assert left == set(rundir.RENDERED), left  # the old run's outputs are gone
+
+
+def test_an_unfinished_run_says_how_to_resume_it(tmp_path):
+    out = render.render(geometries.Couette.parse(SMALL), tmp_path / "run")
+    with pytest.raises(rundir.RunDirError, match=re.escape(f"`granflow run {out}` resumes it")):
+        RunDir(out).result()
+
+
+def test_default_names_differ_for_different_parameters():
+    a, b = geometries.Couette.parse(dict(U=10)), geometries.Couette.parse(dict(U=10.0000001))
+    assert a.unique_name() != b.unique_name()
+    small = geometries.Couette.parse(dict(U=10, N=150, L=15))
+    assert small.name() == a.name() and small.unique_name() != a.unique_name()
+    assert a.unique_name() == a.name() == "e0.92_P24_U10"
+
+
+@pytest.mark.parametrize("change, message", [
+    (lambda c: c.update(profile="smoke\n"), "does not match"),
+    (lambda c: c["profiles"]["smoke"]["validation"]["couette"].update(seeds=[1, 1]), "non-unique"),
+    (lambda c: c["profiles"]["smoke"]["mpi_check"].update(ranks=[2, 2]), "non-unique"),
+    (lambda c: c["profiles"]["smoke"]["mpi_check"].update(ranks=[1, 100000]), "greater than the maximum"),
+    (lambda c: c["profiles"]["smoke"]["mpi_check"].update(t_steady=float("nan")), "not a finite number"),
+])
+def test_config_values_that_slipped_through_are_refused(change, message):
+    config = yaml.safe_load(open(study.SCHEMA.parent.parent.parent / "config" / "config.yaml"))
+    config["profile"] = "smoke"
+    change(config)
+    with pytest.raises(params.ParamError, match=message):
+        study.validate(config)
