@@ -12,6 +12,7 @@ from pathlib import Path
 
 from . import engine, params, render
 from .geometries import GEOMETRIES, geometry_class
+from .analysis.stats import TooShort
 from .rundir import RunDir, RunDirError
 
 
@@ -42,8 +43,12 @@ def _analyze(args) -> int:
     if not cls.OUTPUTS:
         raise params.ParamError(f"the {cls.geometry} geometry declares no analysis: granflow analyze knows "
                                 f"{', '.join(g for g, c in GEOMETRIES.items() if c.OUTPUTS)}")
-    run.result()  # refuses an unfinished run
-    result = cls.analyze(run)
+    run.verify()  # refuses an unfinished run, and one whose files changed since it finished
+    try:
+        result = cls.analyze(run)
+    except TooShort as err:
+        raise RunDirError(f"{run.dir} is too short to analyse ({err}): run it for longer, or sample it more often "
+                          f"(the time series' t_sample, the dumps' t_dump; granflow keys {cls.geometry})") from None
     print(cls.headline(result))
     print(f"wrote {', '.join(str(run / name) for name in cls.OUTPUTS)}")
     return 0

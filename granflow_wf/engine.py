@@ -256,7 +256,7 @@ def _run(run_dir: Path, screen: bool, engine: str | None, packing: Path | None, 
         from . import reference
 
         try:
-            return reference.run(run)
+            return _finish(run, reference.run(run))
         except (OSError, ValueError, KeyError, NotImplementedError) as err:
             raise RunError(run_dir, f"reference engine: {err}", run.record.get("params"),
                            log=reference.LOG) from err
@@ -306,7 +306,21 @@ def _run(run_dir: Path, screen: bool, engine: str | None, packing: Path | None, 
                   steps_per_second=(steps - first) / wall,
                   resumed_from=dict(file=resume[0], step=resume[1]) if resume and not started_from else None,
                   packing=dict(dir=str(Path(packing).resolve()), step=started_from[1]) if started_from else None)
-    atomic.write_json(run_dir / DONE, result)
+    return _finish(run, result)
+
+
+def _finish(run: RunDir, result: dict) -> dict:
+    """Mark a run finished, if its outputs are whole: run.json, with their fingerprint."""
+    expected = run.params.total_steps()
+    try:
+        if result["steps"] != expected:
+            raise RunDirError(f"the engine stopped at step {result['steps']}, not at the deck's last, {expected}")
+        if run.geometry.RESTARTABLE:
+            run.check_complete(expected)
+        result["fingerprint"] = run.fingerprint()
+    except RunDirError as err:
+        raise RunError(run.dir, f"its outputs are incomplete: {err}", run.record["params"]) from None
+    atomic.write_json(run / DONE, result)
     return result
 
 

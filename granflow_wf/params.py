@@ -138,6 +138,11 @@ class Params:
         """Numbers the geometry's template needs beyond the fields and ``derived()``."""
         return {}
 
+    def total_steps(self) -> int:
+        """The step at which the deck ends."""
+        d = self.derived()
+        return d.get("settle_steps", 0) + d.get("shear_steps", d.get("run_steps", 0))
+
     @classmethod
     def analyze(cls, run) -> dict:
         """Reduce a finished run (a ``rundir.RunDir``) and write ``OUTPUTS``; return its numbers."""

@@ -141,6 +141,67 @@ class RunDir:
         return (LOG, DONE, DECK_HASH, *RESTARTS, PACKING_STATE, *DUMPS, REFERENCE_LOG, LAUNCH_DECK, RESTART_PROBE,
                 *g.SERIES, *g.OUTPUTS)
 
+    def fingerprint(self) -> dict:
+        """What a finished run's results belong to and consist of, for run.json: the hashes of
+        what render wrote, and the steps of every time series and of the grain dump. ``verify``
+        compares a run directory with the fingerprint its run recorded."""
+        hashes = {name: _sha256((self.dir / name).read_bytes()) for name in RENDERED if (self.dir / name).exists()}
+        series = {}
+        for name in self.geometry.SERIES:
+            if (self.dir / name).exists():
+                steps = self.series(name).step.to_numpy()
+                series[name] = dict(n=len(steps), first=int(steps[0]), last=int(steps[-1]), sha256=_sha256(steps.tobytes()))
+        out = dict(hashes=hashes, series=series)
+        if (self.dir / DUMP).exists():
+            check_complete(self.dir / DUMP)
+            frames = self.frame_steps()
+            out["frames"] = dict(n=len(frames), first=int(frames[0]) if len(frames) else None,
+                                 last=int(frames[-1]) if len(frames) else None, sha256=_sha256(frames.tobytes()))
+        return out
+
+    def check_complete(self, last_step: int) -> None:
+        """Refuse a run whose outputs are not whole: every series one line a window, in order,
+        none twice, to the run's last step; the dumps' frames in order, none twice, the contact
+        dump at the same steps."""
+        window = self.derived["sample_steps"]
+        for name in self.geometry.SERIES:
+            steps = self.series(name).step.to_numpy()
+            whole = np.array_equal(steps, np.arange(window, last_step + 1, window))
+            if not whole:
+                raise RunDirError(f"{self.dir / name}: its lines are not one a window of {window} steps up to step "
+                                  f"{last_step} ({len(steps)} lines, steps {steps[:1]}..{steps[-1:]}); the series is "
+                                  "incomplete")
+        if (self.dir / DUMP).exists():
+            check_complete(self.dir / DUMP)
+            frames = self.frame_steps()
+            if len(frames) and (np.diff(frames) <= 0).any():
+                raise RunDirError(f"{self.dir / DUMP}: a frame is out of order or repeated")
+            if (self.dir / CONTACTS).exists() and not np.array_equal(frame_steps(self.dir / CONTACTS), frames):
+                raise RunDirError(f"{self.dir / CONTACTS}: its frames are not the grain dump's")
+
+    def verify(self) -> dict:
+        """run.json, once the run directory is checked against it: render's files unchanged since
+        the run (a hand-edited params.json, a deck rendered again), every series and the dump
+        as the run left them (no line or frame cut, lost or repeated)."""
+        result = self.result()
+        recorded = result.get("fingerprint")
+        if recorded is None:
+            raise RunDirError(f"{self / DONE}: no fingerprint of the run's outputs; run it again (granflow run "
+                              f"{self.dir}) so that its results can be checked")
+        now = self.fingerprint()
+        changed = [name for name, h in recorded["hashes"].items() if now["hashes"].get(name) != h]
+        if changed:
+            raise RunDirError(f"{self.dir}: {', '.join(changed)} changed after the run, so its results belong to other "
+                              f"parameters; render it again (--overwrite) and run it")
+        for what, name in [("series", n) for n in recorded["series"]] + ([("frames", DUMP)] if "frames" in recorded else []):
+            was, is_ = (recorded["series"][name], now["series"].get(name)) if what == "series" else (recorded["frames"],
+                                                                                                   now.get("frames"))
+            if was != is_:
+                raise RunDirError(f"{self / name}: not as the run left it ({was['n']} records from step {was['first']} "
+                                  f"to {was['last']}; now {is_ and is_['n']}, {is_ and is_['first']} to "
+                                  f"{is_ and is_['last']}): lines or frames were cut, lost or repeated")
+        return result
+
     def deck_hash(self) -> str:
         """One hash of the decks and the data file: restart files belong to exactly these."""
         h = hashlib.sha256()
@@ -213,6 +274,10 @@ class RunDir:
         u.granflow = record
         u.granflow_run = self
         return u
+
+
+def _sha256(data: bytes) -> str:
+    return hashlib.sha256(data).hexdigest()
 
 
 def _time_and_forces(dt: float):

@@ -99,3 +99,76 @@ def test_config_values_that_slipped_through_are_refused(change, message):
     change(config)
     with pytest.raises(params.ParamError, match=message):
         study.validate(config)
+
+
+@pytest.fixture(scope="module")
+def finished(tmp_path_factory):
+    """A finished small run, to damage copies of."""
+    # long enough to analyse: 60 frames after a settling of 0.5
+    out = render.render(geometries.Couette.parse(dict(SMALL, t_shear=6, t_dump=0.1)),
+                        tmp_path_factory.mktemp("finished") / "run")
+    engine.run(out, screen=False)
+    return out
+
+
+def _lines(path):
+    return path.read_bytes().splitlines(keepends=True)
+
+
+DAMAGE = {
+    "the dump cut at a frame boundary": ("dump.lammpstrj", lambda b: b[: b.rfind(b"ITEM: TIMESTEP")]),
+    "the series missing its last lines": ("wall.dat", lambda b: b"".join(b.splitlines(keepends=True)[:-5])),
+    "a gap in the series": ("wall.dat", lambda b: b"".join(l for k, l in enumerate(b.splitlines(keepends=True))
+                                                           if not 3 <= k < 8)),
+    "a line repeated": ("wall.dat", lambda b: b + b.splitlines(keepends=True)[-1]),
+    "a frame repeated": ("dump.lammpstrj", lambda b: b + b[b.rfind(b"ITEM: TIMESTEP"):]),
+    "params.json edited by hand": ("params.json", lambda b: b.replace(b'"L": 10.0', b'"L": 10.5')),
+}
+
+
+@pytest.mark.parametrize("what", DAMAGE)
+def test_a_damaged_run_is_not_analysed(finished, tmp_path, what):
+    import shutil
+
+    from granflow_wf import cli
+
+    out = tmp_path / "run"
+    shutil.copytree(finished, out)
+    name, damage = DAMAGE[what]
+    (out / name).write_bytes(damage((out / name).read_bytes()))
+    with pytest.raises((rundir.RunDirError, params.ParamError)):
+        RunDir(out).verify()
+    assert cli.main(["analyze", str(out)]) == 2
+    assert not (out / "summary.json").exists()
+
+
+def test_the_undamaged_run_is_analysed(finished, tmp_path):
+    import shutil
+
+    from granflow_wf import cli
+
+    out = tmp_path / "run"
+    shutil.copytree(finished, out)
+    assert cli.main(["analyze", str(out)]) == 0
+
+
+def test_a_run_too_short_to_analyse_says_so(tmp_path):
+    from granflow_wf import cli
+
+    out = render.render(geometries.Couette.parse(SMALL), tmp_path / "run")
+    engine.run(out, screen=False)
+    with pytest.raises(rundir.RunDirError, match="too short to analyse.*t_dump"):
+        cli._analyze(type("Args", (), {"run_dir": str(out)}))
+
+
+def test_a_dump_that_ends_inside_a_frame_never_finishes_a_run(tmp_path):
+    # a resumed run whose dump was left ending in a frame's first lines: the runner refuses to
+    # mark it finished
+    out = render.render(geometries.Couette.parse(SMALL), tmp_path / "run")
+    engine.run(out, screen=False)
+    (out / rundir.DONE).unlink()
+    with open(out / rundir.DUMP, "ab") as f:
+        f.write(b"ITEM: TIMESTEP\n1\n")
+    run = RunDir(out)
+    with pytest.raises(rundir.RunDirError, match="cut short"):
+        run.check_complete(run.params.total_steps())

@@ -204,7 +204,7 @@ def _fill(res, kin, contact, area_sum, bin_area, n_blocks, smooth):
     whole = _profiles_of(kin, contact, area_sum, bin_area, smooth)
     size = kin.shape[0] // n_blocks
     if size < 1:
-        raise ValueError(f"{kin.shape[0]} frames cannot fill {n_blocks} blocks")
+        raise stats.TooShort(f"{kin.shape[0]} frames cannot fill {n_blocks} blocks")
     blocks = [_profiles_of(kin[b * size:(b + 1) * size], contact[b * size:(b + 1) * size],
                            area_sum[b * size:(b + 1) * size], bin_area, smooth) for b in range(n_blocks)]
 

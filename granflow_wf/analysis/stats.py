@@ -13,12 +13,16 @@ from scipy import stats as _scipy_stats
 N_BLOCKS = 10
 
 
+class TooShort(ValueError):
+    """A series or a set of frames too short for the statistics asked of it."""
+
+
 def block_means(x: np.ndarray, n_blocks: int = N_BLOCKS) -> np.ndarray:
     """Means of ``n_blocks`` equal contiguous blocks along axis 0 (a remainder is dropped)."""
     x = np.asarray(x, float)
     size = len(x) // n_blocks
     if size < 1:
-        raise ValueError(f"{len(x)} samples cannot fill {n_blocks} blocks")
+        raise TooShort(f"{len(x)} samples cannot fill {n_blocks} blocks")
     return x[: size * n_blocks].reshape((n_blocks, size) + x.shape[1:]).mean(axis=1)
 
 
@@ -65,7 +69,7 @@ def mser_start(x: np.ndarray, batch: int = 5) -> int:
     x = np.asarray(x, float)
     n_b = len(x) // batch
     if n_b < 4:
-        raise ValueError(f"{len(x)} samples are too few to find the end of a transient")
+        raise TooShort(f"{len(x)} samples are too few to find the end of a transient")
     b = x[: n_b * batch].reshape(n_b, batch).mean(axis=1)
     scores = [np.sum((b[d:] - b[d:].mean()) ** 2) / (n_b - d) ** 2 for d in range(n_b // 2)]
     return int(np.argmin(scores)) * batch

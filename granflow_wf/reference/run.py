@@ -8,7 +8,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .. import atomic, model, params
+from .. import model, params
 from ..render import next_dump
 from ..rundir import CONTACTS, DATA_FILE, DONE, DUMP, REFERENCE_LOG as LOG, RunDir
 from .dem import ContactModel, Gear
@@ -210,7 +210,8 @@ GEOMETRIES = {"collision": _collision, "couette": _couette}
 
 
 def run(run: RunDir) -> dict:
-    """Run a rendered directory on the reference engine; write ``run.json`` when finished."""
+    """Run a rendered directory on the reference engine; the timings (the engine's runner checks
+    the outputs and writes run.json)."""
     p = run.params
     if p.geometry not in GEOMETRIES:
         raise NotImplementedError(f"the reference engine has no {p.geometry} geometry (it has "
@@ -222,6 +223,4 @@ def run(run: RunDir) -> dict:
     (run / DONE).unlink(missing_ok=True)
     steps = GEOMETRIES[p.geometry](p, atoms, run.dir, progress, run.layout)
     wall = progress.close()
-    result = dict(engine="reference", steps=steps, wall_seconds=wall, steps_per_second=steps / wall)
-    atomic.write_json(run / DONE, result)
-    return result
+    return dict(engine="reference", steps=steps, wall_seconds=wall, steps_per_second=steps / wall)
