@@ -101,18 +101,33 @@ def is_done(run_dir: Path) -> bool:
     return RunDir(run_dir).is_done()
 
 
+_PROBE_LINE = "granflow-step "
+
+
 def restart_step(path: Path, dialect: str = "lammps") -> int | None:
     """The step a restart file holds, or None if the engine cannot read it (a file cut short by
-    a kill while it was written)."""
+    a kill while it was written, or damaged). It is read in a child process: a restart with a
+    damaged header makes LAMMPS abort the whole process, which must not be the runner."""
     if dialect == "liggghts":
         return _liggghts_restart_step(path)
+    try:
+        out = subprocess.run([sys.executable, "-m", "granflow_wf.engine", "--probe", path.name], cwd=path.parent,
+                             capture_output=True, text=True, errors="replace", timeout=120)
+    except subprocess.TimeoutExpired:
+        return None
+    steps = [int(line[len(_PROBE_LINE):]) for line in out.stdout.splitlines() if line.startswith(_PROBE_LINE)]
+    return steps[0] if out.returncode == 0 and steps else None
+
+
+def _probe_main(name: str) -> int:
+    """The child of :func:`restart_step`: read the restart file, print its step."""
     lmp = lammps_module().lammps(cmdargs=["-log", "none", "-screen", "none", "-nocite"])
     try:
-        with _inside(path.parent):
-            lmp.command(f"read_restart {path.name}")
-        return int(lmp.extract_global("ntimestep"))
+        lmp.command(f"read_restart {name}")
+        print(f"{_PROBE_LINE}{int(lmp.extract_global('ntimestep'))}", flush=True)
+        return 0
     except Exception:
-        return None
+        return 1
     finally:
         lmp.close()
 
@@ -364,7 +379,8 @@ def _liggghts(run_dir: Path, deck: str, variables: dict[str, str], screen: bool)
     if shutil.which("stdbuf"):
         cmd = ["stdbuf", "-o0", "-e0", *cmd]
     lines = []
-    with subprocess.Popen(cmd, cwd=run_dir, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
+    # LIGGGHTS echoes what it reads, a damaged restart's bytes too: undecodable bytes are replaced
+    with subprocess.Popen(cmd, cwd=run_dir, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, errors="replace",
                           env={**os.environ, "OMP_NUM_THREADS": "1"}, preexec_fn=_die_with_parent) as proc:
         for line in proc.stdout:
             lines.append(line)
@@ -391,12 +407,12 @@ def _execute_liggghts(run_dir: Path, resume: tuple[str, int] | None, before: lis
 def _liggghts_restart_step(path: Path) -> int | None:
     """The step of a LIGGGHTS restart file: a tiny deck reads it and prints its step."""
     probe = path.parent / RESTART_PROBE
-    atomic.write_text(probe, 'atom_modify map array\nread_restart ${file}\nprint "granflow-step $(step)"\n')
+    atomic.write_text(probe, f'atom_modify map array\nread_restart ${{file}}\nprint "{_PROBE_LINE}$(step)"\n')
     try:
         code, lines = _liggghts(path.parent, probe.name, {"file": path.name}, screen=False)
     finally:
         probe.unlink(missing_ok=True)
-    steps = [int(l.split()[1]) for l in lines if l.startswith("granflow-step ")]
+    steps = [int(l[len(_PROBE_LINE):]) for l in lines if l.startswith(_PROBE_LINE)]
     return steps[0] if code == 0 and steps else None
 
 
@@ -415,27 +431,55 @@ def _execute_mpi(run_dir: Path, args: list[str], before: list[str], deck: str, r
         raise RuntimeError(f"ranks = {ranks} needs the MPI launcher {mpi!r}, which is not on PATH "
                            "(the mpich wheel of the lammps[mpi] extra installs mpiexec)")
     launcher[0] = found
-    job = json.dumps(dict(run_dir=str(run_dir), args=args, before=before, deck=deck))
+    # the ranks watch this runner: when it is gone, however it ended, they stop (_watch_runner)
+    job = json.dumps(dict(run_dir=str(run_dir), args=args, before=before, deck=deck, runner=os.getpid()))
     cmd = [*launcher, "-n", str(ranks), sys.executable, "-m", "granflow_wf.engine", job]
     steps, error = None, None
     # one core a rank: Snakemake sets OMP_NUM_THREADS to the job's threads (= ranks)
     env = {**os.environ, "OMP_NUM_THREADS": "1"}
-    with subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, env=env) as proc:
-        for line in proc.stdout:
-            if line.startswith(_STEPS_LINE):
-                steps = int(line[len(_STEPS_LINE):])
-            elif line.startswith(_ERROR_LINE):
-                error = line[len(_ERROR_LINE):].strip()
-            else:
-                print(line, end="", flush=True)
+    # the launcher in a process group of its own, which dies with this runner: by SIGKILL from
+    # the kernel if the runner is killed (PDEATHSIG), by the group's SIGTERM if it stops otherwise
+    with subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, env=env,
+                          start_new_session=True, preexec_fn=_die_with_parent) as proc:
+        try:
+            for line in proc.stdout:
+                if line.startswith(_STEPS_LINE):
+                    steps = int(line[len(_STEPS_LINE):])
+                elif line.startswith(_ERROR_LINE):
+                    error = line[len(_ERROR_LINE):].strip()
+                else:
+                    print(line, end="", flush=True)
+        finally:
+            if proc.poll() is None:
+                os.killpg(proc.pid, signal.SIGTERM)
+                proc.wait()
     if proc.returncode != 0 or steps is None:
         raise RuntimeError(error or f"{' '.join(cmd[:3])} exited with status {proc.returncode}")
     return steps
 
 
+def _watch_runner(pid: int, every: float = 0.5) -> None:
+    """In each MPI rank: a thread that ends the rank once the runner that launched it is gone,
+    so that no rank of a killed run goes on writing into the run directory that a rerun
+    resumes. The lammps module calls LAMMPS through ctypes, which releases the GIL, so the
+    thread runs while LAMMPS does."""
+    import threading
+
+    def watch():
+        while True:
+            time.sleep(every)
+            try:
+                os.kill(pid, 0)
+            except ProcessLookupError:
+                os._exit(1)
+
+    threading.Thread(target=watch, daemon=True).start()
+
+
 def _mpi_rank_main(job: str) -> int:
     """One MPI rank of :func:`_execute_mpi`: LAMMPS splits the work over MPI_COMM_WORLD."""
     job = json.loads(job)
+    _watch_runner(job["runner"])
     probe = lammps_module().lammps(cmdargs=["-log", "none", "-screen", "none", "-nocite"])
     rank = probe.extract_setting("world_rank")
     probe.close()
@@ -450,5 +494,5 @@ def _mpi_rank_main(job: str) -> int:
     return 0
 
 
-if __name__ == "__main__":
-    sys.exit(_mpi_rank_main(sys.argv[1]))
+if __name__ == "__main__":  # an MPI rank (_execute_mpi), or a restart file's probe (restart_step)
+    sys.exit(_probe_main(sys.argv[2]) if sys.argv[1] == "--probe" else _mpi_rank_main(sys.argv[1]))

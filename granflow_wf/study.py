@@ -11,6 +11,7 @@ from __future__ import annotations
 import itertools
 import math
 import os
+import re
 from pathlib import Path
 
 import yaml
@@ -39,6 +40,39 @@ def validate(config: dict) -> None:
     for where, value in _numbers(config):
         if not math.isfinite(value):
             raise ParamError(f"config, at {where}: {value!r} is not a finite number")
+
+
+#: what YAML 1.1 (PyYAML, Snakemake's reader) turns into a number that nobody wrote: 0150 is
+#: octal 104, 0x1F is 31, 1:30 is sexagesimal 90, 1_000 drops its underscore
+_YAML11_NUMBER = re.compile(r"[-+]?(0[0-7_]+|0o[0-7_]+|0x[0-9a-fA-F_]+|0b[01_]+|[0-9][0-9_]*(:[0-5]?[0-9])+(\.[0-9_]*)?"
+                            r"|[0-9]*_[0-9_]*(\.[0-9_]*)?)")
+
+
+def check_yaml_numbers(paths: list) -> None:
+    """Refuse a config file with an unquoted number in a YAML 1.1 form (octal, hex, binary,
+    sexagesimal, underscores): YAML reads it as another number than the one it looks like,
+    without a word."""
+    for path in paths:
+        try:
+            tree = yaml.compose(Path(path).read_text(), Loader=yaml.SafeLoader)
+        except (OSError, yaml.YAMLError):
+            continue  # Snakemake has read it; its own errors say what is wrong
+        for where, text in _plain_scalars(tree):
+            if _YAML11_NUMBER.fullmatch(text):
+                raise ParamError(f"config file {path}, at {where}: {text!r} would be read as the number "
+                                 f"{yaml.safe_load(text)!r}; write the number in decimal (or quote it if it is text)")
+
+
+def _plain_scalars(node, where: str = ""):
+    """(path, text) of every unquoted scalar under a composed YAML node."""
+    if isinstance(node, yaml.MappingNode):
+        for key, value in node.value:
+            yield from _plain_scalars(value, f"{where}/{key.value}" if where else str(key.value))
+    elif isinstance(node, yaml.SequenceNode):
+        for k, value in enumerate(node.value):
+            yield from _plain_scalars(value, f"{where}/{k}")
+    elif isinstance(node, yaml.ScalarNode) and node.style is None:
+        yield where, node.value
 
 
 def max_ranks(config: dict) -> int:

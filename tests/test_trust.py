@@ -172,3 +172,73 @@ def test_a_dump_that_ends_inside_a_frame_never_finishes_a_run(tmp_path):
     run = RunDir(out)
     with pytest.raises(rundir.RunDirError, match="cut short"):
         run.check_complete(run.params.total_steps())
+
+
+def _processes_with(text: str) -> list[int]:
+    """The PIDs whose command line holds ``text``."""
+    from pathlib import Path
+
+    found = []
+    for proc in Path("/proc").iterdir():
+        try:
+            if proc.name.isdigit() and text in (proc / "cmdline").read_bytes().decode(errors="replace"):
+                found.append(int(proc.name))
+        except OSError:
+            continue
+    return found
+
+
+@pytest.mark.parametrize("how", ["SIGKILL", "SIGTERM"])
+def test_mpi_ranks_die_with_their_runner(tmp_path, how):
+    import os
+    import signal
+
+    out = render.render(geometries.Couette.parse(dict(SMALL, t_shear=200)), tmp_path / "run")
+    runner = subprocess.Popen([sys.executable, "-m", "granflow_wf.cli", "run", str(out), "--quiet", "--ranks", "2"],
+                              stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    deadline = time.time() + 60
+    # the ranks' command lines hold the job, which names the run directory
+    while len(_processes_with(f'"run_dir": "{out}"')) < 2 and time.time() < deadline:
+        time.sleep(0.1)
+    assert len(_processes_with(f'"run_dir": "{out}"')) >= 2, "the ranks never started"
+    os.kill(runner.pid, getattr(signal, how))
+    runner.wait()
+    deadline = time.time() + 10
+    while _processes_with(f'"run_dir": "{out}"') and time.time() < deadline:
+        time.sleep(0.1)
+    assert not _processes_with(f'"run_dir": "{out}"'), "ranks outlived their runner"
+
+
+@pytest.mark.parametrize("md_engine", ["lammps", "liggghts"])
+def test_a_damaged_restart_is_passed_over_without_harm_to_the_runner(tmp_path, md_engine):
+    # a restart whose header is garbage (LAMMPS aborts the process that reads it; LIGGGHTS
+    # echoes non-UTF-8 bytes): the probe says it cannot be read, and a resume takes the other
+    out = render.render(geometries.Couette.parse(dict(SMALL, t_shear=2, t_restart=0.5, engine=md_engine)),
+                        tmp_path / "run")
+    engine.run(out, screen=False)
+    steps = {name: engine.restart_step(out / name, md_engine) for name in rundir.RESTARTS}
+    assert all(s is not None for s in steps.values())
+    newer = max(steps, key=steps.get)
+    data = bytearray((out / newer).read_bytes())
+    data[8:200] = bytes(range(192, 256)) * 3
+    (out / newer).write_bytes(bytes(data))
+    assert engine.restart_step(out / newer, md_engine) is None
+    older = min(steps, key=steps.get)
+    assert engine.resume_point(out) == (older, steps[older])
+
+
+@pytest.mark.parametrize("text, read_as", [("0150", 104), ("010", 8), ("1:30", 90), ("0x1F", 31)])
+def test_a_yaml_11_number_in_a_config_file_stops_snakemake_naming_it(tmp_path, text, read_as):
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parent.parent
+    config = (root / "config" / "config.yaml").read_text()
+    bad = tmp_path / "bad.yaml"
+    # the smoke profile's couette cell: N: 150 becomes the YAML 1.1 form
+    bad.write_text(config.replace("fixed: {N: 150, L: 15,", f"fixed: {{N: {text}, L: 15,", 1))
+    assert bad.read_text() != config
+    out = subprocess.run([sys.executable, "-m", "snakemake", "-n", "--directory", str(root), "--snakefile",
+                          str(root / "Snakefile"), "--configfile", str(bad), "--config", "profile=smoke"],
+                         capture_output=True, text=True)
+    assert out.returncode != 0
+    assert f"'{text}' would be read as the number {read_as}" in out.stdout + out.stderr

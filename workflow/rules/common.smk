@@ -7,6 +7,7 @@ from granflow_wf.geometries import GEOMETRIES
 from granflow_wf.params import DECK_ENGINES
 
 
+study.check_yaml_numbers(workflow.configfiles)
 study.validate(config)
 # the runs of the study, plus the MPI check: one state point run on 1 and on 2 ranks
 MPI_CHECK = study.mpi_check(config)
