@@ -19,6 +19,8 @@ $(STAMP): pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
 	$(BIN)/python -m pip install --quiet -e '.[test]'
+	# a plain `import lammps` in the venv finds the MPI library (engine.install_preload)
+	$(BIN)/python -c "from granflow_wf import engine; engine.install_preload()"
 	touch $(STAMP)
 
 install: liggghts $(STAMP)

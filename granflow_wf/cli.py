@@ -31,7 +31,8 @@ def _render(args) -> int:
 
 
 def _run(args) -> int:
-    result = engine.run(Path(args.run_dir), screen=not args.quiet, engine=args.engine,
+    result = engine.run(Path(args.run_dir), screen=args.verbose, progress=not (args.quiet or args.verbose),
+                        engine=args.engine,
                         packing=Path(args.packing) if args.packing else None, ranks=args.ranks, mpi=args.mpi)
     print(f"finished {args.run_dir}: {result['steps']} steps, {result['steps_per_second']:.0f} steps/s")
     return 0
@@ -86,10 +87,14 @@ def parser() -> argparse.ArgumentParser:
 
     x = sub.add_parser("run", help="run a rendered directory with LAMMPS (in-process) or LIGGGHTS",
                        description="Run DIR/in.lammps through the lammps Python module, or a LIGGGHTS deck with "
-                                   "the liggghts executable. Progress lines show "
-                                   "simulated time, steps/s and the time left (CPULeft); run.json marks a finished run.")
+                                   "the liggghts executable. One progress line shows the simulated time out of the "
+                                   "total, steps/s and the time left; LAMMPS's own output goes to log.lammps "
+                                   "(--verbose shows it). run.json marks a finished run.")
     x.add_argument("run_dir")
-    x.add_argument("--quiet", action="store_true", help="keep LAMMPS's screen output in log.lammps only")
+    x.add_argument("--quiet", action="store_true", help="print nothing but the last line (LAMMPS's output is in "
+                                                        "log.lammps)")
+    x.add_argument("--verbose", action="store_true", help="show LAMMPS's own output as it runs, instead of the "
+                                                          "progress line")
     x.add_argument("--engine", choices=engine.ENGINES, default=None,
                    help="the engine the deck is written for (default: lammps, in-process, or liggghts, the "
                         "executable), or reference: the pure-Python DEM with the paper's Gear integrator, on "

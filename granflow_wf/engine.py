@@ -16,9 +16,11 @@ alone cannot tell that old restart files belong to another deck).
 """
 from __future__ import annotations
 
+import contextlib
 import ctypes
 import fcntl
 import json
+import math
 import os
 import shlex
 import shutil
@@ -76,6 +78,26 @@ def lammps_module():
 
         _loaded = lammps
     return _loaded
+
+
+#: the file in the environment's site-packages that preloads the MPI library at start-up
+PRELOAD = "granflow-libmpi.pth"
+
+
+def install_preload() -> Path | None:
+    """Make a plain ``import lammps`` work in this environment, as LAMMPS's Python docs show it:
+    a .pth file in site-packages (Python runs its import line at every start-up) that preloads
+    the mpich wheel's libmpi.so.12, which liblammps.so needs and the loader cannot find. Returns
+    the file, or None where the mpich wheel is not installed."""
+    import sysconfig
+
+    lib = _mpi_library()
+    if lib is None or not lib.exists():
+        return None
+    path = Path(sysconfig.get_paths()["purelib"]) / PRELOAD
+    atomic.write_text(path, f"import os, ctypes; os.path.exists({str(lib)!r}) and ctypes.CDLL({str(lib)!r}, "
+                            "mode=ctypes.RTLD_GLOBAL)\n")
+    return path
 
 
 def lammps_version() -> int:
@@ -241,8 +263,69 @@ def _refuse_links(run: RunDir) -> None:
                                     "would write through it: remove it and run again")
 
 
+class Progress:
+    """One line of progress for the whole run, from the engine's log as it grows: simulated time
+    out of the total, the share done, steps/s and the time left. On a terminal the line is
+    rewritten in place; elsewhere (a Snakemake log) a line is printed every ``every`` seconds."""
+
+    def __init__(self, log: Path, p, first: int, every: float = 10.0):
+        import threading
+
+        self.log, self.dt, self.total, self.first = log, p.dt, p.total_steps(), first
+        self.tty, self.every = sys.stdout.isatty(), every
+        self._stop = threading.Event()
+        self._thread = threading.Thread(target=self._watch, daemon=True)
+
+    def __enter__(self):
+        self._start = time.perf_counter()
+        self._thread.start()
+        return self
+
+    def __exit__(self, *exc):
+        self._stop.set()
+        self._thread.join()
+        if self.tty:
+            print(flush=True)
+
+    def _last_step(self, offset: int) -> tuple[int | None, int]:
+        """The newest step in the log's new lines (a thermo line starts with its step)."""
+        try:
+            with open(self.log, "rb") as f:
+                f.seek(offset)
+                chunk = f.read()
+        except OSError:
+            return None, offset
+        step = None
+        for line in chunk.splitlines():
+            fields = line.split()
+            if len(fields) >= 2 and fields[0].isdigit():
+                try:
+                    float(fields[1])
+                except ValueError:
+                    continue
+                step = int(fields[0])
+        return step, offset + len(chunk)
+
+    def _watch(self) -> None:
+        offset, step, shown = 0, self.first, time.perf_counter()
+        while not self._stop.wait(0.5 if self.tty else 1.0):
+            found, offset = self._last_step(offset)
+            step = found if found is not None else step
+            now = time.perf_counter()
+            if self.tty or now - shown >= self.every:
+                print(self.line(step, now - self._start), end="\r" if self.tty else "\n", flush=True)
+                shown = now
+
+    def line(self, step: int, elapsed: float) -> str:
+        rate = (step - self.first) / elapsed if elapsed > 0 else 0.0
+        left = (self.total - step) / rate if rate > 0 else math.inf
+        eta = "?" if not math.isfinite(left) else time.strftime("%H:%M:%S", time.gmtime(left))
+        return (f"t = {step * self.dt:.1f} of {self.total * self.dt:.1f} (d/g)^1/2 ({step / self.total:.0%}), "
+                f"{rate:,.0f} steps/s, {eta} left")
+
+
 def run(run_dir: Path, screen: bool = True, engine: str | None = None, packing: Path | None = None,
-        ranks: int = 1, mpi: str = "mpiexec") -> dict:
+        ranks: int = 1, mpi: str = "mpiexec", progress: bool = False) -> dict:
     """Run ``run_dir/in.lammps`` with the engine it is written for (LAMMPS, or LIGGGHTS), or the
     same run directory on the reference DEM (``engine="reference"``); write ``run.json``
     (timings) when it finishes. A run that was interrupted continues from its last restart
@@ -256,10 +339,11 @@ def run(run_dir: Path, screen: bool = True, engine: str | None = None, packing: 
     if not run_dir.is_dir():
         raise RunError(run_dir, "no such run directory: render the run first (granflow render ...)")
     with _locked(run_dir):
-        return _run(run_dir, screen, engine, packing, ranks, mpi)
+        return _run(run_dir, screen, engine, packing, ranks, mpi, progress)
 
 
-def _run(run_dir: Path, screen: bool, engine: str | None, packing: Path | None, ranks: int, mpi: str) -> dict:
+def _run(run_dir: Path, screen: bool, engine: str | None, packing: Path | None, ranks: int, mpi: str,
+         progress: bool) -> dict:
     run = RunDir(run_dir)
     try:
         record = run.record
@@ -271,7 +355,10 @@ def _run(run_dir: Path, screen: bool, engine: str | None, packing: Path | None, 
         from . import reference
 
         try:
-            return _finish(run, reference.run(run))
+            if not progress:
+                return _finish(run, reference.run(run))
+            with Progress(run / reference.LOG, run.params, 0):
+                return _finish(run, reference.run(run))
         except (OSError, ValueError, KeyError, NotImplementedError) as err:
             raise RunError(run_dir, f"reference engine: {err}", run.record.get("params"),
                            log=reference.LOG) from err
@@ -304,15 +391,19 @@ def _run(run_dir: Path, screen: bool, engine: str | None, packing: Path | None, 
         args, deck = ["-log", "none", "-nocite", "-var", "restart", resume[0]] + screen_args, RESUME_DECK
         how = "starting from the settled packing" if started_from else "resuming from"
         said = [f'print "granflow: {how} {resume[0]} at step {resume[1]}"']
+        if progress or screen:
+            print(f"granflow: {how} {resume[0]} at step {resume[1]}", flush=True)
     before = ([f"log {LOG} append"] if resume else []) + said
     start = time.perf_counter()
+    watch = Progress(run / LOG, run.params, resume[1] if resume else 0) if progress else contextlib.nullcontext()
     try:
-        if dialect == "liggghts":
-            steps = _execute_liggghts(run_dir, resume, said, deck, screen)
-        elif ranks == 1:
-            steps = _execute(run_dir, args, before, deck)
-        else:
-            steps = _execute_mpi(run_dir, args, before, deck, ranks, mpi)
+        with watch:
+            if dialect == "liggghts":
+                steps = _execute_liggghts(run_dir, resume, said, deck, screen)
+            elif ranks == 1:
+                steps = _execute(run_dir, args, before, deck)
+            else:
+                steps = _execute_mpi(run_dir, args, before, deck, ranks, mpi)
     except Exception as err:  # the engine's own message: the lammps module's exception, LIGGGHTS's ERROR line
         raise RunError(run_dir, str(err).strip(), record.get("params")) from err
     wall = time.perf_counter() - start

@@ -120,3 +120,16 @@ def test_a_series_stride_samples_the_series_without_touching_the_trajectory(tmp_
     shared = [f for f in frames["strided"] if f.split("\n", 1)[0] in same]
     assert shared and all(same[f.split("\n", 1)[0]] == f for f in shared)
     assert len(every) == len(thin)
+
+
+def test_a_plain_import_lammps_works_in_the_environment():
+    # as LAMMPS's Python docs show it, without granflow and without LD_LIBRARY_PATH
+    import os
+    import subprocess
+    import sys
+
+    env = {k: v for k, v in os.environ.items() if k != "LD_LIBRARY_PATH"}
+    out = subprocess.run([sys.executable, "-c", "import lammps; lmp = lammps.lammps(cmdargs=['-log', 'none', "
+                          "'-screen', 'none']); print(lmp.version()); lmp.close()"], capture_output=True, text=True,
+                         env=env)
+    assert out.returncode == 0 and out.stdout.strip().isdigit(), out.stderr
