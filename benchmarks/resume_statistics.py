@@ -29,7 +29,7 @@ if __name__ == "__main__":
     engine.run(whole, screen=False)
     proc = subprocess.Popen([sys.executable, "-m", "granflow_wf.cli", "run", str(killed), "--quiet"],
                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    while not (killed / "restart.b").exists():
+    while not (killed / "restart.a.sha256").exists():
         time.sleep(0.01)
     time.sleep(0.3)
     os.kill(proc.pid, signal.SIGKILL)

@@ -19,6 +19,7 @@ from __future__ import annotations
 import contextlib
 import ctypes
 import fcntl
+import hashlib
 import json
 import math
 import os
@@ -164,12 +165,76 @@ def resume_point(run: RunDir | Path) -> tuple[str, int] | None:
     recorded = run_dir / DECK_HASH
     if not recorded.exists() or recorded.read_text().strip() != run.deck_hash():
         return None
-    found = [(step, name) for name in RESTARTS if (run_dir / name).exists()
+    found = [(step, name) for name in RESTARTS if (run_dir / name).exists() and checksum_holds(run_dir / name)
              and (step := restart_step(run_dir / name, run.dialect)) is not None]
     if not found:
         return None
     step, name = max(found)
     return name, step
+
+
+#: beside each restart file: the checksum written once the file was whole
+CHECKSUM = ".sha256"
+
+
+def _sha256_file(path: Path) -> str:
+    h = hashlib.sha256()
+    with open(path, "rb") as f:
+        for block in iter(lambda: f.read(1 << 20), b""):
+            h.update(block)
+    return h.hexdigest()
+
+
+def write_checksum(path: Path) -> None:
+    atomic.write_text(path.with_name(path.name + CHECKSUM), _sha256_file(path) + "\n")
+
+
+def checksum_holds(path: Path) -> bool:
+    """A restart file is used only when its checksum, written once it was whole, still holds:
+    LAMMPS's restarts carry none, and a damaged one often reads back as valid."""
+    sums = path.with_name(path.name + CHECKSUM)
+    return sums.exists() and not sums.is_symlink() and sums.read_text().strip() == _sha256_file(path)
+
+
+class RestartChecksums:
+    """While an engine runs: a thread that writes the checksum of each restart file once it is
+    whole. The engine writes restart.a and restart.b in turn, so one is whole once the other
+    has been written after it; at the end of the run, every restart is."""
+
+    def __init__(self, run_dir: Path, every: float = 0.1):
+        import threading
+
+        self.paths = [run_dir / name for name in RESTARTS]
+        self.every = every
+        self._stop = threading.Event()
+        self._thread = threading.Thread(target=self._watch, daemon=True)
+
+    def __enter__(self):
+        self._thread.start()
+        return self
+
+    def __exit__(self, exc_type, *exc):
+        self._stop.set()
+        self._thread.join()
+        if exc_type is None:  # the engine finished: what it wrote last is whole too
+            for path in [*self.paths, self.paths[0].with_name(PACKING_STATE)]:
+                if path.exists():
+                    write_checksum(path)
+
+    def _sweep(self) -> None:
+        times = {p: p.stat().st_mtime_ns for p in self.paths if p.exists()}
+        for p, t in times.items():
+            newer = [q for q, u in times.items() if q != p and u > t]
+            sums = p.with_name(p.name + CHECKSUM)
+            if newer and (not sums.exists() or sums.stat().st_mtime_ns < t):
+                write_checksum(p)
+
+    def _watch(self) -> None:
+        while not self._stop.wait(self.every):
+            try:
+                self._sweep()
+            except OSError:  # a file being replaced under us: the next sweep sees it
+                continue
 
 
 def _series_step(line: bytes, f) -> int | None:
@@ -223,7 +288,11 @@ def _start_from_packing(run: RunDir, packing: Path) -> tuple[str, int]:
         differ = sorted(k for k in mine if theirs["params"].get(k) != mine[k])
         raise RunError(run.dir, f"{packing.dir} is not this run's packing: {', '.join(differ) or 'geometry'} differ",
                        record["params"])
+    if not checksum_holds(packing / PACKING_STATE):
+        raise RunError(run.dir, f"{packing / PACKING_STATE} does not match the checksum written when it was whole: "
+                                f"run the packing again (granflow run {packing.dir})", record["params"])
     shutil.copyfile(packing / PACKING_STATE, run / RESTARTS[0])
+    write_checksum(run / RESTARTS[0])
     for name in run.geometry.SERIES:
         if (packing / name).exists():
             shutil.copyfile(packing / name, run / name)
@@ -379,6 +448,7 @@ def _run(run_dir: Path, screen: bool, engine: str | None, packing: Path | None, 
         # a fresh start: restart files from here on belong to this deck
         for name in RESTARTS:
             (run_dir / name).unlink(missing_ok=True)
+            (run_dir / (name + CHECKSUM)).unlink(missing_ok=True)
         if packing is not None:
             started_from = resume = _start_from_packing(run, packing)
         atomic.write_text(run_dir / DECK_HASH, run.deck_hash() + "\n")
@@ -397,7 +467,7 @@ def _run(run_dir: Path, screen: bool, engine: str | None, packing: Path | None, 
     start = time.perf_counter()
     watch = Progress(run / LOG, run.params, resume[1] if resume else 0) if progress else contextlib.nullcontext()
     try:
-        with watch:
+        with watch, RestartChecksums(run_dir):
             if dialect == "liggghts":
                 steps = _execute_liggghts(run_dir, resume, said, deck, screen)
             elif ranks == 1:

@@ -138,8 +138,8 @@ class RunDir:
         """Every file that an engine or the analysis may write here: none of them may be a link
         (an engine would write through it) or anything but a plain file."""
         g = self.geometry
-        return (LOG, DONE, DECK_HASH, *RESTARTS, PACKING_STATE, *DUMPS, REFERENCE_LOG, LAUNCH_DECK, RESTART_PROBE,
-                *g.SERIES, *g.OUTPUTS)
+        return (LOG, DONE, DECK_HASH, *RESTARTS, *(f"{r}.sha256" for r in (*RESTARTS, PACKING_STATE)), PACKING_STATE,
+                *DUMPS, REFERENCE_LOG, LAUNCH_DECK, RESTART_PROBE, *g.SERIES, *g.OUTPUTS)
 
     def fingerprint(self) -> dict:
         """What a finished run's results belong to and consist of, for run.json: the hashes of
@@ -344,6 +344,8 @@ def check_complete(path: Path, tail: int = 1 << 22) -> None:
     with open(path, "rb") as f:
         f.seek(0, 2)
         size = f.tell()
+        if size == 0:  # no frame at all (a settle-only run dumps none): nothing is cut short
+            return
         f.seek(max(0, size - tail))
         chunk = f.read()
     start = chunk.rfind(b"ITEM: TIMESTEP\n")

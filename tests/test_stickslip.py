@@ -53,7 +53,8 @@ def test_spring_is_continuous_across_sigkill_and_resume(tmp_path, uninterrupted)
                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     # kill it soon after its second restart file, long before the end
     deadline = time.time() + 120
-    while not (out / "restart.b").exists() and proc.poll() is None and time.time() < deadline:
+    # (restart.a is whole, and checksummed, once restart.b has been written after it)
+    while not (out / "restart.a.sha256").exists() and proc.poll() is None and time.time() < deadline:
         time.sleep(0.005)
     os.kill(proc.pid, signal.SIGKILL)
     proc.wait()

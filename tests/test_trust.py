@@ -242,3 +242,18 @@ def test_a_yaml_11_number_in_a_config_file_stops_snakemake_naming_it(tmp_path, t
                          capture_output=True, text=True)
     assert out.returncode != 0
     assert f"'{text}' would be read as the number {read_as}" in out.stdout + out.stderr
+
+
+def test_a_restart_damaged_after_it_was_whole_is_never_resumed(tmp_path):
+    # LAMMPS reads many damaged restarts back as valid: each is checksummed once whole, and a
+    # resume takes only one whose checksum holds
+    out = render.render(geometries.Couette.parse(dict(SMALL, t_shear=2, t_restart=0.5)), tmp_path / "run")
+    engine.run(out, screen=False)
+    assert all(engine.checksum_holds(out / name) for name in rundir.RESTARTS)
+    newer, step = engine.resume_point(out)
+    data = bytearray((out / newer).read_bytes())
+    data[len(data) // 2] ^= 0xFF  # one flipped byte among the atoms
+    (out / newer).write_bytes(bytes(data))
+    assert engine.restart_step(out / newer) == step  # LAMMPS itself reads it back without a word
+    assert not engine.checksum_holds(out / newer)
+    assert engine.resume_point(out)[0] != newer

@@ -7,7 +7,7 @@ from pathlib import Path
 import pytest
 import yaml
 
-from granflow_wf import study
+from granflow_wf import engine, study
 from granflow_wf.params import ParamError
 from granflow_wf.rundir import RunDir
 
@@ -152,7 +152,8 @@ def test_a_killed_study_resumes_its_run_from_the_last_restart(tmp_path):
         past = p.derived()["settle_steps"] + 2 * p.derived()["restart_steps"]
         deadline = time.time() + 120
         while time.time() < deadline and proc.poll() is None:
-            if (run / "wall.dat").exists() and len(RunDir(run).series()) and RunDir(run).series().step.iloc[-1] > past:
+            if (run / "wall.dat").exists() and len(RunDir(run).series()) and RunDir(run).series().step.iloc[-1] > past \
+                    and (point := engine.resume_point(run)) and point[1] >= past - p.derived()["restart_steps"]:
                 break
             time.sleep(0.05)
         assert proc.poll() is None, "the run finished before it could be killed: make it longer"
