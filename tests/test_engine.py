@@ -10,17 +10,21 @@ from granflow_wf.rundir import RunDir
 
 
 def test_lammps_imports_without_ld_library_path():
+    # without site's .pth files (python -S: no preload of make install's), the wheel's module
+    # fails with OSError: libmpi.so.12; granflow's own loader preloads the library itself
+    import sysconfig
+    from pathlib import Path
+
     env = {k: v for k, v in os.environ.items() if k != "LD_LIBRARY_PATH"}
-    # without the preload the wheel's module fails with OSError: libmpi.so.12
-    bare = subprocess.run([sys.executable, "-c", "import lammps; lammps.lammps(cmdargs=['-log','none','-screen','none'])"],
-                          env=env, capture_output=True, text=True)
-    fixed = subprocess.run([sys.executable, "-c", "from granflow_wf import engine; print(engine.lammps_version())"],
-                           env=env, capture_output=True, text=True)
+    paths = [sysconfig.get_paths()["purelib"], str(Path(__file__).resolve().parent.parent)]
+    start = f"import sys; sys.path[:0] = {paths!r}; "
+    bare = subprocess.run([sys.executable, "-S", "-c", start + "import lammps; lammps.lammps(cmdargs=['-log', 'none', "
+                           "'-screen', 'none'])"], env=env, capture_output=True, text=True)
+    fixed = subprocess.run([sys.executable, "-S", "-c", start + "from granflow_wf import engine; "
+                            "print(engine.lammps_version())"], env=env, capture_output=True, text=True)
     assert fixed.returncode == 0, fixed.stderr
     assert fixed.stdout.strip() == "20250722"
-    if bare.returncode == 0:
-        pytest.skip("this environment finds libmpi by itself; the preload is not exercised")
-    assert "libmpi" in bare.stderr
+    assert bare.returncode != 0 and "libmpi" in bare.stderr
 
 
 def test_lammps_failure_names_the_run_and_its_parameters(tmp_path):
