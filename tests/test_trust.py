@@ -257,3 +257,46 @@ def test_a_restart_damaged_after_it_was_whole_is_never_resumed(tmp_path):
     assert engine.restart_step(out / newer) == step  # LAMMPS itself reads it back without a word
     assert not engine.checksum_holds(out / newer)
     assert engine.resume_point(out)[0] != newer
+
+
+@pytest.mark.parametrize("text", ["{not json", '{"geometry": "couette"}'])
+def test_a_malformed_params_json_is_named_not_a_traceback(tmp_path, capsys, text):
+    from granflow_wf import cli
+
+    out = render.render(geometries.Couette.parse(SMALL), tmp_path / "run")
+    (out / rundir.PARAMS_FILE).write_text(text)
+    for command in (["run", str(out), "--quiet"], ["analyze", str(out)]):
+        assert cli.main(command) == 2
+        assert "params.json" in capsys.readouterr().err
+
+
+def test_keys_alone_lists_the_geometries(capsys):
+    from granflow_wf import cli
+
+    assert cli.main(["keys"]) == 0
+    listed = {line.split()[0] for line in capsys.readouterr().out.splitlines()}
+    assert listed == set(geometries.GEOMETRIES)
+
+
+def test_a_config_without_fig4_plans_a_study_without_its_summary(tmp_path):
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parent.parent
+    config = yaml.safe_load((root / "config" / "config.yaml").read_text())
+    del config["profiles"]["smoke"]["figures"]["fig4"]
+    bad = tmp_path / "nofig4.yaml"
+    bad.write_text(yaml.safe_dump(config))
+    out = subprocess.run([sys.executable, "-m", "snakemake", "-n", "--directory", str(root), "--snakefile",
+                          str(root / "Snakefile"), "--configfile", str(bad), "--replace-workflow-config",
+                          "--config", "profile=smoke"], capture_output=True, text=True)
+    assert out.returncode == 0, out.stderr[-2000:]
+    assert "rule summary:" not in out.stdout and "rule simulate:" in out.stdout
+
+
+def test_analyze_says_why_a_number_is_missing(capsys):
+    # the Couette headline names a sliding bottom wall and a run that is not steady
+    s = {"U": 10.0, "t_steady": 3.0, "V_static": {"value": 0.39, "error": 0.01}, "top_slip": {"value": 1.0, "error": 0.1},
+         "stationarity": {"momentum_x": {"slope": 85.0, "error": 4.7, "drift": 0.76, "steady": False}, "steady": False},
+         "h": {"value": 12.2, "error": 0.03}}
+    line = geometries.Couette.headline(s)
+    assert "gamma_c = none" in line and "V_static = 0.39" in line and "momentum_x drifts by +76%" in line
