@@ -95,6 +95,12 @@ profiles:
         engines: [lammps, liggghts, reference]
         t_steady: 10
         errors: blocks
+  # the paper profile with 9 independent realisations of every run, for error bars that the
+  # paper profile cannot afford on two cores (docs/benchmarks.md gives its cost): for a cluster,
+  #   snakemake --profile workflow/profiles/slurm --config profile=precise max_ranks=64
+  precise:
+    extends: paper
+    realisations: 9
   # theta_r on another engine: the paper profile's e = 0.82 fixed angles around its theta_r, the
   # same runs (fields and seeds) as there. On LIGGGHTS:
   #   snakemake -j2 --config profile=chute_check engine=liggghts -- results/chute_check-liggghts/tables/angles.csv

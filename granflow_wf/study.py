@@ -92,10 +92,22 @@ def _numbers(x, where: str = ""):
 
 
 def _profile(config: dict) -> tuple[str, dict]:
+    """The profile's name and its entries; a profile that ``extends`` another takes that one's
+    entries where it gives none of its own."""
     name = config["profile"]
-    if name not in config["profiles"]:
-        raise ParamError(f"profile = {name!r} is not defined: choose one of {', '.join(config['profiles'])}")
-    return name, config["profiles"][name]
+    profiles = config["profiles"]
+    if name not in profiles:
+        raise ParamError(f"profile = {name!r} is not defined: choose one of {', '.join(profiles)}")
+    spec, seen = dict(profiles[name]), [name]
+    while "extends" in spec:
+        base = spec.pop("extends")
+        if base not in profiles or base in seen:
+            raise ParamError(f"config profile {seen[-1]!r}: extends = {base!r} is not allowed: it must name another "
+                             f"profile ({', '.join(p for p in profiles if p not in seen)}), and no profile may extend "
+                             "itself")
+        seen.append(base)
+        spec = {**profiles[base], **spec}
+    return name, spec
 
 
 def _parse(cls, settings: dict, where: str) -> Params:
@@ -133,7 +145,8 @@ def _expand(config: dict):
                 raise ParamError(f"config profile {profile!r}, {geometry}: {', '.join(both)} is both fixed and swept; "
                                  "give it in one of the two")
             keys = tuple(sweep)
-            realisations = int(g.get("realisations", 1))
+            # a profile's realisations are the least that each of its blocks gets
+            realisations = max(int(g.get("realisations", 1)), int(spec.get("realisations", 1)))
             if realisations > 1 and ("seed" in sweep):
                 raise ParamError(f"config profile {profile!r}, {geometry}: realisations and a sweep of seed both "
                                  "choose the seeds; give one of the two")

@@ -172,3 +172,19 @@ def test_a_killed_study_resumes_its_run_from_the_last_restart(tmp_path):
         assert len(series) == (p.derived()["settle_steps"] + p.derived()["shear_steps"]) // p.derived()["sample_steps"]
     finally:
         shutil.rmtree(ROOT / "results" / "killed", ignore_errors=True)
+
+
+def test_realisations_are_independent_runs_and_a_profile_can_extend_another():
+    config = dict(_config(), profile="smoke")
+    runs = study.runs(config)
+    # the smoke Couette block asks for two: each state point twice, with seeds 12345 and 12346
+    seeds = sorted(p.seed for k, p in runs.items() if k.startswith("couette/") and p.U == 5)
+    assert seeds == [12345, 12346]
+    assert len({study.packing_key(p) for k, p in runs.items() if k.startswith("couette/")}) == 2
+    # precise: the paper profile with at least 9 realisations of every state point
+    paper, precise = study.runs(dict(config, profile="paper")), study.runs(dict(config, profile="precise"))
+    assert len(precise) == sum(9 for p in paper.values() if p.seed == 12345)
+    # a profile that extends itself, through another, is refused
+    config["profiles"]["paper"]["extends"] = "precise"
+    with pytest.raises(ParamError, match="no profile may extend itself"):
+        study.runs(dict(config, profile="precise"))

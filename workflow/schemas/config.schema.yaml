@@ -63,6 +63,13 @@ properties:
       type: object
       additionalProperties: false
       properties:
+        extends:
+          type: string
+          description: another profile whose entries this one takes where it gives none of its own
+        realisations:
+          type: integer
+          minimum: 1
+          description: the least number of independent realisations of every state point of the profile's runs
         runs:
           type: object
           propertyNames: {$ref: "#/$defs/geometry"}
