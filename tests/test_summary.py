@@ -1,7 +1,6 @@
 """The summary against the paper: verdicts that can fail, and every row the paper gives."""
 import math
 
-from granflow_wf import paper
 from granflow_wf.analysis import summary
 
 
