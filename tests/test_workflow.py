@@ -152,8 +152,11 @@ def test_a_killed_study_resumes_its_run_from_the_last_restart(tmp_path):
         past = p.derived()["settle_steps"] + 2 * p.derived()["restart_steps"]
         deadline = time.time() + 120
         while time.time() < deadline and proc.poll() is None:
-            if (run / "wall.dat").exists() and len(RunDir(run).series()) and RunDir(run).series().step.iloc[-1] > past \
-                    and (point := engine.resume_point(run)) and point[1] >= past - p.derived()["restart_steps"]:
+            # restart.a and restart.b alternate from the packing's state on: past the third
+            # restart, restart.b (the second, at `past`) is whole, and checksummed
+            if (run / "wall.dat").exists() and len(RunDir(run).series()) \
+                    and RunDir(run).series().step.iloc[-1] > past + p.derived()["restart_steps"] \
+                    and engine.checksum_holds(run / "restart.b"):
                 break
             time.sleep(0.05)
         assert proc.poll() is None, "the run finished before it could be killed: make it longer"
