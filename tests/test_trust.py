@@ -300,3 +300,18 @@ def test_analyze_says_why_a_number_is_missing(capsys):
          "h": {"value": 12.2, "error": 0.03}}
     line = geometries.Couette.headline(s)
     assert "gamma_c = none" in line and "V_static = 0.39" in line and "momentum_x drifts by +76%" in line
+
+
+def test_a_run_prints_progress_not_lammps_boilerplate(tmp_path):
+    # LAMMPS's own output goes to log.lammps; the runner prints a progress line at most every
+    # 10 s (not a terminal) and its last line
+    out = render.render(geometries.Couette.parse(dict(SMALL, t_shear=3)), tmp_path / "run")
+    done = subprocess.run([sys.executable, "-m", "granflow_wf.cli", "run", str(out)], capture_output=True, text=True)
+    assert done.returncode == 0
+    lines = done.stdout.splitlines()
+    assert len(lines) <= 3 and lines[-1].startswith("finished") and "Neighbor list" not in done.stdout
+    assert "Neighbor list" in (out / rundir.LOG).read_text()
+    p = geometries.Couette.parse(dict(SMALL, t_shear=3))
+    line = engine.Progress(out / rundir.LOG, p, 0).line(p.total_steps() // 2, 2.0)
+    assert line.startswith(f"t = {p.total_steps() // 2 * p.dt:.1f} of {p.total_steps() * p.dt:.1f} (d/g)^1/2 (50%)")
+    assert "steps/s" in line and "00:00:02 left" in line
