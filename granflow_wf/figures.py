@@ -206,7 +206,7 @@ def fig5(tables_dir: Path, path: Path) -> None:
     ax.set_xlim(-0.1, None)
     ax.set_ylim(0, None)
     ax.legend(fontsize=8)
-    ax.set_title(f"Fig. 5: flow curves at fixed local normal stress, e = {paper.FIG5_E:g} (light horizontal bars: "
+    ax.set_title(f"Fig. 5: flow curves at fixed local normal stress, e = {paper.FIG5_E:g}\n(light horizontal bars: "
                  "the spread of the local shear rate over the band)", fontsize=8)
     fig.tight_layout()
     _save(fig, path, t, dpi=130)
