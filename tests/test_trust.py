@@ -315,3 +315,17 @@ def test_a_run_prints_progress_not_lammps_boilerplate(tmp_path):
     line = engine.Progress(out / rundir.LOG, p, 0).line(p.total_steps() // 2, 2.0)
     assert line.startswith(f"t = {p.total_steps() // 2 * p.dt:.1f} of {p.total_steps() * p.dt:.1f} (d/g)^1/2 (50%)")
     assert "steps/s" in line and "00:00:02 left" in line
+
+
+def test_a_probe_that_aborts_leaves_the_runner_standing(tmp_path, monkeypatch):
+    # LAMMPS aborts the whole process on some damaged restart headers; the probe runs in a child
+    # process, so an abort there only marks the restart unreadable. The child here aborts as
+    # LAMMPS would (SIGABRT), whatever the file
+    out = render.render(geometries.Couette.parse(dict(SMALL, t_shear=2, t_restart=0.5)), tmp_path / "run")
+    engine.run(out, screen=False)
+    aborts = tmp_path / "aborts"
+    aborts.write_text("#!/bin/sh\nkill -ABRT $$\n")
+    aborts.chmod(0o755)
+    monkeypatch.setattr(engine.sys, "executable", str(aborts))
+    assert engine.restart_step(out / rundir.RESTARTS[0]) is None
+    assert engine.resume_point(out) is None  # no readable restart: the run would start again
