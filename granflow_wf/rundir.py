@@ -149,14 +149,11 @@ class RunDir:
         series = {}
         for name in self.geometry.SERIES:
             if (self.dir / name).exists():
-                steps = self.series(name).step.to_numpy()
-                series[name] = dict(n=len(steps), first=int(steps[0]), last=int(steps[-1]), sha256=_sha256(steps.tobytes()))
+                series[name] = _steps_print(self.series(name).step.to_numpy())
         out = dict(hashes=hashes, series=series)
         if (self.dir / DUMP).exists():
             check_complete(self.dir / DUMP)
-            frames = self.frame_steps()
-            out["frames"] = dict(n=len(frames), first=int(frames[0]) if len(frames) else None,
-                                 last=int(frames[-1]) if len(frames) else None, sha256=_sha256(frames.tobytes()))
+            out["frames"] = _steps_print(self.frame_steps())
         return out
 
     def check_complete(self, last_step: int) -> None:
@@ -164,7 +161,9 @@ class RunDir:
         none twice, to the run's last step; the dumps' frames in order, none twice, the contact
         dump at the same steps."""
         window = self.derived["sample_steps"]
-        for name in self.geometry.SERIES:
+        # a series the deck does not write (a deck edited by hand, a benchmark's bare deck) is not
+        # checked; one that the run wrote is recorded in its fingerprint, and verify misses it
+        for name in (n for n in self.geometry.SERIES if (self.dir / n).exists()):
             steps = self.series(name).step.to_numpy()
             whole = np.array_equal(steps, np.arange(window, last_step + 1, window))
             if not whole:
@@ -278,6 +277,13 @@ class RunDir:
 
 def _sha256(data: bytes) -> str:
     return hashlib.sha256(data).hexdigest()
+
+
+def _steps_print(steps: np.ndarray) -> dict:
+    """How many records, the first and last step (None when there is none) and a hash of them."""
+    steps = np.asarray(steps, dtype=np.int64)
+    return dict(n=len(steps), first=int(steps[0]) if len(steps) else None,
+                last=int(steps[-1]) if len(steps) else None, sha256=_sha256(steps.tobytes()))
 
 
 def _time_and_forces(dt: float):
