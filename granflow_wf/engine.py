@@ -34,7 +34,7 @@ from importlib import metadata
 from pathlib import Path
 
 from . import atomic
-from .rundir import (DECK, DECK_HASH, DONE, DUMPS, LAUNCH_DECK, LOCK, LOG, PACKING_STATE, RESTART_PROBE, RESTARTS,
+from .rundir import (CHECKSUM, DECK, DECK_HASH, DONE, DUMPS, LAUNCH_DECK, LOCK, LOG, PACKING_STATE, RESTART_PROBE, RESTARTS,
                      RESUME_DECK, RunDir, RunDirError)
 
 _MPI_LIBRARY = "libmpi.so.12"
@@ -120,10 +120,6 @@ def _inside(run_dir: Path):
         os.chdir(here)
 
 
-def is_done(run_dir: Path) -> bool:
-    return RunDir(run_dir).is_done()
-
-
 _PROBE_LINE = "granflow-step "
 
 
@@ -171,10 +167,6 @@ def resume_point(run: RunDir | Path) -> tuple[str, int] | None:
         return None
     step, name = max(found)
     return name, step
-
-
-#: beside each restart file: the checksum written once the file was whole
-CHECKSUM = ".sha256"
 
 
 def _sha256_file(path: Path) -> str:

@@ -51,6 +51,8 @@ REFERENCE_LOG = "reference.log"
 #: the small deck that starts LIGGGHTS (it has no Python module), and its restart probe
 LAUNCH_DECK = "launch.liggghts"
 RESTART_PROBE = ".restart_probe.liggghts"
+#: beside each restart file: its checksum, written once the file was whole
+CHECKSUM = ".sha256"
 #: held by the runner for the whole run (flock): one runner at a time
 LOCK = ".granflow.lock"
 #: what render writes; everything else in a run directory is an engine's or the analysis's
@@ -138,7 +140,7 @@ class RunDir:
         """Every file that an engine or the analysis may write here: none of them may be a link
         (an engine would write through it) or anything but a plain file."""
         g = self.geometry
-        return (LOG, DONE, DECK_HASH, *RESTARTS, *(f"{r}.sha256" for r in (*RESTARTS, PACKING_STATE)), PACKING_STATE,
+        return (LOG, DONE, DECK_HASH, *RESTARTS, *(r + CHECKSUM for r in (*RESTARTS, PACKING_STATE)), PACKING_STATE,
                 *DUMPS, REFERENCE_LOG, LAUNCH_DECK, RESTART_PROBE, *g.SERIES, *g.OUTPUTS)
 
     def fingerprint(self) -> dict:

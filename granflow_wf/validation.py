@@ -44,7 +44,7 @@ WALL_QUANTITIES = ("Pxy_top", "Pxy_bottom", "Pyy_top", "h")
 
 def _run_one(job: tuple[str, str]) -> str:
     run_dir, engine_name = job
-    if not engine.is_done(Path(run_dir)):
+    if not RunDir(Path(run_dir)).is_done():
         engine.run(Path(run_dir), screen=False, engine=engine_name)
     return run_dir
 

@@ -6,6 +6,7 @@ import pytest
 
 from conftest import MD_ENGINES
 
+from granflow_wf.rundir import RunDir
 from granflow_wf import build, engine, geometries, render, rundir
 
 
@@ -56,7 +57,7 @@ def test_wall_series_shows_the_prescribed_motion(couette_run):
     # X_w grows at U during shear (each line a window mean, so compare slopes)
     slope = np.polyfit(t[shear], x_w[shear], 1)[0]
     assert slope == pytest.approx(p.U, rel=1e-6)
-    assert (engine.is_done(out))
+    assert (RunDir(out).is_done())
 
 
 def test_dumps_are_irregular_and_contacts_come_with_them(couette_run):

@@ -36,7 +36,7 @@ def test_lammps_failure_names_the_run_and_its_parameters(tmp_path):
         engine.run(out, screen=False)
     text = str(err.value)
     assert str(out) in text and "run_typo" in text and "vx1=1.0" in text
-    assert not engine.is_done(out)
+    assert not RunDir(out).is_done()
     assert (out / "log.lammps").exists()  # LAMMPS's own text is where the error points
 
 

@@ -58,7 +58,7 @@ def test_spring_is_continuous_across_sigkill_and_resume(tmp_path, uninterrupted)
         time.sleep(0.005)
     os.kill(proc.pid, signal.SIGKILL)
     proc.wait()
-    assert not engine.is_done(out), "the run finished before it could be killed"
+    assert not RunDir(out).is_done(), "the run finished before it could be killed"
     file, step = engine.resume_point(out)
     assert step < p.derived()["settle_steps"] + p.derived()["shear_steps"]
 

@@ -34,6 +34,22 @@ BOUNDARY_FITS = (1.0, 1.5, 2.0, 3.0)
 STEADY_ALPHA = 0.01
 #: a static region must be at least this tall for there to be a boundary, in d
 MIN_STATIC = 1.0
+#: the bottom wall holds the static assembly when |V_static| is below both, (gd)^1/2 and a
+#: fraction of U; the top wall grips when the grains beside it lag behind U by less than this
+#: fraction of U
+BOTTOM_HOLDS = (0.02, 0.01)
+TOP_GRIPS = 0.3
+
+
+def bottom_holds(v_static: float, U: float) -> bool:
+    absolute, relative = BOTTOM_HOLDS
+    return bool(abs(v_static) < absolute and abs(v_static) < relative * U)
+
+
+def top_grips(top_slip: float, U: float) -> bool:
+    return bool(top_slip < TOP_GRIPS * U)
+
+
 #: grain material density, for the inertial number: m over the disk's area
 RHO_GRAIN = model.M / (math.pi * model.D**2 / 4)
 

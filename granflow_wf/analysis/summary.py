@@ -34,7 +34,7 @@ from scipy import stats as _scipy_stats
 
 from .. import atomic, paper
 from ..rundir import RunDir
-from . import chute
+from . import chute, couette
 from .profiles import inside_packing
 from .rheology import FLOWING_CURVE_POINT, STATE
 
@@ -44,11 +44,6 @@ VERDICTS = (AGREES, TENSION, DISAGREES, NOT_COMPARABLE, MISSING)
 AGREE_Z, DISAGREE_Z = 2.0, 3.0
 #: the coverage of the interval that a claim's test asks for
 INTERVAL = 0.90
-#: the bottom wall holds the static assembly when |V_static| is below both, (gd)^1/2 and a
-#: fraction of U; the top wall grips when the grains beside it lag behind U by less than this
-#: fraction of U
-BOTTOM_HOLDS = (0.02, 0.01)
-TOP_GRIPS = 0.3
 
 
 @dataclass
@@ -127,9 +122,8 @@ def walls(row) -> list[tuple[str, bool]]:
     """A Couette state point's preconditions, over all its realisations: the bottom wall holds,
     the top wall grips, every realisation is steady."""
     v, slip, U = row.V_static_max_abs, row.top_slip_max, row.U
-    absolute, relative = BOTTOM_HOLDS
-    return [(f"bottom wall holds at U = {U:g} (|V_static| ≤ {v:.3f})", bool(v < absolute and v < relative * U)),
-            (f"top wall grips (top slip {slip / U:.2f} U)", bool(slip / U < TOP_GRIPS)),
+    return [(f"bottom wall holds at U = {U:g} (|V_static| ≤ {v:.3f})", couette.bottom_holds(v, U)),
+            (f"top wall grips (top slip {slip / U:.2f} U)", couette.top_grips(slip, U)),
             ("steady", bool(row.steady))]
 
 

@@ -123,9 +123,10 @@ def plot(summary: dict, table: pd.DataFrame, path) -> None:
     ax_v.errorbar(table.V_x[ok], table.y[ok], xerr=table.V_x_err[ok], color="C0", lw=1, capsize=1)
     ax_n.plot(table.nu, table.y, color="k", lw=1)
     ax_p.errorbar(table.P_xy, table.y, xerr=table.P_xy_err, color="C4", lw=1, capsize=1, label="$P_{xy}$ (exact)")
+    from ..analysis.couette import RHO_GRAIN
+
     # the weight per area of the grains below each plane, from the profile: P_xy falls by it
-    rho = model.M / (math.pi * model.D**2 / 4)
-    below = np.concatenate([[0.0], np.cumsum(table.nu.to_numpy()[:-1] * np.diff(table.y))]) * rho * model.G
+    below = np.concatenate([[0.0], np.cumsum(table.nu.to_numpy()[:-1] * np.diff(table.y))]) * RHO_GRAIN * model.G
     ax_p.plot(summary["Pxy_bottom"] - below, table.y, color="0.4", ls="--", lw=1,
               label="bottom wall's $P_{xy}$ less the weight below")
     ax_v.set_xlabel(r"$V_x$ [$(gd)^{1/2}$]")

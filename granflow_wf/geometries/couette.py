@@ -41,10 +41,12 @@ class Couette(Cell):
             show(k) for k in ("gamma_c", "y_b", "flowing_layers", "h", "dilatancy", "Pxy_top", "P_xy_b", "P_yy_b"))
         line += " (gamma_c in (g/d)^1/2, y_b and h in d, stresses in mg/d)"
         # why a number may be missing, or not mean what it says: the walls, and the steady state
+        from ..analysis.couette import bottom_holds, top_grips
+
         notes = [f"the bottom wall lets the static assembly slide (V_static = {s['V_static']['value']:.2f} (gd)^1/2)"
-                 if abs(s["V_static"]["value"]) >= 0.02 else "",
+                 if not bottom_holds(s["V_static"]["value"], s["U"]) else "",
                  f"the top wall slips over the grains (top_slip = {s['top_slip']['value']:.2f} (gd)^1/2)"
-                 if s["top_slip"]["value"] >= 0.3 * s.get("U", math.inf) else "",
+                 if not top_grips(s["top_slip"]["value"], s["U"]) else "",
                  "" if (s.get("stationarity") or {}).get("steady", True) else
                  "not steady: " + ", ".join(f"{k} drifts by {v['drift']:+.0%}" for k, v in s["stationarity"].items()
                                             if isinstance(v, dict) and not v["steady"])]
