@@ -9,6 +9,7 @@ include: "workflow/rules/stickslip.smk"
 include: "workflow/rules/chute.smk"
 include: "workflow/rules/validation.smk"
 include: "workflow/rules/summary.smk"
+include: "workflow/rules/walls.smk"
 
 
 report: "workflow/report/workflow.rst"
@@ -33,6 +34,7 @@ localrules:
     chute_profiles,
     stickslip_transition,
     summary,
+    walls,
 
 
 rule all:
@@ -40,6 +42,7 @@ rule all:
         all_analyses(),
         all_figures(),
         all_tables(),
+        all_walls(),
         all_validation(),
         rules.summary.output if "fig4" in FIGURES else [],
     default_target: True

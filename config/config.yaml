@@ -75,6 +75,33 @@ profiles:
             e: [0.92, 0.82]
             theta_end: [10, 12, 14, 16, 18]
             wall_gap: [0.75]
+    # the wall study (docs/results.md, "The walls"): each wall design at Couette state points
+    # and chute angles, 3 realisations each, judged on slip alone (analysis/walls.py). 30 (d/g)^1/2
+    # of shear and 40 at a fixed angle: the slips settle within the transients of the runs above
+    walls:
+      couette:
+        - &wall_couette
+          fixed: &couette_cell {N: 750, L: 30, d_w: 2, wall_gap: 0.5, t_settle: 20, t_shear: 30, t_dump: 0.5}
+          realisations: 3
+          sweep: {e: [0.92], P_ext: [24, 12], U: [0.5, 2, 33.5]}
+        - {<<: *wall_couette, sweep: {e: [0.82], P_ext: [24], U: [0.5, 2, 33.5]}}
+        - {<<: *wall_couette, fixed: {<<: *couette_cell, wall_gap: 0.75}}
+        - {<<: *wall_couette, fixed: {<<: *couette_cell, wall_gap: 0.75}, sweep: {e: [0.82], P_ext: [24], U: [0.5, 2, 33.5]}}
+        - {<<: *wall_couette, fixed: {<<: *couette_cell, wall_jitter: 0.2}}
+        - {<<: *wall_couette, fixed: {<<: *couette_cell, wall_jitter: 0.2}, sweep: {e: [0.82], P_ext: [24], U: [0.5, 2, 33.5]}}
+        - {<<: *wall_couette, fixed: {<<: *couette_cell, wall_offset: 0.3}}
+        - {<<: *wall_couette, fixed: {<<: *couette_cell, wall_offset: 0.3}, sweep: {e: [0.82], P_ext: [24], U: [0.5, 2, 33.5]}}
+        - {<<: *wall_couette, fixed: {<<: *couette_cell, d_w: 1, wall_gap: 0}}
+        - {<<: *wall_couette, fixed: {<<: *couette_cell, d_w: 1, wall_gap: 0}, sweep: {e: [0.82], P_ext: [24], U: [0.5, 2, 33.5]}}
+      chute:
+        - &wall_chute
+          fixed: &chute_cell {N: 750, L: 30, d_w: 2, wall_gap: 0.5, t_settle: 10, theta: 35, t_hold: 3, t_ramp: 2, t_run: 40, t_dump: 1}
+          realisations: 3
+          sweep: {e: [0.82], theta_end: [12, 15, 18]}
+        - {<<: *wall_chute, fixed: {<<: *chute_cell, wall_gap: 0.75}}
+        - {<<: *wall_chute, fixed: {<<: *chute_cell, wall_jitter: 0.2}}
+        - {<<: *wall_chute, fixed: {<<: *chute_cell, wall_offset: 0.3}}
+        - {<<: *wall_chute, fixed: {<<: *chute_cell, d_w: 1, wall_gap: 0}}
     # the MPI check: a cell ten times wider (7,500 grains) on 1 and on 2 ranks, the same rule.
     # h decorrelates in 3-4 (d/g)^1/2 here (measured), so 85 of steady shear give blocks of two
     # correlation times; with 25, h differed by 5.2 block errors between the ranks, with 85 by 2.9
@@ -139,6 +166,13 @@ profiles:
         fixed: {N: 60, L: 10, d_w: 2, H: 12, t_run: 40, t_dump: 0.2, t_restart: 5}
         sweep:
           e: [0.92]
+    walls:
+      couette:
+        - fixed: {N: 150, L: 15, d_w: 2, t_settle: 2, t_shear: 3, t_dump: 0.05}
+          sweep: {U: [5], wall_jitter: [0, 0.2]}
+      chute:
+        fixed: {N: 60, L: 10, d_w: 2, t_settle: 1, theta: 40, t_hold: 1, t_ramp: 0.5, t_run: 4, t_dump: 0.2}
+        sweep: {theta_end: [20], wall_offset: [0, 0.3]}
     mpi_check:
       fixed: {N: 150, L: 15, d_w: 2, t_settle: 2, t_shear: 3, t_dump: 0.05, t_restart: 1}
       ranks: [1, 2]

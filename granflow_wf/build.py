@@ -68,6 +68,19 @@ class Configuration:
         path.write_text("\n".join(lines) + "\n")
 
 
+def wall_row(p, which: int) -> np.ndarray:
+    """The centres of one wall's grains (``which``: 0 the bottom, 1 the top), about y = 0: evenly
+    spaced over L, each shifted by seeded uniform draws in ±wall_jitter along x and ±wall_offset
+    along y (``p`` has the fields of ``params.Walls``). The draws come from their own stream, so
+    the grains' start is the same whatever the wall."""
+    n_w = p.n_wall
+    xy = np.column_stack([(np.arange(n_w) + 0.5) * p.wall_spacing, np.zeros(n_w)])
+    if p.wall_jitter or p.wall_offset:
+        draw = np.random.default_rng([p.seed, which]).uniform(-1.0, 1.0, (n_w, 2))
+        xy += draw * [p.wall_jitter, p.wall_offset]
+    return xy
+
+
 def cell(p, top: bool) -> Configuration:
     """Bottom wall centres on y = 0 (as in Fig. 4); the grains as a perfect triangular array
     commensurate with L (the static assembly of monodisperse disks); a row of top-wall grains
@@ -78,30 +91,33 @@ def cell(p, top: bool) -> Configuration:
     deck settles it under the load before shearing; random velocities seed the chaos.
     """
     rng = np.random.default_rng(p.seed)
-    n_w, spacing = p.n_wall, p.L / p.n_wall
-    wall_x = (np.arange(n_w) + 0.5) * spacing
+    n_w = p.n_wall
+    bottom = wall_row(p, 0)
 
     per_row = int(np.floor(p.L / model.D))
     dx = p.L / per_row
     row_gap = np.sqrt(3.0) / 2 * dx * 1.002  # just apart: the load closes the gaps while it settles
-    y0 = p.d_w / 2 + model.D / 2 + 0.1
+    y0 = bottom[:, 1].max() + p.d_w / 2 + model.D / 2 + 0.1
     k = np.arange(p.N)
     row = k // per_row
     gx = ((k % per_row) + 0.5 * (row % 2) + 0.25) * dx
     gy = y0 + row * row_gap
-    y_top = gy.max() + model.D / 2 + p.d_w / 2 + 0.1
+    top_row = wall_row(p, 1)
+    # the row's lowest grain clears the highest grain by 0.1 d
+    y_top = gy.max() + model.D / 2 + p.d_w / 2 + 0.1 - top_row[:, 1].min()
+    top_row += [0.0, y_top]
     n_top = n_w if top else 0
 
-    parts = [np.column_stack([wall_x, np.zeros(n_w)]), np.column_stack([gx, gy])]
+    parts = [bottom, np.column_stack([gx, gy])]
     if top:
-        parts.append(np.column_stack([wall_x, np.full(n_w, y_top)]))
+        parts.append(top_row)
     typ = np.concatenate([np.full(n_w, FIXED_WALL), np.full(p.N, GRAIN), np.full(n_top, TOP_WALL)])
     diam = np.concatenate([np.full(n_w, p.d_w), np.full(p.N, model.D), np.full(n_top, p.d_w)])
     v = np.zeros((len(typ), 2))
     v[n_w:n_w + p.N] = rng.normal(0.0, 0.1, (p.N, 2))
-    info = dict(y_bottom=0.0, xlo=0.0, ylo=-p.d_w, y_max=float(2.0 * y_top + p.d_w))
+    info = dict(y_bottom=float(bottom[:, 1].mean()), xlo=0.0, ylo=-p.d_w, y_max=float(2.0 * y_top + p.d_w))
     if top:
-        info.update(y_top0=float(y_top), x_top0=float(wall_x.mean()))
+        info.update(y_top0=float(y_top), x_top0=float(top_row[:, 0].mean()))
     # room for dilation: the cell may open by as much again as it is tall (a chute's box also
     # grows with its grains: boundary "fm")
     return Configuration(

@@ -13,7 +13,7 @@ from pathlib import Path
 from . import engine, params, render
 from .geometries import GEOMETRIES, geometry_class
 from .analysis.stats import TooShort
-from .rundir import RunDir, RunDirError
+from .rundir import LOG, REFERENCE_LOG, RunDir, RunDirError
 
 
 def _render(args) -> int:
@@ -31,6 +31,9 @@ def _render(args) -> int:
 
 
 def _run(args) -> int:
+    # first, and flushed: a run killed from outside (a scheduler's time limit) still says where to look
+    log = REFERENCE_LOG if args.engine == "reference" else LOG
+    print(f"granflow run {args.run_dir}: the engine's log is {Path(args.run_dir) / log}", flush=True)
     result = engine.run(Path(args.run_dir), screen=args.verbose, progress=not (args.quiet or args.verbose),
                         engine=args.engine,
                         packing=Path(args.packing) if args.packing else None, ranks=args.ranks, mpi=args.mpi)

@@ -488,8 +488,16 @@ def _finish(run: RunDir, result: dict) -> dict:
         result["fingerprint"] = run.fingerprint()
     except RunDirError as err:
         raise RunError(run.dir, f"its outputs are incomplete: {err}", run.record["params"]) from None
+    result["scheduler"] = _scheduler()
     atomic.write_json(run / DONE, result)
     return result
+
+
+def _scheduler() -> dict | None:
+    """The batch job a run ran in, so that a cluster's accounting (sacct) can be matched to the
+    run; None outside one."""
+    job = os.environ.get("SLURM_JOB_ID")
+    return dict(system="slurm", job_id=job, node=os.environ.get("SLURMD_NODENAME")) if job else None
 
 
 def _execute(run_dir: Path, args: list[str], before: list[str], deck: str) -> int:
@@ -523,6 +531,14 @@ def _die_with_parent() -> None:
     ctypes.CDLL(None).prctl(1, signal.SIGKILL)
 
 
+def _one_rank_environment() -> dict[str, str]:
+    """The environment of a LIGGGHTS process, which runs on one rank: without the batch
+    system's variables. Debian's LIGGGHTS is built on Open MPI, which reads SLURM_* inside a
+    SLURM job step as a direct launch by srun, and with no PMI support it aborts in MPI_Init."""
+    env = {k: v for k, v in os.environ.items() if not k.startswith(("SLURM_", "PMI_", "PMIX_"))}
+    return {**env, "OMP_NUM_THREADS": "1"}
+
+
 def _liggghts(run_dir: Path, deck: str, variables: dict[str, str], screen: bool) -> tuple[int, list[str]]:
     """Run ``liggghts -in deck`` in ``run_dir``; its return code and its screen lines. Unbuffered
     (stdbuf), because LIGGGHTS's MPI_Abort on an ERROR throws away buffered output."""
@@ -534,7 +550,7 @@ def _liggghts(run_dir: Path, deck: str, variables: dict[str, str], screen: bool)
     lines = []
     # LIGGGHTS echoes what it reads, a damaged restart's bytes too: undecodable bytes are replaced
     with subprocess.Popen(cmd, cwd=run_dir, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, errors="replace",
-                          env={**os.environ, "OMP_NUM_THREADS": "1"}, preexec_fn=_die_with_parent) as proc:
+                          env=_one_rank_environment(), preexec_fn=_die_with_parent) as proc:
         for line in proc.stdout:
             lines.append(line)
             if screen:
@@ -585,7 +601,8 @@ def _execute_mpi(run_dir: Path, args: list[str], before: list[str], deck: str, r
                            "(the mpich wheel of the lammps[mpi] extra installs mpiexec)")
     launcher[0] = found
     # the ranks watch this runner: when it is gone, however it ended, they stop (_watch_runner)
-    job = json.dumps(dict(run_dir=str(run_dir), args=args, before=before, deck=deck, runner=os.getpid()))
+    job = json.dumps(dict(run_dir=str(run_dir), args=args, before=before, deck=deck, runner=os.getpid(),
+                          ranks=ranks, mpi=mpi))
     cmd = [*launcher, "-n", str(ranks), sys.executable, "-m", "granflow_wf.engine", job]
     steps, error = None, None
     # one core a rank: Snakemake sets OMP_NUM_THREADS to the job's threads (= ranks)
@@ -634,8 +651,15 @@ def _mpi_rank_main(job: str) -> int:
     job = json.loads(job)
     _watch_runner(job["runner"])
     probe = lammps_module().lammps(cmdargs=["-log", "none", "-screen", "none", "-nocite"])
-    rank = probe.extract_setting("world_rank")
+    rank, size = probe.extract_setting("world_rank"), probe.extract_setting("world_size")
     probe.close()
+    if size != job["ranks"]:
+        # copies that each think they are the whole job would all write the same run directory
+        print(f"{_ERROR_LINE}{job['mpi']!r} started {job['ranks']} separate copies of a {size}-rank job instead of "
+              f"one {job['ranks']}-rank job: the launcher gave the ranks no process-management interface that "
+              "the mpich wheel speaks. On SLURM, launch with 'srun --mpi=pmi2' (srun --mpi=list shows what "
+              "the cluster offers)", flush=True)
+        return 1
     try:
         steps = _execute(Path(job["run_dir"]), job["args"], job["before"], job["deck"])
     except Exception as err:

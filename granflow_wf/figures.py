@@ -354,3 +354,46 @@ def chute_profiles(run_dirs: list[Path], path: Path, e: float, d_w: float, wall_
     fig.tight_layout()
     data = pd.concat([t.assign(theta=st["theta"]) for st, t in steady]) if steady else pd.DataFrame()
     _save(fig, path, data, dpi=130)
+
+
+def walls(points: pd.DataFrame, path: Path) -> None:
+    """The wall study: each design's slip against the criterion it is judged by, realisation
+    means with their standard errors. Couette: the bottom wall's |V_static|/U and the top wall's
+    lag over U, against U; chute: the base layer's V_x over the surface layer's, against theta."""
+    from .analysis.couette import BOTTOM_HOLDS, TOP_GRIPS
+    from .analysis.walls import BASE_LOCKS
+
+    fig, axes = plt.subplots(1, 3, figsize=(13, 4.2))
+    colours = {d: f"C{k}" for k, d in enumerate(sorted(points.design.unique()))}
+    couette = points[points.geometry == "couette"]
+    markers = {point: m for point, m in zip(sorted(set(zip(couette.e, couette.P_ext))), "osD^v<>")}
+    for (design, e, P), g in couette.groupby(["design", "e", "P_ext"]):
+        g = g.sort_values("U")
+        style = dict(color=colours[design], marker=markers[(e, P)], ms=4, capsize=2, lw=0.8)
+        axes[0].errorbar(g.U, g.bottom_slip.abs(), yerr=g.bottom_slip_err, **style)
+        axes[1].errorbar(g.U, g.top_slip, yerr=g.top_slip_err, **style)
+    axes[0].axhline(BOTTOM_HOLDS[1], color="0.3", ls="--", lw=0.8)
+    axes[0].set(xscale="log", yscale="log", xlabel=r"$U$ [$(gd)^{1/2}$]", ylabel=r"$|V_{static}|/U$",
+                title="Couette bottom wall: holds below the line", )
+    axes[1].axhline(TOP_GRIPS, color="0.3", ls="--", lw=0.8)
+    axes[1].set(xscale="log", ylim=(-0.05, 1.1), xlabel=r"$U$ [$(gd)^{1/2}$]",
+                ylabel=r"$(U - V_x^{top})/U$", title="Couette top wall: grips below the line")
+    chute = points[points.geometry == "chute"]
+    for design, g in chute.groupby("design"):
+        g = g.sort_values("theta")
+        axes[2].errorbar(g.theta, g.base_ratio, yerr=g.base_ratio_err, color=colours[design], marker="o", ms=4,
+                         capsize=2, lw=0.8)
+    axes[2].axhline(BASE_LOCKS, color="0.3", ls="--", lw=0.8)
+    axes[2].set(ylim=(-0.05, 1.1), xlabel=r"$\theta$ [degrees]", ylabel=r"$V_x^{base}/V_x^{surface}$",
+                title="chute base: locks below the line (flowing piles)")
+    for design, c in colours.items():
+        axes[2].plot([], [], color=c, label=design)
+    for (e, P), m in markers.items():
+        axes[1].plot([], [], color="0.4", marker=m, ls="", label=rf"e = {e:g}, $P_{{ext}}$ = {P:g}")
+    axes[2].legend(fontsize=7, loc="upper right")
+    axes[1].legend(fontsize=7, loc="upper right")
+    for ax in axes:
+        ax.title.set_fontsize(9)
+    fig.suptitle("Wall designs against the slip criteria (means over realisations, standard errors)", fontsize=10)
+    fig.tight_layout()
+    _save(fig, path, points, dpi=130)

@@ -333,6 +333,11 @@ class Walls(Params):
     d_w: float = _f(2.0, "diameter of the wall grains", choices=(1.0, 2.0))
     wall_gap: float = _f(-1.0, "gap between neighbouring wall grains; -1 chooses the measured default "
                                "(0.5 d for d_w = 2, touching for d_w = 1)", lo=-1.0, unit="d")
+    wall_jitter: float = _f(0.0, "each wall grain shifted along x by a seeded uniform draw in ±wall_jitter (a "
+                                 "disordered wall; at most half the gap, so that wall grains never overlap)",
+                            lo=0.0, unit="d")
+    wall_offset: float = _f(0.0, "each wall grain shifted along y by a seeded uniform draw in ±wall_offset (a "
+                                 "bumpy wall)", lo=0.0, hi=0.5, unit="d")
     t_settle: float = _f(20.0, "settling time under vertical gravity (and the load, if any) before the drive",
                          lo=0.0, unit="(d/g)^1/2")
     t_sample: float = _f(0.1, "averaging window of each line of the wall time series", lo=0.0, lo_open=True,
@@ -362,6 +367,15 @@ class Walls(Params):
             raise ParamError(f"L = {self.L:g}, d_w = {self.d_w:g}, wall_gap = {self.wall_gap:g}: evenly spaced wall "
                              f"grains would leave gaps of {actual:.3g} d; the gap must be ≥ 0 and < {model.D:g} d "
                              "or grains fall through the wall")
+        if self.wall_jitter > actual / 2 + 1e-12:
+            raise ParamError(f"wall_jitter = {self.wall_jitter:g} is not allowed here: at most half the gap between "
+                             f"wall grains ({actual:.3g} d / 2), or neighbouring wall grains could overlap")
+        # the widest opening two neighbours can leave: pushed apart along x and y at once
+        widest = math.hypot(self.wall_spacing + 2 * self.wall_jitter, 2 * self.wall_offset) - self.d_w
+        if widest >= model.D:
+            raise ParamError(f"wall_jitter = {self.wall_jitter:g}, wall_offset = {self.wall_offset:g}: two neighbouring "
+                             f"wall grains could open a gap of {widest:.3g} d, and a grain of {model.D:g} d falls "
+                             "through it; make them smaller")
 
     @property
     def gap(self) -> float:

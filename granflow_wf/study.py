@@ -129,12 +129,13 @@ def root(config: dict) -> str:
     return f"results/{config['profile']}" + ("" if engine(config) == "lammps" else f"-{engine(config)}")
 
 
-def _expand(config: dict):
-    """Every run of the profile as (key, params, block), in the config's order."""
+def _expand(config: dict, section: str = "runs"):
+    """Every run of the profile's ``section`` (``runs``, or the wall study's ``walls``) as (key,
+    params, block), in the config's order."""
     profile, spec = _profile(config)
     study_engine = {} if engine(config) == "lammps" else {"engine": engine(config)}
     seen: set[str] = set()
-    for geometry, blocks in (spec.get("runs") or {}).items():
+    for geometry, blocks in (spec.get(section) or {}).items():
         cls = geometry_class(geometry)
         # a geometry holds one block of fixed settings and sweeps, or a list of them
         for g in blocks if isinstance(blocks, list) else [blocks]:
@@ -155,7 +156,10 @@ def _expand(config: dict):
                 for p in realisations_of(base, realisations):
                     # the first realisation keeps the block's seed and its name; the others add theirs
                     extra = keys + (("seed",) if p.seed != base.seed else ())
-                    key = f"{geometry}/{p.name(extra=extra)}"
+                    # the wall study's designs share their state points, and often a study run's
+                    # name: its names carry a hash of every field that is not a default
+                    name = p.name(extra=extra) if section == "runs" else f"{section}_{p.unique_name()}"
+                    key = f"{geometry}/{name}"
                     if key in seen:
                         raise ParamError(f"config profile {profile!r}, {geometry}: two runs are both named {key}; "
                                          "sweep the key that tells them apart, so that it joins the name")
@@ -174,9 +178,16 @@ def runs(config: dict) -> dict[str, Params]:
     return {key: p for key, p, _ in _expand(config)}
 
 
+def wall_study(config: dict) -> dict[str, Params]:
+    """The wall study's runs, from the profile's ``walls`` (shaped like ``runs``): each wall design
+    at the state points where the walls are judged. They are analysed like any run, and only
+    the wall study's table and figure read them."""
+    return {key: p for key, p, _ in _expand(config, "walls")}
+
+
 def ranks(config: dict) -> dict[str, int]:
     """The MPI ranks of each run: its block's ``ranks``, 1 by default."""
-    return {key: int(block.get("ranks", 1)) for key, _, block in _expand(config)}
+    return {key: int(block.get("ranks", 1)) for section in ("walls", "runs") for key, _, block in _expand(config, section)}
 
 
 def packing_key(p: Params) -> str:

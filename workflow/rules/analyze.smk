@@ -17,6 +17,10 @@ for _geometry, _cls in GEOMETRIES.items():
             python=sys.executable,
         log:
             f"{ROOT}/logs/analyze/{_geometry}/{{name}}.log",
+        # pandas over the dumps: seconds to a minute, and ~300 MB of dump at 7,500 grains
+        resources:
+            runtime=15,
+            mem_mb=4000,
         conda:
             "../envs/granflow.yaml"
         shell:
@@ -31,9 +35,10 @@ rule fig4:
     log:
         f"{ROOT}/logs/figures/fig4.log",
     run:
-        from granflow_wf import figures
+        with LOCAL_RUN:
+            from granflow_wf import figures
 
-        figures.fig4_from_run(os.path.dirname(input.summary[0]), output[0])
+            figures.fig4_from_run(os.path.dirname(input.summary[0]), output[0])
 
 
 rule fig1:
@@ -44,9 +49,10 @@ rule fig1:
     log:
         f"{ROOT}/logs/figures/fig1ab.log",
     run:
-        from granflow_wf import figures
+        with LOCAL_RUN:
+            from granflow_wf import figures
 
-        figures.fig1_from_runs([os.path.dirname(f) for f in input], output[0])
+            figures.fig1_from_runs([os.path.dirname(f) for f in input], output[0])
 
 
 rule stress_curves:
@@ -61,9 +67,10 @@ rule stress_curves:
     log:
         f"{ROOT}/logs/tables/stress_curves.log",
     run:
-        from granflow_wf.analysis import rheology
+        with LOCAL_RUN:
+            from granflow_wf.analysis import rheology
 
-        rheology.write_tables([os.path.dirname(f) for f in input], os.path.dirname(output.table))
+            rheology.write_tables([os.path.dirname(f) for f in input], os.path.dirname(output.table))
 
 
 rule stress_figures:
@@ -76,6 +83,7 @@ rule stress_figures:
     log:
         f"{ROOT}/logs/figures/stress_curves.log",
     run:
-        from granflow_wf import figures
+        with LOCAL_RUN:
+            from granflow_wf import figures
 
-        figures.stress_figures(os.path.dirname(input[0]), output.fig2, output.fig5, output.mu_I)
+            figures.stress_figures(os.path.dirname(input[0]), output.fig2, output.fig5, output.mu_I)

@@ -11,12 +11,13 @@ rule angles:
     log:
         f"{ROOT}/logs/tables/angles.log",
     run:
-        from granflow_wf import atomic
-        from granflow_wf.analysis import chute
+        with LOCAL_RUN:
+            from granflow_wf import atomic
+            from granflow_wf.analysis import chute
 
-        runs = [os.path.dirname(f) for f in input.chute]
-        couette = [os.path.dirname(f) for f in input.couette]
-        atomic.to_csv(chute.angles_table(runs, couette), output[0])
+            runs = [os.path.dirname(f) for f in input.chute]
+            couette = [os.path.dirname(f) for f in input.couette]
+            atomic.to_csv(chute.angles_table(runs, couette), output[0])
 
 
 rule fig1c:
@@ -27,9 +28,10 @@ rule fig1c:
     log:
         f"{ROOT}/logs/figures/fig1c.log",
     run:
-        from granflow_wf import figures
+        with LOCAL_RUN:
+            from granflow_wf import figures
 
-        figures.fig1_from_runs([os.path.dirname(f) for f in input], output[0])
+            figures.fig1_from_runs([os.path.dirname(f) for f in input], output[0])
 
 
 rule chute_profiles:
@@ -40,6 +42,7 @@ rule chute_profiles:
     log:
         f"{ROOT}/logs/figures/chute_profiles.log",
     run:
-        from granflow_wf import figures
+        with LOCAL_RUN:
+            from granflow_wf import figures
 
-        figures.chute_profiles([os.path.dirname(f) for f in input], output[0], **FIGURES["chute_profiles"])
+            figures.chute_profiles([os.path.dirname(f) for f in input], output[0], **FIGURES["chute_profiles"])

@@ -1,22 +1,33 @@
 # Validate the config, and expand it into the study's runs (granflow_wf.study).
 import os
 import sys
+import threading
 
-from granflow_wf import render, study, validation
+from granflow_wf import cluster, render, study, validation
 from granflow_wf.geometries import GEOMETRIES
 from granflow_wf.params import DECK_ENGINES
 
 
 study.check_yaml_numbers(workflow.configfiles)
 study.validate(config)
+# a profile's site settings from the environment (the SLURM profile's account and partition)
+cluster.check_environment(getattr(workflow.resource_settings.default_resources, "args", None))
 # the runs of the study, plus the MPI check: one state point run on 1 and on 2 ranks
 MPI_CHECK = study.mpi_check(config)
-RUNS = {**study.runs(config), **MPI_CHECK["runs"]}
+STUDY_RUNS = study.runs(config)
+# the wall study's runs: simulated and analysed like the others, read only by its table
+WALL_STUDY = study.wall_study(config)
+RUNS = {**WALL_STUDY, **STUDY_RUNS, **MPI_CHECK["runs"]}
 RANKS = {**study.ranks(config), **MPI_CHECK["ranks"]}
 # one settled packing per set of fields that runs share before their drive starts
 PACKINGS = study.packings(RUNS)
 VALIDATION = study.validation(config)
 FIGURES = study.figures(config)
+# When Snakemake submits jobs to a cluster, it runs the local rules' `run:` blocks in threads of
+# its own process, several at once whatever local-cores says (measured under the SLURM executor:
+# three figure rules together). matplotlib is not thread-safe: its mathtext parser raised
+# ParseException. So every `run:` block takes this lock.
+LOCAL_RUN = threading.Lock()
 # each profile writes to its own directory, so that profiles never share a run
 ROOT = study.root(config)
 
@@ -69,8 +80,13 @@ def analysis_outputs(key):
 
 
 def study_runs(geometry):
-    """The keys of a geometry's runs of the study (not the MPI check's)."""
-    return [key for key, p in RUNS.items() if p.geometry == geometry and key not in MPI_CHECK["runs"]]
+    """The keys of a geometry's runs of the study (not the MPI check's, nor the wall study's)."""
+    return [key for key, p in STUDY_RUNS.items() if p.geometry == geometry]
+
+
+def wall_summaries(wildcards=None):
+    """The wall study's runs, by their analysis (a Couette run's summary.json, a chute's chute.json)."""
+    return [analysis_outputs(key)[-1 if p.geometry == "couette" else 0] for key, p in WALL_STUDY.items()]
 
 
 def couette_summaries(wildcards=None):
@@ -100,6 +116,10 @@ def all_analyses():
 
 def all_tables():
     return [f"{ROOT}/tables/angles.csv"] if chute_summaries() else []
+
+
+def all_walls():
+    return [f"{ROOT}/tables/walls.csv", f"{ROOT}/figures/walls.png"] if WALL_STUDY else []
 
 
 def all_figures():

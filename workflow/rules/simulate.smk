@@ -16,10 +16,11 @@ rule render:
     log:
         f"{ROOT}/logs/render/{{kind}}/{{geometry}}/{{name}}.log",
     run:
-        from granflow_wf import render
+        with LOCAL_RUN:
+            from granflow_wf import render
 
-        # a run rendered again (its template or parameters changed) starts over
-        render.render(params.run, os.path.dirname(output.deck), overwrite=True)
+            # a run rendered again (its template or parameters changed) starts over
+            render.render(params.run, os.path.dirname(output.deck), overwrite=True)
 
 
 rule simulate:
@@ -40,6 +41,8 @@ rule simulate:
         # MPI ranks (the SLURM executor plugin's name), and the launcher: srun on a cluster
         tasks=run_ranks,
         mpi="mpiexec",
+        # a scheduler's time limit (minutes) from the run's steps at the measured speed
+        runtime=lambda wildcards, attempt: cluster.runtime_minutes(run_params(wildcards), run_ranks(wildcards), attempt),
     conda:
         "../envs/granflow.yaml"
     shell:

@@ -17,6 +17,7 @@ rule summary:
     log:
         f"{ROOT}/logs/summary.log",
     run:
-        from granflow_wf.analysis import summary
+        with LOCAL_RUN:
+            from granflow_wf.analysis import summary
 
-        summary.write(output.md, input.tables, input.collisions, input.fig4, input.fig1, input.fig1c, input.fig3)
+            summary.write(output.md, input.tables, input.collisions, input.fig4, input.fig1, input.fig1c, input.fig3)

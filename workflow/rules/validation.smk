@@ -13,9 +13,10 @@ rule render_validation:
     log:
         f"{ROOT}/logs/render_validation/{{geometry}}/{{engine}}/{{name}}.log",
     run:
-        from granflow_wf import render
+        with LOCAL_RUN:
+            from granflow_wf import render
 
-        render.render(params.run, os.path.dirname(output.deck), overwrite=True)
+            render.render(params.run, os.path.dirname(output.deck), overwrite=True)
 
 
 rule simulate_validation:
@@ -28,6 +29,8 @@ rule simulate_validation:
     log:
         f"{ROOT}/logs/simulate_validation/{{geometry}}/{{engine}}/{{name}}.log",
     threads: 1
+    resources:
+        runtime=lambda wildcards, attempt: cluster.runtime_minutes(validation_params(wildcards), 1, attempt, wildcards.engine),
     conda:
         "../envs/granflow.yaml"
     shell:
@@ -48,9 +51,10 @@ rule validation_report:
     log:
         f"{ROOT}/logs/validation/{{geometry}}.log",
     run:
-        from granflow_wf import validation
+        with LOCAL_RUN:
+            from granflow_wf import validation
 
-        validation.report(params.spec, [os.path.dirname(f) for f in input], output.table)
+            validation.report(params.spec, [os.path.dirname(f) for f in input], output.table)
 
 
 rule collision:
@@ -65,6 +69,12 @@ rule collision:
         python=sys.executable,
     log:
         f"{ROOT}/logs/validation/collisions/{{case}}.log",
+    # seconds each on three engines: on a cluster the profile bundles them into one job
+    # (group-components), instead of one queue wait a case
+    group:
+        "collisions"
+    resources:
+        runtime=2,
     conda:
         "../envs/granflow.yaml"
     shell:
@@ -81,9 +91,10 @@ rule validation_collisions:
     log:
         f"{ROOT}/logs/validation/collisions.log",
     run:
-        from granflow_wf import validation
+        with LOCAL_RUN:
+            from granflow_wf import validation
 
-        validation.collisions_report(input, output.table)
+            validation.collisions_report(input, output.table)
 
 
 rule mpi_check:
@@ -95,6 +106,7 @@ rule mpi_check:
     log:
         f"{ROOT}/logs/validation/mpi.log",
     run:
-        from granflow_wf import validation
+        with LOCAL_RUN:
+            from granflow_wf import validation
 
-        validation.ranks_report(MPI_CHECK, [os.path.dirname(f) for f in input], output.table)
+            validation.ranks_report(MPI_CHECK, [os.path.dirname(f) for f in input], output.table)

@@ -36,6 +36,14 @@ $defs:
           from their spread
         type: integer
         minimum: 1
+  runs:
+    description: for each geometry, a block of runs or a list of them
+    type: object
+    propertyNames: {$ref: "#/$defs/geometry"}
+    additionalProperties:
+      oneOf:
+        - {$ref: "#/$defs/block"}
+        - {type: array, minItems: 1, items: {$ref: "#/$defs/block"}}
   settings:
     type: object
     propertyNames: {pattern: "\\A[A-Za-z_][A-Za-z0-9_]*\\Z"}
@@ -70,13 +78,12 @@ properties:
           type: integer
           minimum: 1
           description: the least number of independent realisations of every state point of the profile's runs
-        runs:
-          type: object
-          propertyNames: {$ref: "#/$defs/geometry"}
-          additionalProperties:
-            oneOf:
-              - {$ref: "#/$defs/block"}
-              - {type: array, minItems: 1, items: {$ref: "#/$defs/block"}}
+        runs: {$ref: "#/$defs/runs"}
+        walls:
+          description: >
+            the wall study: runs like `runs`, each wall design at the state points where the
+            walls are judged; its table and figure read them, nothing else does
+          $ref: "#/$defs/runs"
         figures:
           type: object
           additionalProperties: false

@@ -15,6 +15,13 @@ executor: slurm
 config:
   - max_ranks=64
 
+# How the plugin asks for the jobs' states. Its default, sacct, needs SLURM's accounting
+# (slurmdbd). On a cluster without it (`sacct` says "Slurm accounting storage is disabled"),
+# uncomment this line: otherwise plugin 2.8.0 loses every job after five failed queries and
+# waits forever on "No active jobs" (measured). squeue keeps a finished job for MinJobAge
+# (300 s by default), long enough to see how it ended.
+# slurm-status-command: squeue
+
 # How many SLURM jobs may be queued or running at once. The paper study has about 100 LAMMPS
 # jobs (runs and their settled packings). Lower this if your cluster caps jobs per user
 # (MaxSubmitJobs).
@@ -47,12 +54,15 @@ printshellcmds: true
 # its own defaults (mem_mb from input size, disk_mb, tmpdir); these entries replace those
 # of the same name.
 default-resources:
-  # Your cluster's account and partition: uncomment both and fill them in. Without them the
-  # plugin guesses the account from your recent jobs (sacct) and uses the partition that
-  # `sinfo` marks with "*"; it warns when it has to guess.
-  # slurm_account: "my_account"
-  # slurm_partition: "my_partition"
-  # Wall time in minutes (sbatch -t). render, the figures and the tables take seconds.
+  # Your site's settings, from the environment where Snakemake starts (the workflow stops with
+  # a message naming the variable when one is not set): export GRANFLOW_SLURM_ACCOUNT and
+  # GRANFLOW_SLURM_PARTITION, or write the values here instead. An empty value leaves the
+  # choice to the plugin: it guesses the account from your recent jobs (sacct) and takes the
+  # partition that `sinfo` marks with "*", with a warning.
+  slurm_account: "'$GRANFLOW_SLURM_ACCOUNT'"
+  slurm_partition: "'$GRANFLOW_SLURM_PARTITION'"
+  # Wall time in minutes (sbatch -t) for a job that sets none. render, the figures and the
+  # tables run on this host; the simulations ask for their own, from their steps.
   runtime: 10
   # Memory in MB (sbatch --mem). A granflow process with LAMMPS loaded needs ~60 MB, and the
   # figure modules (pandas, matplotlib, MDAnalysis) ~150 MB.
@@ -61,14 +71,13 @@ default-resources:
 # Per-rule resources (--set-resources RULE:RESOURCE=VALUE). Snakemake ignores a rule named
 # here that the workflow lacks, without a warning: check spellings.
 set-resources:
-  # The LAMMPS runs, and the settle-only packings that they start from (kind "packings",
-  # the same rule): a 750-grain run takes 1-4 min on one core, 7,500 grains ~10x that.
-  # Each run's MPI ranks come from its config block (`ranks`, default 1) through the rule's
-  # `tasks` resource and threads, not from here.
+  # The LAMMPS runs, and the settle-only packings that they start from (kind "packings", the
+  # same rule). Their time limit comes from the rule: the run's steps x grains at the slowest
+  # cost per grain-step measured (granflow_wf/cluster.py), times 3, at least 10 min, and twice,
+  # then three times that on a retry (a run killed at its limit continues from its last restart
+  # file). Each run's MPI ranks come from its config block (`ranks`, default 1) through the
+  # rule's `tasks` resource and threads, not from here.
   simulate:
-    # 60 min covers 7,500 grains on one core. A run that hits the limit is resubmitted with
-    # 120, then 180 min, and continues from its last restart file.
-    runtime: "60 * attempt"
     # sbatch --mem-per-cpu. With one CPU per rank this grows with the ranks (each rank is a
     # separate Python process with LAMMPS loaded). It takes precedence over mem_mb.
     mem_mb_per_cpu: 1000
@@ -78,36 +87,30 @@ set-resources:
     # sbatch --nodes=1: all ranks on one node. The runs are small (750 or 7,500 grains), and
     # ranks on one node need no interconnect.
     nodes: 1
-    # The MPI launcher `granflow run --mpi` uses when ranks > 1. `threads` stands for the
-    # ranks here because resource expressions can read threads but not tasks. The value is
-    # empty for one rank because the plugin treats any non-empty `mpi` as an MPI job, and it
-    # rejects an MPI job with tasks = 1 ("For MPI jobs, 'tasks' must be greater than 1.").
-    # The rule's own default, "mpiexec", would make every single-rank submission fail that way.
-    # Snakemake caps threads at --cores: do not pass --cores or --max-threads below the
-    # largest `ranks`. A dry run sets --cores 1, so it shows mpi= for every run; add
-    # --cores 64 to see the real values. On MPI jobs, see README.md.
-    mpi: "'srun' if threads > 1 else ''"
-  # The reference DEM of the validation: pure Python, one core, up to ~8 min. It cannot
-  # resume, so a retry starts over with more time.
+    # The MPI launcher `granflow run --mpi` uses when ranks > 1. A plain `srun` starts the
+    # mpich wheel's ranks as separate 1-rank copies unless the cluster's MpiDefault gives them
+    # a PMI (measured on Slurm 22.05 with MpiDefault=none); --mpi=pmi2 does, and granflow
+    # refuses to run when the ranks do not form one job. `threads` stands for the ranks here
+    # because resource expressions can read threads but not tasks. The value is empty for one
+    # rank because the plugin treats any non-empty `mpi` as an MPI job, and it rejects an MPI
+    # job with tasks = 1 ("For MPI jobs, 'tasks' must be greater than 1."). Snakemake caps
+    # threads at --cores: do not pass --cores or --max-threads below the largest `ranks`. A
+    # dry run sets --cores 1, so it shows mpi= for every run; add --cores 64 to see the real
+    # values. On MPI jobs, see README.md.
+    mpi: "'srun --mpi=pmi2' if threads > 1 else ''"
+  # The reference DEM of the validation: pure Python, one core. Its time limit comes from its
+  # steps, like simulate's; it cannot resume, so a retry starts over with more time.
   simulate_validation:
-    runtime: "20 * attempt"
     mem_mb: 2000
-  # Reducing a run's dumps (~30 MB at 750 grains, ~10x at 7,500) with pandas: a few seconds
-  # to a minute, memory grows with N.
-  analyze:
-    runtime: 15
-    mem_mb: 4000
-  analyze_stickslip:
-    runtime: 15
-    mem_mb: 4000
-  analyze_chute:
-    runtime: 15
-    mem_mb: 4000
+
+# The collision checks (28 cases, seconds each) go to the queue as one job, not 28.
+group-components:
+  collisions: 28
 
 # Small rules. render, render_validation, the figures and tables, the validation reports,
 # mpi_check and summary take seconds: the Snakefile declares them `localrules`, so they run on
 # this host (local-cores above) and never wait in the queue. The analyze rules (up to a
-# minute, more memory) and the simulations are submitted.
+# minute, 4 GB, set in the rule) and the simulations are submitted.
 
 # Other plugin options that exist in 2.8.0, if your site needs them:
 # slurm-qos: "normal"              # sbatch --qos for every job

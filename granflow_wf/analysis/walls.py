@@ -1,0 +1,119 @@
+"""The wall study: does a wall design hold, grip and lock, by slip criteria alone?
+
+Eq. (1) has no static friction, so only the wall grains' geometry can hold a crystal on a wall.
+Each design (the wall grains' diameter d_w, the gap between them, a seeded jitter along x and
+offset along y) runs at Couette state points and chute angles, in independent realisations.
+A design is judged on slip, never on whether the paper's numbers come out:
+
+- the bottom wall holds: the static assembly's |V_static| < 0.02 (gd)^1/2 and < 0.01 U
+  (``couette.bottom_holds``);
+- the top wall grips: the grains beside it lag behind U by less than 0.3 U
+  (``couette.top_grips``); at small U this says that the slip sits inside the grains, not at
+  the wall;
+- the chute base locks: the base layer (the two layers on the wall) moves at less than
+  ``BASE_LOCKS`` of the surface layer, or, where the pile has stopped, at less than 0.02.
+"""
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from .. import atomic
+from ..rundir import RunDir
+from .chute import V_C
+from .couette import BOTTOM_HOLDS, bottom_holds, top_grips
+
+#: the chute's base layer moves at less than this fraction of the surface layer when the base
+#: locks. A pile of 22 d that shears as Bagnold's v ∝ 1 - (1 - y/h)^(3/2) down to the wall with
+#: no slip moves its lowest two layers at about 0.09 of its surface; a plug that slides on the
+#: wall moves them at 0.5-1 (measured)
+BASE_LOCKS = 0.2
+#: what tells two designs apart
+DESIGN = ["d_w", "wall_gap", "wall_jitter", "wall_offset"]
+
+
+def base_locks(v_base: float, v_surface: float) -> bool:
+    if v_surface < V_C:  # a pile at rest: its base must be at rest too
+        return bool(abs(v_base) < BOTTOM_HOLDS[0])
+    return bool(v_base < BASE_LOCKS * v_surface)
+
+
+def design_label(row) -> str:
+    label = f"d_w = {row['d_w']:g}, gap {row['wall_gap']:.2g}"
+    if row["wall_jitter"]:
+        label += f", jitter ±{row['wall_jitter']:g}"
+    if row["wall_offset"]:
+        label += f", offset ±{row['wall_offset']:g}"
+    return label
+
+
+def run_row(run_dir: Path) -> dict:
+    """One run of the wall study: its design, state point and slips."""
+    run = RunDir(run_dir)
+    p = run.record["params"]
+    geometry = run.geometry.geometry
+    row = dict(run=run.dir.name, geometry=geometry, seed=p["seed"], e=p["e"], d_w=p["d_w"],
+               wall_gap=run.derived["wall_gap"], wall_jitter=p["wall_jitter"], wall_offset=p["wall_offset"])
+    if geometry == "couette":
+        s = run.json("summary.json")
+        U, v_static, top_slip = p["U"], s["V_static"]["value"], s["top_slip"]["value"]
+        row.update(P_ext=p["P_ext"], U=U, bottom_slip=v_static / U, top_slip=top_slip / U,
+                   holds=bottom_holds(v_static, U), grips=top_grips(top_slip, U))
+    else:
+        c = run.json("chute.json")
+        v_base, v_surface = c["Vx_base_final"], c["Vx_base_final"] + c["shear_final"]
+        row.update(theta=c["theta"], V_base=v_base, V_surface=v_surface,
+                   base_ratio=v_base / v_surface if v_surface > V_C else np.nan, locks=base_locks(v_base, v_surface))
+    row["design"] = design_label(row)
+    return row
+
+
+def _mean_sem(x: pd.Series) -> tuple[float, float]:
+    x = x.dropna().to_numpy()
+    if len(x) == 0:
+        return np.nan, np.nan
+    return float(x.mean()), float(x.std(ddof=1) / np.sqrt(len(x))) if len(x) > 1 else np.nan
+
+
+def tables(run_dirs: list[Path]) -> tuple[pd.DataFrame, pd.DataFrame, pd.DataFrame]:
+    """(runs, state points, designs): every run; each design at each state point over its
+    realisations (mean and standard error of the slips, how many held); each design's verdict."""
+    runs = pd.DataFrame([run_row(Path(d)) for d in run_dirs])
+    points = []
+    for geometry, point in (("couette", ["e", "P_ext", "U"]), ("chute", ["e", "theta"])):
+        sub = runs[runs.geometry == geometry] if len(runs) else runs
+        for key, g in sub.groupby(["design", *DESIGN, *point], sort=True):
+            row = dict(zip(["design", *DESIGN, *point], key), geometry=geometry, realisations=len(g))
+            checks = ("bottom_slip", "top_slip") if geometry == "couette" else ("base_ratio",)
+            for name in checks:
+                row[name], row[f"{name}_err"] = _mean_sem(g[name])
+            for crit in (("holds", "grips") if geometry == "couette" else ("locks",)):
+                row[crit] = f"{int(g[crit].sum())}/{len(g)}"
+            points.append(row)
+    points = pd.DataFrame(points)
+    designs = []
+    for key, g in runs.groupby(["design", *DESIGN], sort=True):
+        row = dict(zip(["design", *DESIGN], key))
+        for crit, geometry in (("holds", "couette"), ("grips", "couette"), ("locks", "chute")):
+            sub = g[g.geometry == geometry]
+            row[crit] = f"{int(sub[crit].sum())}/{len(sub)}" if len(sub) else ""
+        judged = [g[g.geometry == geo][crit] for crit, geo in (("holds", "couette"), ("grips", "couette"),
+                                                                ("locks", "chute"))]
+        row["passes"] = bool(all(j.all() for j in judged if len(j)))
+        designs.append(row)
+    return runs, points, pd.DataFrame(designs)
+
+
+def write(run_dirs: list[Path], table: Path, figure: Path) -> pd.DataFrame:
+    """tables/walls.csv (state points), walls_runs.csv and walls_designs.csv beside it, and the figure."""
+    from .. import figures
+
+    runs, points, designs = tables(run_dirs)
+    table = Path(table)
+    atomic.to_csv(points, table)
+    atomic.to_csv(runs, table.with_name(table.stem + "_runs.csv"))
+    atomic.to_csv(designs, table.with_name(table.stem + "_designs.csv"))
+    figures.walls(points, figure)
+    return designs

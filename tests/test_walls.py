@@ -1,0 +1,71 @@
+"""Wall designs as parameters: every design is a rigid row of frozen grains, disordered along x
+(wall_jitter) or bumpy along y (wall_offset) by seeded draws; none lets a grain through or
+makes wall grains overlap."""
+import numpy as np
+import pytest
+
+from granflow_wf import build, geometries, model, params, render, rundir
+
+CELL = dict(N=150, L=15, d_w=2)
+
+
+def _rows(p):
+    c = build.cell(p, top=True)
+    return c, c.x[c.type == build.FIXED_WALL], c.x[c.type == build.TOP_WALL]
+
+
+@pytest.mark.parametrize("design", [dict(wall_jitter=0.2), dict(wall_offset=0.3), dict(wall_jitter=0.15, wall_offset=0.2)])
+def test_a_disordered_wall_keeps_its_grains_apart_and_the_grains_above(design):
+    p = geometries.Couette.parse({**CELL, **design})
+    c, bottom, top = _rows(p)
+    for row in (bottom, top):
+        dx = np.diff(row[:, 0], append=row[0, 0] + p.L)
+        gaps = np.hypot(dx, np.diff(row[:, 1], append=row[0, 1])) - p.d_w
+        assert gaps.min() >= -1e-12, "wall grains overlap"
+        assert gaps.max() < model.D, "a grain fits through the wall"
+        assert np.abs(row[:, 0] - (np.arange(p.n_wall) + 0.5) * p.wall_spacing).max() <= p.wall_jitter + 1e-12
+    assert np.abs(bottom[:, 1]).max() <= p.wall_offset
+    assert np.abs(top[:, 1] - c.info["y_top0"]).max() <= p.wall_offset
+    # the grains start clear of both walls
+    grains = c.x[c.type == build.GRAIN]
+    assert grains[:, 1].min() - (p.d_w + model.D) / 2 > bottom[:, 1].max()
+    assert grains[:, 1].max() + (p.d_w + model.D) / 2 < top[:, 1].min()
+
+
+def test_the_draws_belong_to_the_seed_and_leave_the_grains_start_alone():
+    a, b = (geometries.Couette.parse({**CELL, "wall_jitter": 0.2, "seed": s}) for s in (1, 2))
+    plain = geometries.Couette.parse({**CELL, "seed": 1})
+    ca, cb, cp = build.cell(a, top=True), build.cell(b, top=True), build.cell(plain, top=True)
+    walls = ca.type != build.GRAIN
+    assert not np.allclose(ca.x[walls], cb.x[walls])  # each realisation has its own wall
+    np.testing.assert_array_equal(ca.v, cp.v)  # the same initial velocities as the plain wall's
+    # the bottom and the top walls are drawn apart
+    bottom, top = ca.x[ca.type == build.FIXED_WALL, 0], ca.x[ca.type == build.TOP_WALL, 0]
+    assert not np.allclose(bottom, top)
+
+
+@pytest.mark.parametrize("design, message", [
+    (dict(wall_jitter=0.3), r"wall_jitter = 0.3 is not allowed here: at most half the gap"),
+    (dict(d_w=1, wall_gap=0.6, wall_jitter=0.3), r"could open a gap of 1.27 d"),
+    (dict(wall_offset=0.6), r"^wall_offset "),
+])
+def test_a_wall_that_lets_grains_through_or_overlaps_is_refused(design, message):
+    with pytest.raises(params.ParamError, match=message):
+        geometries.Couette.parse({**CELL, **design})
+
+
+def test_a_bumpy_wall_stays_where_the_deck_puts_it(tmp_path):
+    # the frozen bottom row keeps its drawn heights through a run; the layout's y_bottom is their mean
+    from granflow_wf import engine
+
+    p = geometries.Couette.parse({**CELL, "wall_offset": 0.3, "t_settle": 1, "t_shear": 1, "t_dump": 0.5,
+                                  "t_restart": 1, "U": 5})
+    d = render.render(p, tmp_path / "run")
+    engine.run(d, screen=False)
+    run = rundir.RunDir(d)
+    u = run.universe()
+    bottom = u.select_atoms("type 2")
+    start = build.cell(p, top=True).x[build.cell(p, top=True).type == build.FIXED_WALL]
+    for _ in u.trajectory[[0, -1]]:
+        np.testing.assert_allclose(bottom.positions[:, 1] + run.origin[1], start[:, 1], atol=1e-6)  # the dump in float32
+    assert run.layout["y_bottom"] == pytest.approx(start[:, 1].mean())

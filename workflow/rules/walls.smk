@@ -1,0 +1,16 @@
+# The wall study: every wall design against the slip criteria (granflow_wf.analysis.walls).
+
+
+rule walls:
+    input:
+        wall_summaries,
+    output:
+        table=report(f"{ROOT}/tables/walls.csv", caption="../report/walls.rst", category="5. Tables"),
+        figure=report(f"{ROOT}/figures/walls.png", caption="../report/walls.rst", category="6. Walls"),
+    log:
+        f"{ROOT}/logs/tables/walls.log",
+    run:
+        with LOCAL_RUN:
+            from granflow_wf.analysis import walls
+
+            walls.write([os.path.dirname(f) for f in input], output.table, output.figure)
