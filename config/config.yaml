@@ -83,16 +83,17 @@ profiles:
         - &wall_couette
           fixed: &couette_cell {N: 750, L: 30, d_w: 2, wall_gap: 0.5, t_settle: 20, t_shear: 30, t_dump: 0.5}
           realisations: 3
-          sweep: {e: [0.92], P_ext: [24, 12], U: [0.5, 2, 33.5]}
-        - {<<: *wall_couette, sweep: {e: [0.82], P_ext: [24], U: [0.5, 2, 33.5]}}
-        - {<<: *wall_couette, fixed: {<<: *couette_cell, wall_gap: 0.75}}
-        - {<<: *wall_couette, fixed: {<<: *couette_cell, wall_gap: 0.75}, sweep: {e: [0.82], P_ext: [24], U: [0.5, 2, 33.5]}}
-        - {<<: *wall_couette, fixed: {<<: *couette_cell, wall_jitter: 0.2}}
-        - {<<: *wall_couette, fixed: {<<: *couette_cell, wall_jitter: 0.2}, sweep: {e: [0.82], P_ext: [24], U: [0.5, 2, 33.5]}}
-        - {<<: *wall_couette, fixed: {<<: *couette_cell, wall_offset: 0.3}}
-        - {<<: *wall_couette, fixed: {<<: *couette_cell, wall_offset: 0.3}, sweep: {e: [0.82], P_ext: [24], U: [0.5, 2, 33.5]}}
-        - {<<: *wall_couette, fixed: {<<: *couette_cell, d_w: 1, wall_gap: 0}}
-        - {<<: *wall_couette, fixed: {<<: *couette_cell, d_w: 1, wall_gap: 0}, sweep: {e: [0.82], P_ext: [24], U: [0.5, 2, 33.5]}}
+          sweep: &couette_points {e: [0.92, 0.82], P_ext: [24], U: [0.5, 5, 33.5]}
+        # the lighter load, where the top wall slipped at U = 33.5
+        - &wall_couette_light {<<: *wall_couette, sweep: &light_points {e: [0.92], P_ext: [12], U: [33.5]}}
+        - {<<: *wall_couette, fixed: &gap75 {<<: *couette_cell, wall_gap: 0.75}}
+        - {<<: *wall_couette_light, fixed: *gap75}
+        - {<<: *wall_couette, fixed: &jitter {<<: *couette_cell, wall_jitter: 0.2}}
+        - {<<: *wall_couette_light, fixed: *jitter}
+        - {<<: *wall_couette, fixed: &offset {<<: *couette_cell, wall_offset: 0.3}}
+        - {<<: *wall_couette_light, fixed: *offset}
+        - {<<: *wall_couette, fixed: &touching {<<: *couette_cell, d_w: 1, wall_gap: 0}}
+        - {<<: *wall_couette_light, fixed: *touching}
       chute:
         - &wall_chute
           fixed: &chute_cell {N: 750, L: 30, d_w: 2, wall_gap: 0.5, t_settle: 10, theta: 35, t_hold: 3, t_ramp: 2, t_run: 40, t_dump: 1}

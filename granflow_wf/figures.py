@@ -1,8 +1,10 @@
 """Figures, laid out for reading rather than for print: what the paper shows, and the checks."""
 from __future__ import annotations
 
+import functools
 import json
 import textwrap
+import threading
 from pathlib import Path
 
 import matplotlib
@@ -23,6 +25,22 @@ ENGINE_STYLE = {"lammps": dict(color="C0", marker="o", label="LAMMPS (velocity V
                 "reference": dict(color="C3", marker="s", label="reference DEM (Gear)")}
 
 
+#: pyplot and matplotlib's text layout are not thread-safe, and Snakemake runs the local rules'
+#: `run:` blocks in threads of its own process, several at once, when it submits the other jobs
+#: to a cluster (measured under the SLURM executor: three figure rules together, whatever
+#: local-cores says, and mathtext raised ParseException). Every figure is drawn under this lock.
+_PYPLOT = threading.RLock()
+
+
+def _one_at_a_time(draw):
+    @functools.wraps(draw)
+    def locked(*args, **kwargs):
+        with _PYPLOT:
+            return draw(*args, **kwargs)
+
+    return locked
+
+
 def _save(fig, path: Path, data: pd.DataFrame, **kwargs) -> None:
     """The figure, and the data it draws as a CSV beside it (the same name, .csv)."""
     atomic.savefig(fig, path, **kwargs)
@@ -30,6 +48,7 @@ def _save(fig, path: Path, data: pd.DataFrame, **kwargs) -> None:
     plt.close(fig)
 
 
+@_one_at_a_time
 def validation_profiles(profiles: dict[str, dict], path: Path, title: str) -> None:
     """V_x(y) and nu(y) of every engine overlaid, with their error bars."""
     fig, (ax_v, ax_n) = plt.subplots(1, 2, figsize=(9, 5), sharey=True)
@@ -52,6 +71,7 @@ def validation_profiles(profiles: dict[str, dict], path: Path, title: str) -> No
     _save(fig, path, data, dpi=120)
 
 
+@_one_at_a_time
 def fig4(table, paper, summary: dict, path: Path, title: str) -> None:
     """Fig. 4: profiles normal to the wall of (a) nu, (b) V_x, (c) P_xx, P_yy, P_xy, with error
     bands; the exact line-integral profiles as lines, the paper's smoothed bins dashed."""
@@ -107,6 +127,7 @@ def fig4(table, paper, summary: dict, path: Path, title: str) -> None:
     _save(fig, path, data, dpi=130)
 
 
+@_one_at_a_time
 def snapshots(frames: list[dict], path: Path) -> None:
     """Figs. 1a/b: instantaneous configurations, disks to scale; the walls grey, the grains
     coloured by V_x/U. Same scale for every panel, so that the dilation shows."""
@@ -136,6 +157,7 @@ def snapshots(frames: list[dict], path: Path) -> None:
     _save(fig, path, data, dpi=130, bbox_inches="tight")
 
 
+@_one_at_a_time
 def fig4_from_run(run_dir: Path, path: Path) -> None:
     """Fig. 4 from a run that ``granflow analyze`` has reduced."""
     run = RunDir(run_dir)
@@ -148,11 +170,13 @@ def fig4_from_run(run_dir: Path, path: Path) -> None:
     fig4(pd.read_csv(run / profiles), pd.read_csv(run / smoothed), summary, path, title)
 
 
+@_one_at_a_time
 def fig1_from_runs(run_dirs: list[Path], path: Path) -> None:
     """Figs. 1a/b (Couette) or 1c (chute) from the last frames of runs."""
     snapshots([snapshot(RunDir(d)) for d in run_dirs], path)
 
 
+@_one_at_a_time
 def fig2(tables_dir: Path, path: Path) -> None:
     """Fig. 2: the wall's steady shear stress against U, one curve per (e, P_ext), with errors;
     the gamma_dot^2 (Bagnold) growth that a cell without dilation would show, for contrast."""
@@ -185,6 +209,7 @@ def fig2(tables_dir: Path, path: Path) -> None:
     _save(fig, path, t[["e", "P_ext", "d_w", "U", "Pxy_top", "Pxy_top_err", "n_realisations", "error_kind"]], dpi=130)
 
 
+@_one_at_a_time
 def fig5(tables_dir: Path, path: Path) -> None:
     """Fig. 5: P_xy against the local shear rate at fixed local P_yy, e = paper.FIG5_E, with the static
     yield P_xy = P_yy tan(theta_m) at gamma_dot = 0 (theta_m the paper's 32 degrees until our
@@ -212,6 +237,7 @@ def fig5(tables_dir: Path, path: Path) -> None:
     _save(fig, path, t, dpi=130)
 
 
+@_one_at_a_time
 def fig_mu_I(tables_dir: Path, path: Path) -> None:
     """mu = P_xy/P_yy against the inertial number for every flowing bin of every run, and the
     fit mu(I) = mu_s + (mu_2 - mu_s)/(1 + I_0/I)."""
@@ -236,6 +262,7 @@ def fig_mu_I(tables_dir: Path, path: Path) -> None:
     _save(fig, path, pts, dpi=130)
 
 
+@_one_at_a_time
 def stress_figures(tables_dir: Path, fig2_path: Path, fig5_path: Path, mu_i_path: Path) -> None:
     """Figs. 2 and 5 and mu(I), from the tables of ``rheology.write_tables``."""
     fig2(tables_dir, fig2_path)
@@ -243,6 +270,7 @@ def stress_figures(tables_dir: Path, fig2_path: Path, fig5_path: Path, mu_i_path
     fig_mu_I(tables_dir, mu_i_path)
 
 
+@_one_at_a_time
 def fig3(run_dir: Path, path: Path, contrast: Path | None = None, window: float = 120.0) -> None:
     """Fig. 3: (a) the spring's force per unit length f, (b) the wall displacement X_w (the
     stage dashed), (c) the wall spacing h, over the last ``window`` of the drive at U_sp; each
@@ -291,6 +319,7 @@ def _protocol(run_dir: Path) -> str:
     return "from the settled crystal"
 
 
+@_one_at_a_time
 def stickslip_transition(table: pd.DataFrame, path: Path) -> None:
     """Stick-slip against the stage velocity: (a) the fraction of the time the wall stands
     still, (b) the mean force drop of f's falls (filled: falls that follow a stick), (c) the
@@ -316,6 +345,7 @@ def stickslip_transition(table: pd.DataFrame, path: Path) -> None:
     _save(fig, path, table, dpi=130)
 
 
+@_one_at_a_time
 def chute_profiles(run_dirs: list[Path], path: Path, e: float, d_w: float, wall_gap: float, theta: list[float]) -> None:
     """Chute flow at fixed angles ``theta`` on one wall (d_w, wall_gap), one e: V_x against height
     with Bagnold's form, the packing fraction, and P_xy/P_yy against tan(theta) (the force
@@ -356,6 +386,7 @@ def chute_profiles(run_dirs: list[Path], path: Path, e: float, d_w: float, wall_
     _save(fig, path, data, dpi=130)
 
 
+@_one_at_a_time
 def walls(points: pd.DataFrame, path: Path) -> None:
     """The wall study: each design's slip against the criterion it is judged by, realisation
     means with their standard errors. Couette: the bottom wall's |V_static|/U and the top wall's
@@ -372,7 +403,9 @@ def walls(points: pd.DataFrame, path: Path) -> None:
         style = dict(color=colours[design], marker=markers[(e, P)], ms=4, capsize=2, lw=0.8)
         axes[0].errorbar(g.U, g.bottom_slip.abs(), yerr=g.bottom_slip_err, **style)
         axes[1].errorbar(g.U, g.top_slip, yerr=g.top_slip_err, **style)
-    axes[0].axhline(BOTTOM_HOLDS[1], color="0.3", ls="--", lw=0.8)
+    # holds below both bounds: |V_static| < 0.01 U, and < 0.02 (gd)^1/2, which is 0.02/U here
+    u = np.geomspace(couette.U.min(), couette.U.max(), 30) if len(couette) else np.array([1.0])
+    axes[0].plot(u, np.minimum(BOTTOM_HOLDS[1], BOTTOM_HOLDS[0] / u), color="0.3", ls="--", lw=0.8)
     axes[0].set(xscale="log", yscale="log", xlabel=r"$U$ [$(gd)^{1/2}$]", ylabel=r"$|V_{static}|/U$",
                 title="Couette bottom wall: holds below the line", )
     axes[1].axhline(TOP_GRIPS, color="0.3", ls="--", lw=0.8)

@@ -66,3 +66,15 @@ def test_a_site_setting_from_an_unset_variable_is_refused_naming_it(monkeypatch)
     monkeypatch.setenv("GRANFLOW_SLURM_ACCOUNT", "")  # empty: the plugin chooses
     cluster.check_environment(settings)
     cluster.check_environment(None)
+
+
+def test_every_figure_is_drawn_under_the_one_lock():
+    # under a cluster executor Snakemake runs the local figure rules in threads, several at once
+    import inspect
+
+    from granflow_wf import figures
+
+    drawn = [f for name, f in inspect.getmembers(figures, inspect.isfunction)
+             if f.__module__ == figures.__name__ and not name.startswith("_")]
+    assert len(drawn) >= 13
+    assert all(getattr(f, "__wrapped__", None) for f in drawn), [f.__name__ for f in drawn if not hasattr(f, "__wrapped__")]

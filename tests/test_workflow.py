@@ -30,8 +30,8 @@ def test_dry_run_shows_render_simulate_chains(profile):
                          capture_output=True, text=True)
     assert out.returncode == 0, out.stderr
     config = dict(_config(), profile=profile)
-    runs = {**study.runs(config), **study.mpi_check(config)["runs"]}
-    for rule in ("render", "simulate", "simulate_validation", "validation_report", "mpi_check", "summary"):
+    runs = {**study.wall_study(config), **study.runs(config), **study.mpi_check(config)["runs"]}
+    for rule in ("render", "simulate", "simulate_validation", "validation_report", "mpi_check", "summary", "walls"):
         assert f"rule {rule}:" in out.stdout
     # every run, and once each settled packing that the runs share
     packings = study.packings(runs)

@@ -61,11 +61,11 @@ def _sacct(job_ids: list[str]) -> dict[str, list[dict]]:
     return rows
 
 
-def check(cluster: Path, local: Path) -> list[str]:
+def check(remote: Path, local: Path) -> list[str]:
     failures = []
-    runs = _runs(cluster)
+    runs = _runs(remote)
     if not runs:
-        return [f"{cluster}: no finished run"]
+        return [f"{remote}: no finished run"]
     records = {d: json.loads((d / DONE).read_text()) for d in runs}
     jobs = {}
     for d, r in records.items():
@@ -105,7 +105,7 @@ def check(cluster: Path, local: Path) -> list[str]:
     for d, r in records.items():
         if r.get("ranks", 1) > 1:
             continue  # the sums over ranks may be ordered differently: not deterministic
-        twin = local / d.relative_to(cluster)
+        twin = local / d.relative_to(remote)
         if not (twin / DONE).exists():
             failures.append(f"{d}: the local run has no {twin / DONE}")
             continue
@@ -114,7 +114,7 @@ def check(cluster: Path, local: Path) -> list[str]:
             if not _same(d / name, twin / name):
                 failures.append(f"{d / name}: differs from the local run's")
             compared += 1
-    for table in sorted((cluster / "tables").glob("*.csv")):
+    for table in sorted((remote / "tables").glob("*.csv")):
         twin = local / "tables" / table.name
         if not _same(table, twin):
             failures.append(f"{table}: differs from the local run's")

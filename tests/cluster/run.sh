@@ -7,13 +7,14 @@
 # LOCAL_ROOT (default results/smoke) is the same profile run locally (`make smoke`); it must
 # exist. Needs root (it installs slurm-wlm, munge, slurmdbd and mariadb-server from the Debian
 # packages when they are missing, and starts their daemons). It works in a copy of the tracked
-# files in a temporary directory, and stops the daemons it started when it ends.
+# files in a temporary directory (kept for a look when KEEP=1), and stops the daemons it started
+# when it ends.
 #  1. the whole smoke DAG through `snakemake --profile workflow/profiles/slurm`: every run in a
 #     SLURM job (check.py: the job ids in the runs' records, sacct, the 2-rank MPI run under
 #     srun, the outputs identical to the local run's);
-#  2. a simulation killed by the scheduler (scancel, as at a time limit): Snakemake reports it
-#     with its SLURM log and its own log, finishes the rest (--keep-going), and a rerun resumes
-#     the run from its restart file.
+#  2. a simulation killed at its time limit: Snakemake reports it with its SLURM log and its own
+#     log, finishes the rest, resubmits it with more time, and the new job resumes the run from
+#     its restart file (kill_and_resume.py).
 set -euo pipefail
 REPO="$(cd "$(dirname "$0")/../.." && pwd)"
 HERE="$REPO/tests/cluster"
@@ -28,7 +29,7 @@ WORK="$(mktemp -d /tmp/granflow-cluster.XXXXXX)"
 finish() {
   code=$?
   [[ $STARTED_HERE == 1 ]] && "$HERE/stop-local-slurm.sh"
-  rm -rf "$WORK"
+  if [[ "${KEEP:-0}" == 1 ]]; then say "kept $WORK"; else rm -rf "$WORK"; fi
   say "$( ((code == 0)) && echo passed || echo FAILED) in $((SECONDS - start)) s"
   exit $code
 }
@@ -48,5 +49,5 @@ say "1. the smoke profile through SLURM"
 "${SLURM[@]}" --config profile=smoke max_ranks=2 > "$WORK/smoke.log" 2>&1 || { tail -40 "$WORK/smoke.log"; exit 1; }
 "$PY" "$HERE/check.py" "$WORK/results/smoke" "$LOCAL"
 
-say "2. a run killed by the scheduler, then resumed"
+say "2. a run killed at its time limit, then resumed"
 "$PY" "$HERE/kill_and_resume.py" "${SLURM[@]}"

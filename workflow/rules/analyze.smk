@@ -35,10 +35,9 @@ rule fig4:
     log:
         f"{ROOT}/logs/figures/fig4.log",
     run:
-        with LOCAL_RUN:
-            from granflow_wf import figures
+        from granflow_wf import figures
 
-            figures.fig4_from_run(os.path.dirname(input.summary[0]), output[0])
+        figures.fig4_from_run(os.path.dirname(input.summary[0]), output[0])
 
 
 rule fig1:
@@ -49,10 +48,9 @@ rule fig1:
     log:
         f"{ROOT}/logs/figures/fig1ab.log",
     run:
-        with LOCAL_RUN:
-            from granflow_wf import figures
+        from granflow_wf import figures
 
-            figures.fig1_from_runs([os.path.dirname(f) for f in input], output[0])
+        figures.fig1_from_runs([os.path.dirname(f) for f in input], output[0])
 
 
 rule stress_curves:
@@ -67,10 +65,9 @@ rule stress_curves:
     log:
         f"{ROOT}/logs/tables/stress_curves.log",
     run:
-        with LOCAL_RUN:
-            from granflow_wf.analysis import rheology
+        from granflow_wf.analysis import rheology
 
-            rheology.write_tables([os.path.dirname(f) for f in input], os.path.dirname(output.table))
+        rheology.write_tables([os.path.dirname(f) for f in input], os.path.dirname(output.table))
 
 
 rule stress_figures:
@@ -83,7 +80,6 @@ rule stress_figures:
     log:
         f"{ROOT}/logs/figures/stress_curves.log",
     run:
-        with LOCAL_RUN:
-            from granflow_wf import figures
+        from granflow_wf import figures
 
-            figures.stress_figures(os.path.dirname(input[0]), output.fig2, output.fig5, output.mu_I)
+        figures.stress_figures(os.path.dirname(input[0]), output.fig2, output.fig5, output.mu_I)

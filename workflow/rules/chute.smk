@@ -11,13 +11,12 @@ rule angles:
     log:
         f"{ROOT}/logs/tables/angles.log",
     run:
-        with LOCAL_RUN:
-            from granflow_wf import atomic
-            from granflow_wf.analysis import chute
+        from granflow_wf import atomic
+        from granflow_wf.analysis import chute
 
-            runs = [os.path.dirname(f) for f in input.chute]
-            couette = [os.path.dirname(f) for f in input.couette]
-            atomic.to_csv(chute.angles_table(runs, couette), output[0])
+        runs = [os.path.dirname(f) for f in input.chute]
+        couette = [os.path.dirname(f) for f in input.couette]
+        atomic.to_csv(chute.angles_table(runs, couette), output[0])
 
 
 rule fig1c:
@@ -28,10 +27,9 @@ rule fig1c:
     log:
         f"{ROOT}/logs/figures/fig1c.log",
     run:
-        with LOCAL_RUN:
-            from granflow_wf import figures
+        from granflow_wf import figures
 
-            figures.fig1_from_runs([os.path.dirname(f) for f in input], output[0])
+        figures.fig1_from_runs([os.path.dirname(f) for f in input], output[0])
 
 
 rule chute_profiles:
@@ -42,7 +40,6 @@ rule chute_profiles:
     log:
         f"{ROOT}/logs/figures/chute_profiles.log",
     run:
-        with LOCAL_RUN:
-            from granflow_wf import figures
+        from granflow_wf import figures
 
-            figures.chute_profiles([os.path.dirname(f) for f in input], output[0], **FIGURES["chute_profiles"])
+        figures.chute_profiles([os.path.dirname(f) for f in input], output[0], **FIGURES["chute_profiles"])

@@ -1,7 +1,6 @@
 # Validate the config, and expand it into the study's runs (granflow_wf.study).
 import os
 import sys
-import threading
 
 from granflow_wf import cluster, render, study, validation
 from granflow_wf.geometries import GEOMETRIES
@@ -23,11 +22,6 @@ RANKS = {**study.ranks(config), **MPI_CHECK["ranks"]}
 PACKINGS = study.packings(RUNS)
 VALIDATION = study.validation(config)
 FIGURES = study.figures(config)
-# When Snakemake submits jobs to a cluster, it runs the local rules' `run:` blocks in threads of
-# its own process, several at once whatever local-cores says (measured under the SLURM executor:
-# three figure rules together). matplotlib is not thread-safe: its mathtext parser raised
-# ParseException. So every `run:` block takes this lock.
-LOCAL_RUN = threading.Lock()
 # each profile writes to its own directory, so that profiles never share a run
 ROOT = study.root(config)
 

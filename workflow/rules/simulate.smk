@@ -16,11 +16,10 @@ rule render:
     log:
         f"{ROOT}/logs/render/{{kind}}/{{geometry}}/{{name}}.log",
     run:
-        with LOCAL_RUN:
-            from granflow_wf import render
+        from granflow_wf import render
 
-            # a run rendered again (its template or parameters changed) starts over
-            render.render(params.run, os.path.dirname(output.deck), overwrite=True)
+        # a run rendered again (its template or parameters changed) starts over
+        render.render(params.run, os.path.dirname(output.deck), overwrite=True)
 
 
 rule simulate:

@@ -9,11 +9,10 @@ rule fig3:
     log:
         f"{ROOT}/logs/figures/fig3.log",
     run:
-        with LOCAL_RUN:
-            from granflow_wf import figures
+        from granflow_wf import figures
 
-            runs = [os.path.dirname(f) for f in input]
-            figures.fig3(runs[0], output[0], contrast=runs[1] if len(runs) > 1 else None)
+        runs = [os.path.dirname(f) for f in input]
+        figures.fig3(runs[0], output[0], contrast=runs[1] if len(runs) > 1 else None)
 
 
 rule stickslip_transition:
@@ -25,9 +24,8 @@ rule stickslip_transition:
     log:
         f"{ROOT}/logs/tables/stickslip_transition.log",
     run:
-        with LOCAL_RUN:
-            from granflow_wf import figures
-            from granflow_wf.analysis import stickslip
+        from granflow_wf import figures
+        from granflow_wf.analysis import stickslip
 
-            table = stickslip.write_transition([os.path.dirname(f) for f in input], output.table)
-            figures.stickslip_transition(table, output.figure)
+        table = stickslip.write_transition([os.path.dirname(f) for f in input], output.table)
+        figures.stickslip_transition(table, output.figure)

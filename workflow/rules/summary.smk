@@ -17,7 +17,6 @@ rule summary:
     log:
         f"{ROOT}/logs/summary.log",
     run:
-        with LOCAL_RUN:
-            from granflow_wf.analysis import summary
+        from granflow_wf.analysis import summary
 
-            summary.write(output.md, input.tables, input.collisions, input.fig4, input.fig1, input.fig1c, input.fig3)
+        summary.write(output.md, input.tables, input.collisions, input.fig4, input.fig1, input.fig1c, input.fig3)

@@ -13,10 +13,9 @@ rule render_validation:
     log:
         f"{ROOT}/logs/render_validation/{{geometry}}/{{engine}}/{{name}}.log",
     run:
-        with LOCAL_RUN:
-            from granflow_wf import render
+        from granflow_wf import render
 
-            render.render(params.run, os.path.dirname(output.deck), overwrite=True)
+        render.render(params.run, os.path.dirname(output.deck), overwrite=True)
 
 
 rule simulate_validation:
@@ -51,10 +50,9 @@ rule validation_report:
     log:
         f"{ROOT}/logs/validation/{{geometry}}.log",
     run:
-        with LOCAL_RUN:
-            from granflow_wf import validation
+        from granflow_wf import validation
 
-            validation.report(params.spec, [os.path.dirname(f) for f in input], output.table)
+        validation.report(params.spec, [os.path.dirname(f) for f in input], output.table)
 
 
 rule collision:
@@ -91,10 +89,9 @@ rule validation_collisions:
     log:
         f"{ROOT}/logs/validation/collisions.log",
     run:
-        with LOCAL_RUN:
-            from granflow_wf import validation
+        from granflow_wf import validation
 
-            validation.collisions_report(input, output.table)
+        validation.collisions_report(input, output.table)
 
 
 rule mpi_check:
@@ -106,7 +103,6 @@ rule mpi_check:
     log:
         f"{ROOT}/logs/validation/mpi.log",
     run:
-        with LOCAL_RUN:
-            from granflow_wf import validation
+        from granflow_wf import validation
 
-            validation.ranks_report(MPI_CHECK, [os.path.dirname(f) for f in input], output.table)
+        validation.ranks_report(MPI_CHECK, [os.path.dirname(f) for f in input], output.table)

@@ -10,7 +10,6 @@ rule walls:
     log:
         f"{ROOT}/logs/tables/walls.log",
     run:
-        with LOCAL_RUN:
-            from granflow_wf.analysis import walls
+        from granflow_wf.analysis import walls
 
-            walls.write([os.path.dirname(f) for f in input], output.table, output.figure)
+        walls.write([os.path.dirname(f) for f in input], output.table, output.figure)
