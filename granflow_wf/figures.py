@@ -392,7 +392,7 @@ def walls(points: pd.DataFrame, path: Path) -> None:
     means with their standard errors. Couette: the bottom wall's |V_static|/U and the top wall's
     lag over U, against U; chute: the base layer's V_x over the surface layer's, against theta."""
     from .analysis.couette import BOTTOM_HOLDS, TOP_GRIPS
-    from .analysis.walls import BASE_LOCKS
+    from .analysis.chute import BASE_LOCKS
 
     fig, axes = plt.subplots(1, 3, figsize=(13, 4.2))
     colours = {d: f"C{k}" for k, d in enumerate(sorted(points.design.unique()))}

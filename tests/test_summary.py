@@ -60,3 +60,32 @@ def test_the_pxx_row_reads_the_papers_smoothed_profile_near_the_boundary():
     row = summary._pxx_enhancement(fig4, peaked)
     assert row.verdict == summary.AGREES and "median 50" in row.note
     assert summary._pxx_enhancement({"y_b": {"value": None, "error": None}}, peaked).verdict == summary.MISSING
+
+
+def _bracket_row(base_locks, base_ratio):
+    import pandas as pd
+
+    from granflow_wf.analysis import chute
+
+    row = dict(quantity="theta_r", e=0.82, protocol="fixed", criterion=chute.MOTION_CEASES, d_w=2.0, wall_gap=0.5,
+               route="chute, fixed angles", value=14.5, error=0.5, n=6, lowest_tried=math.nan, base_ratio=base_ratio,
+               base_locks=base_locks, detail="", paper=15.0, paper_error=1.0)
+    return pd.DataFrame([row], columns=chute.ANGLE_COLUMNS)
+
+
+class _Wall:
+    """The Fig. 1c run's wall, all that the chute rows read of it."""
+    params = type("P", (), {"d_w": 2.0, "e": 0.92, "U": 33.5, "P_ext": 24.0, "N": 750, "L": 30.0, "t_shear": 100.0})()
+    derived = {"wall_gap": 0.5}
+
+
+def test_a_chute_angle_whose_base_slides_is_not_comparable():
+    # the same bracket, 0.5 sigma from the paper: comparable only when the slowest flow shears
+    # down to the wall instead of sliding on it as a plug
+    import pandas as pd
+
+    for locks, ratio, verdict in ((True, 0.08, summary.AGREES), (False, 0.55, summary.NOT_COMPARABLE)):
+        no_stress = pd.DataFrame(columns=list(summary.STATE))
+        rows = summary._angles(_bracket_row(locks, ratio), _Wall, _Wall, no_stress)
+        assert [r.verdict for r in rows] == [verdict]
+        assert f"V_base/V_surface = {ratio:.2f}" in rows[0].preconditions

@@ -36,6 +36,23 @@ from .profiles import PlanarProfiles
 #: flow thresholds on V_x, (gd)^1/2; the middle one is the headline value
 THRESHOLDS = (0.05, 0.1, 0.2)
 V_C = 0.1
+#: the base locks when the base layer (the two layers on the wall) moves at less than this
+#: fraction of the surface layer. A pile of 22 d that shears as Bagnold's v ∝ 1 - (1 - y/h)^(3/2)
+#: down to the wall with no slip moves its lowest two layers at about 0.09 of its surface; a
+#: plug that slides on the wall moves them at 0.5-1 (measured)
+BASE_LOCKS = 0.2
+#: a pile at rest has a locked base when its base layer moves slower than this, (gd)^1/2
+BASE_AT_REST = 0.02
+
+
+def base_locks(v_base: float, v_surface: float) -> bool:
+    """The base layer stays with the wall: it lags the surface layer by BASE_LOCKS, or, in a
+    pile at rest, it is at rest too."""
+    if v_surface < V_C:
+        return bool(abs(v_base) < BASE_AT_REST)
+    return bool(v_base < BASE_LOCKS * v_surface)
+
+
 #: a flow onset must last this long above v_c; an arrest must last to the end of the run
 HOLD = 1.0
 #: a fixed-angle run's final state: the means over this last part of it
@@ -180,13 +197,18 @@ def _bracket(group: pd.DataFrame, key: str) -> dict:
               f"goes on at {', '.join(f'{t:g}' for t in going.theta) or 'none'}")
     if not stops:
         detail = f"below {going.theta.min():g} degrees (the lowest tried): " + detail
+    ratio, locks = math.nan, None
     if len(going):
         # is the slowest flow still dying out? its V_x and the trend of V_x over the second half
         r = going.iloc[0]
         detail += (f"; at {r.theta:g}: V_x = {r.Vx_final:.2f}, dV_x/dt = {r.Vx_slope:+.4f} ± {r.Vx_slope_err:.4f} "
                    f"(gd)^1/2 per (d/g)^1/2")
+        # does the slowest flow shear down to the wall, or slide on it as a plug?
+        surface = r.Vx_base_final + r.shear_final
+        ratio, locks = r.Vx_base_final / surface if surface > 0 else math.nan, base_locks(r.Vx_base_final, surface)
     return dict(value=value, error=error, n=len(group), detail=detail,
-                lowest_tried=float(going.theta.min()) if not stops and len(going) else math.nan)
+                lowest_tried=float(going.theta.min()) if not stops and len(going) else math.nan,
+                base_ratio=ratio, base_locks=locks)
 
 
 PAPER = {**{("theta_m", e): (paper.THETA_M, paper.THETA_M_ERR) for e in paper.THETA_R_CHUTE},
@@ -194,7 +216,8 @@ PAPER = {**{("theta_m", e): (paper.THETA_M, paper.THETA_M_ERR) for e in paper.TH
 #: the columns of the angles table: what, by which protocol and criterion, on which wall or at
 #: which state point (the summary selects rows by these values), and the result
 ANGLE_COLUMNS = ["quantity", "e", "protocol", "criterion", "d_w", "wall_gap", "U", "P_ext", "run", "route",
-                 "value", "error", "n", "lowest_tried", "detail", "paper", "paper_error", "agrees"]
+                 "value", "error", "n", "lowest_tried", "base_ratio", "base_locks", "detail", "paper", "paper_error",
+                 "agrees"]
 #: criteria, as the table names them
 SURFACE_MOVES, PILE_SHEARS = "the surface moves", "the pile shears (surface runs ahead of base)"
 MOTION_CEASES, SHEAR_CEASES = "motion ceases", "shear ceases"

@@ -29,6 +29,7 @@ import math
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
+import numpy as np
 import pandas as pd
 from scipy import stats as _scipy_stats
 
@@ -278,15 +279,21 @@ def _angles(angles: pd.DataFrame, fig4: RunDir, fig1c: RunDir | None, stress: pd
         elif (r.quantity == "theta_r" and r.protocol == "fixed" and r.criterion == chute.MOTION_CEASES
               and wall is not None and r.d_w == wall[0] and math.isclose(r.wall_gap, wall[1])):
             what = f"θ_r, chute route, e = {r.e:g} ({r.route})"
+            # the slowest flow must shear down to the wall: a plug sliding on it measures the wall
+            base = [(f"the base locks at the lowest flowing angle (V_base/V_surface = {r.base_ratio:.2f}, "
+                     f"< {chute.BASE_LOCKS:g})", bool(r.base_locks))] if isinstance(r.base_locks, (bool, np.bool_)) else []
             if not math.isfinite(r.value) and math.isfinite(r.lowest_tried):
                 # an upper bound: theta_r lies below the lowest angle tried, where it still flowed;
                 # z is how far the paper's value lies above it, in the paper's errors
                 z = max(0.0, r.paper - r.lowest_tried) / r.paper_error
-                rows.append(Row(what, r.paper, r.paper_error, r.lowest_tried, None, "upper bound", 1, z, verdict_of(z),
-                                f"ours < {r.lowest_tried:g}, {z:.1f} σ_paper below the paper's value",
+                pre, ok = _checked(base)
+                rows.append(Row(what, r.paper, r.paper_error, r.lowest_tried, None, "upper bound", 1, z,
+                                verdict_of(z) if ok else NOT_COMPARABLE,
+                                f"ours < {r.lowest_tried:g}, {z:.1f} σ_paper below the paper's value", pre,
                                 note=f"below {r.lowest_tried:g} degrees, the lowest angle tried"))
             else:
-                rows.append(compare(what, r.value, r.error, r.paper, r.paper_error, error_kind="bracket", realisations=1))
+                rows.append(compare(what, r.value, r.error, r.paper, r.paper_error, error_kind="bracket", realisations=1,
+                                    preconditions=base))
     at4 = _state(stress, fig4.params)
     if at4 is not None and fig4.params.e == paper.THETA_R_STRESS_E:
         kind, n = _kind(at4)

@@ -11,7 +11,8 @@ A design is judged on slip, never on whether the paper's numbers come out:
   (``couette.top_grips``); at small U this says that the slip sits inside the grains, not at
   the wall;
 - the chute base locks: the base layer (the two layers on the wall) moves at less than
-  ``BASE_LOCKS`` of the surface layer, or, where the pile has stopped, at less than 0.02.
+  ``chute.BASE_LOCKS`` of the surface layer, or, where the pile has stopped, at less than 0.02
+  (``chute.base_locks``).
 """
 from __future__ import annotations
 
@@ -22,22 +23,11 @@ import pandas as pd
 
 from .. import atomic
 from ..rundir import RunDir
-from .chute import V_C
-from .couette import BOTTOM_HOLDS, bottom_holds, top_grips
+from .chute import V_C, base_locks
+from .couette import bottom_holds, top_grips
 
-#: the chute's base layer moves at less than this fraction of the surface layer when the base
-#: locks. A pile of 22 d that shears as Bagnold's v ∝ 1 - (1 - y/h)^(3/2) down to the wall with
-#: no slip moves its lowest two layers at about 0.09 of its surface; a plug that slides on the
-#: wall moves them at 0.5-1 (measured)
-BASE_LOCKS = 0.2
 #: what tells two designs apart
 DESIGN = ["d_w", "wall_gap", "wall_jitter", "wall_offset"]
-
-
-def base_locks(v_base: float, v_surface: float) -> bool:
-    if v_surface < V_C:  # a pile at rest: its base must be at rest too
-        return bool(abs(v_base) < BOTTOM_HOLDS[0])
-    return bool(v_base < BASE_LOCKS * v_surface)
 
 
 def design_label(row) -> str:

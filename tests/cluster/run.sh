@@ -48,6 +48,7 @@ SLURM=("$REPO/.venv/bin/snakemake" --profile workflow/profiles/slurm --cores 2
 say "1. the smoke profile through SLURM"
 "${SLURM[@]}" --config profile=smoke max_ranks=2 > "$WORK/smoke.log" 2>&1 || { tail -40 "$WORK/smoke.log"; exit 1; }
 "$PY" "$HERE/check.py" "$WORK/results/smoke" "$LOCAL"
+say "1 passed at $((SECONDS - start)) s"
 
 say "2. a run killed at its time limit, then resumed"
 "$PY" "$HERE/kill_and_resume.py" "${SLURM[@]}"
