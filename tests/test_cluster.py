@@ -78,3 +78,19 @@ def test_every_figure_is_drawn_under_the_one_lock():
              if f.__module__ == figures.__name__ and not name.startswith("_")]
     assert len(drawn) >= 13
     assert all(getattr(f, "__wrapped__", None) for f in drawn), [f.__name__ for f in drawn if not hasattr(f, "__wrapped__")]
+
+
+def test_the_slurm_profile_gives_one_rank_runs_no_launcher_and_mpi_runs_srun(monkeypatch):
+    # a dry run through the profile: its resource expressions must come out as values, not text
+    import os
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parent.parent
+    env = {**os.environ, "GRANFLOW_SLURM_ACCOUNT": "", "GRANFLOW_SLURM_PARTITION": ""}
+    out = subprocess.run([sys.executable, "-m", "snakemake", "--directory", str(root), "--snakefile", str(root / "Snakefile"),
+                          "--profile", str(root / "workflow/profiles/slurm"), "-n", "--forceall", "--cores", "2",
+                          "--config", "profile=smoke", "max_ranks=2"], capture_output=True, text=True, env=env)
+    assert out.returncode == 0, out.stderr[-2000:]
+    runs = [line for line in out.stdout.splitlines() if "granflow_wf.cli run" in line and "--ranks" in line]
+    assert runs and all("--ranks 1 --mpi ''" in line or "--ranks 2 --mpi 'srun --mpi=pmi2'" in line for line in runs), runs
+    assert any("--ranks 2 --mpi 'srun --mpi=pmi2'" in line for line in runs)
