@@ -60,21 +60,16 @@ profiles:
           sweep:
             e: [0.92, 0.82]
             t_ramp: [80]
-        # theta_r and steady flow: fixed angles on the d_w = 2 wall of Fig. 1c, each reached from
-        # a flowing start (35 degrees for 3, then 2 to theta_end) and held for 75. A slow
-        # lowering from 35 degrees does not measure theta_r: the flow it starts is too fast to
-        # stop in time (measured: at 0.1 degree per (d/g)^1/2, still moving at 5 degrees).
-        - fixed: {N: 750, L: 30, d_w: 2, t_settle: 10, theta: 35, t_hold: 3, t_ramp: 2, t_run: 80, t_dump: 1}
+        # theta_r and steady flow: fixed angles on the touching d_w = 1 wall, the one wall whose
+        # base locks (the wall study: on every d_w = 2 wall the pile slides on the base as a plug,
+        # V_base/V_surface = 0.16-0.68), each reached from a flowing start (35 degrees for 3, then 2
+        # to theta_end) and held for 75. A slow lowering from 35 degrees does not measure theta_r:
+        # the flow it starts is too fast to stop in time (measured: at 0.1 degree per (d/g)^1/2,
+        # still moving at 5 degrees).
+        - fixed: {N: 750, L: 30, d_w: 1, t_settle: 10, theta: 35, t_hold: 3, t_ramp: 2, t_run: 80, t_dump: 1}
           sweep:
             e: [0.92, 0.82]
-            theta_end: [10, 11, 12, 13, 14, 15, 16, 17, 18, 21, 24]
-        # the same on a rougher wall (gaps of 0.73 d instead of 0.5 d): on the default wall the
-        # pile slides at angles where a rougher base holds it
-        - fixed: {N: 750, L: 30, d_w: 2, t_settle: 10, theta: 35, t_hold: 3, t_ramp: 2, t_run: 80, t_dump: 1}
-          sweep:
-            e: [0.92, 0.82]
-            theta_end: [10, 12, 14, 16, 18]
-            wall_gap: [0.75]
+            theta_end: [12, 13, 14, 15, 16, 17, 18, 21, 24]
     # the wall study (docs/results.md, "The walls"): each wall design at Couette state points
     # and chute angles, 3 realisations each, judged on slip alone (analysis/walls.py). 30 (d/g)^1/2
     # of shear and 40 at a fixed angle: the slips settle within the transients of the runs above
@@ -114,8 +109,8 @@ profiles:
       fig4: couette/e0.92_P24_U33.5
       fig1: [couette/e0.92_P24_U5, couette/e0.92_P24_U33.5]
       fig3: [stickslip/e0.82_P21_Usp0.45_U_pre10, stickslip/e0.82_P21_Usp0.45_U_pre0]
-      fig1c: [chute/e0.92_d_w2_th35_theta_end15]
-      chute_profiles: {e: 0.92, d_w: 2, wall_gap: 0.5, theta: [12, 15, 18, 21, 24]}
+      fig1c: [chute/e0.92_d_w1_th35_theta_end18]
+      chute_profiles: {e: 0.92, d_w: 1, wall_gap: 0, theta: [12, 15, 18, 21, 24]}
     validation:
       couette:
         fixed: {N: 750, L: 30, d_w: 2, e: 0.92, P_ext: 24, U: 10, t_settle: 20, t_shear: 60}
@@ -129,8 +124,8 @@ profiles:
   precise:
     extends: paper
     realisations: 9
-  # theta_r on another engine: the paper profile's e = 0.82 fixed angles around its theta_r, the
-  # same runs (fields and seeds) as there. On LIGGGHTS:
+  # theta_r on another engine: fixed angles at e = 0.82 on the d_w = 2 wall (gaps of 0.5 d), where
+  # the pile slides on its base (the wall study), the same runs on LAMMPS and on LIGGGHTS. On LIGGGHTS:
   #   snakemake -j2 --config profile=chute_check engine=liggghts -- results/chute_check-liggghts/tables/angles.csv
   chute_check:
     runs:
