@@ -53,6 +53,15 @@ def base_locks(v_base: float, v_surface: float) -> bool:
     return bool(v_base < BASE_LOCKS * v_surface)
 
 
+def base_layer(summary) -> dict:
+    """A fixed-angle run's final base and surface layers (from its chute.json, or a row of
+    them): their V_x, the base's over the surface's where the pile flows, and whether the base
+    locks."""
+    v_base, v_surface = summary["Vx_base_final"], summary["Vx_base_final"] + summary["shear_final"]
+    return dict(V_base=v_base, V_surface=v_surface, base_ratio=v_base / v_surface if v_surface > V_C else math.nan,
+                base_locks=base_locks(v_base, v_surface))
+
+
 #: a flow onset must last this long above v_c; an arrest must last to the end of the run
 HOLD = 1.0
 #: a fixed-angle run's final state: the means over this last part of it
@@ -204,8 +213,8 @@ def _bracket(group: pd.DataFrame, key: str) -> dict:
         detail += (f"; at {r.theta:g}: V_x = {r.Vx_final:.2f}, dV_x/dt = {r.Vx_slope:+.4f} ± {r.Vx_slope_err:.4f} "
                    f"(gd)^1/2 per (d/g)^1/2")
         # does the slowest flow shear down to the wall, or slide on it as a plug?
-        surface = r.Vx_base_final + r.shear_final
-        ratio, locks = r.Vx_base_final / surface if surface > 0 else math.nan, base_locks(r.Vx_base_final, surface)
+        base = base_layer(going.iloc[0])
+        ratio, locks = base["base_ratio"], base["base_locks"]
     return dict(value=value, error=error, n=len(group), detail=detail,
                 lowest_tried=float(going.theta.min()) if not stops and len(going) else math.nan,
                 base_ratio=ratio, base_locks=locks)

@@ -29,7 +29,6 @@ import math
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
-import numpy as np
 import pandas as pd
 from scipy import stats as _scipy_stats
 
@@ -281,7 +280,7 @@ def _angles(angles: pd.DataFrame, fig4: RunDir, fig1c: RunDir | None, stress: pd
             what = f"θ_r, chute route, e = {r.e:g} ({r.route})"
             # the slowest flow must shear down to the wall: a plug sliding on it measures the wall
             base = [(f"the base locks at the lowest flowing angle (V_base/V_surface = {r.base_ratio:.2f}, "
-                     f"< {chute.BASE_LOCKS:g})", bool(r.base_locks))] if isinstance(r.base_locks, (bool, np.bool_)) else []
+                     f"< {chute.BASE_LOCKS:g})", bool(r.base_locks))] if pd.notna(r.base_locks) else []
             if not math.isfinite(r.value) and math.isfinite(r.lowest_tried):
                 # an upper bound: theta_r lies below the lowest angle tried, where it still flowed;
                 # z is how far the paper's value lies above it, in the paper's errors

@@ -23,7 +23,7 @@ import pandas as pd
 
 from .. import atomic
 from ..rundir import RunDir
-from .chute import V_C, base_locks
+from .chute import base_layer
 from .couette import bottom_holds, top_grips
 
 #: what tells two designs apart
@@ -53,9 +53,9 @@ def run_row(run_dir: Path) -> dict:
                    holds=bottom_holds(v_static, U), grips=top_grips(top_slip, U))
     else:
         c = run.json("chute.json")
-        v_base, v_surface = c["Vx_base_final"], c["Vx_base_final"] + c["shear_final"]
-        row.update(theta=c["theta"], V_base=v_base, V_surface=v_surface,
-                   base_ratio=v_base / v_surface if v_surface > V_C else np.nan, locks=base_locks(v_base, v_surface))
+        base = base_layer(c)
+        row.update(theta=c["theta"], V_base=base["V_base"], V_surface=base["V_surface"],
+                   base_ratio=base["base_ratio"], locks=base["base_locks"])
     row["design"] = design_label(row)
     return row
 
