@@ -10,30 +10,47 @@ profiles:
   paper:
     runs:
       couette:
-        # Figs. 1 and 4: 100 (d/g)^1/2 of shear, of which 77-92 are steady (the paper averages 72).
-        # Four independent realisations: the spread of gamma_c across them is 2 to 5 times its
-        # block error in one run (measured), so its error comes from their spread
-        - fixed: {N: 750, L: 30, d_w: 2, t_settle: 20, t_shear: 100, t_dump: 0.5}
+        # Figs. 1 and 4. The grains' momentum is the slowest observable: at U = 33.5 it takes
+        # 40-65 (d/g)^1/2 of shear to level off (measured), so 300 leave about 240 steady; at
+        # U = 5 and 10 it levels off within 10, and 100 leave 90. Four independent realisations:
+        # the spread of gamma_c across them is 2 to 5 times its block error in one run
+        # (measured), so its error comes from their spread
+        - fixed: &fig1 {N: 750, L: 30, d_w: 2, t_settle: 20, t_shear: 100, t_dump: 0.5}
           realisations: 4
           sweep:
             e: [0.92]
             P_ext: [24]
-            U: [5, 10, 33.5]
+            U: [5, 10]
+        - fixed: {<<: *fig1, t_shear: 300}
+          realisations: 4
+          sweep:
+            e: [0.92]
+            P_ext: [24]
+            U: [33.5]
         # Figs. 2 and 5, mu(I): the wall's P_xy decorrelates within 0.05 (d/g)^1/2 and h within
-        # 3.5 (measured at U = 5, 10, 33.5), and the transient takes 8-23, so 60 of shear leave
-        # about 10 correlation times of h and hundreds of P_xy
-        - fixed: {N: 750, L: 30, d_w: 2, t_settle: 20, t_dump: 0.5}
+        # 3.5 (measured at U = 5, 10, 33.5). The grains' momentum levels off within 15 of shear
+        # up to U = 10, and within 30-65 above (measured), so 60 of shear below and 150 above
+        # leave about 10 correlation times of h and hundreds of P_xy
+        - fixed: &fig2 {N: 750, L: 30, d_w: 2, t_settle: 20, t_dump: 0.5}
           sweep:
             e: [0.92, 0.82]
             P_ext: [24, 12]
-            U: [0.5, 1, 2, 3.5, 5, 7.5, 10, 15, 22, 33.5]
+            U: [0.5, 1, 2, 3.5, 5, 7.5, 10]
             t_shear: [60]
+        - fixed: *fig2
+          sweep:
+            e: [0.92, 0.82]
+            P_ext: [24, 12]
+            U: [15, 22, 33.5]
+            t_shear: [150]
       stickslip:
         # Fig. 3 and the transition: the paper's cell (k_sp = 20 mg/d, P_ext = 21 mg/d, e = 0.82),
         # pre-sheared at U = 10 for 20 (d/g)^1/2 so that the stage slows onto a sheared,
         # disordered packing, then driven at U_sp for 180. From the settled crystal the wall
-        # slides uniformly over the top layer instead (the second block, drawn in grey in Fig. 3).
+        # slides uniformly over the top layer instead (the third block, drawn in grey in Fig. 3).
+        # Three realisations of each point up to the transition: its slips are pooled
         - fixed: {N: 750, L: 30, d_w: 2, e: 0.82, P_ext: 21, k_sp: 20, t_settle: 20, t_shear: 200, t_pre: 20}
+          realisations: 3
           sweep:
             U_sp: [0.45, 0.6, 0.8]
             U_pre: [10]
@@ -50,13 +67,16 @@ profiles:
             U_pre: [0]
       chute:
         # theta_m: the settled crystal on the touching d_w = 1 wall (Fig. 5 caption), theta
-        # raised from 26 degrees at 0.2 and 0.1 degree per (d/g)^1/2. The surface has always
-        # moved by 31 (measured), so each run stops at the end of its ramp, at 34
+        # raised from 26 degrees at 0.2 and 0.1 degree per (d/g)^1/2, three realisations each,
+        # extrapolated to a zero rate. The surface has always moved by 31 (measured), so each run
+        # stops at the end of its ramp, at 34
         - fixed: {N: 750, L: 30, d_w: 1, t_settle: 10, theta: 26, theta_end: 34, t_run: 40}
+          realisations: 3
           sweep:
             e: [0.92, 0.82]
             t_ramp: [40]
         - fixed: {N: 750, L: 30, d_w: 1, t_settle: 10, theta: 26, theta_end: 34, t_run: 80}
+          realisations: 3
           sweep:
             e: [0.92, 0.82]
             t_ramp: [80]

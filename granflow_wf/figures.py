@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import functools
 import json
+import math
 import textwrap
 import threading
 from pathlib import Path
@@ -17,7 +18,9 @@ from matplotlib.collections import EllipseCollection  # noqa: E402
 
 from . import atomic, build, paper  # noqa: E402
 from .rundir import RunDir  # noqa: E402
+from .analysis import couette  # noqa: E402
 from .analysis.couette import snapshot  # noqa: E402
+from .analysis.profiles import inside_packing  # noqa: E402
 from .analysis.rheology import mu_of_I  # noqa: E402
 
 ENGINE_STYLE = {"lammps": dict(color="C0", marker="o", label="LAMMPS (velocity Verlet)"),
@@ -97,8 +100,22 @@ def fig4(table, paper, summary: dict, path: Path, title: str) -> None:
         y_b = summary["y_b"]["value"]
         for a in axes:
             a.axvline(y_b, color="0.5", ls=":", lw=1)
-        ax.text(0.02, 0.9, rf"$\dot\gamma_c$ = {g['value']:.2f} ± {g['error']:.2f} $(g/d)^{{1/2}}$, "
+        ax.text(0.02, 0.9, rf"$\dot\gamma_c$ = {g['value']:.2f} ± {g['error']:.2f} (statistical) "
+                rf"± {g.get('systematic', math.nan):.2f} (layers fitted) $(g/d)^{{1/2}}$, "
                 rf"boundary at y = {y_b:.1f} d", transform=ax.transAxes, fontsize=8, va="top")
+        if "y_c" in table:
+            # the layers (peaks of the centres' density) and the line through the first flowing
+            # ones that gives gamma_c and y_b
+            packed = inside_packing(table.nu)
+            heights, speeds = couette.layers(table.y_c[packed].to_numpy(), table.rho[packed].to_numpy(),
+                                             table.V_x[packed].to_numpy(), float(table.y[1] - table.y[0]))
+            ax.plot(heights, speeds, "o", ms=3, color="C1", label="layers (peaks of the centres' density)")
+            above = heights[heights > y_b][: couette.BOUNDARY_LAYERS]
+            if len(above):
+                line = np.array([y_b, above[-1]])
+                ax.plot(line, g["value"] * (line - y_b), color="k", lw=1,
+                        label=f"fit through the first {couette.BOUNDARY_LAYERS} flowing layers")
+            ax.legend(fontsize=7, loc="center left")
 
     ax = axes[2]
     for comp, color in (("xx", "C2"), ("yy", "C3"), ("xy", "C4")):
@@ -323,17 +340,20 @@ def _protocol(run_dir: Path) -> str:
 def stickslip_transition(table: pd.DataFrame, path: Path) -> None:
     """Stick-slip against the stage velocity: (a) the fraction of the time the wall stands
     still, (b) the mean force drop of f's falls (filled: falls that follow a stick), (c) the
-    spread of f relative to its mean, which needs no threshold."""
+    spread of f relative to its mean, which needs no threshold. (a) and (c) are means over the
+    realisations, with their standard errors; (b) pools their falls."""
     fig, (ax_s, ax_a, ax_b) = plt.subplots(3, 1, figsize=(6.5, 8), sharex=True)
     for k, (pre, t) in enumerate(table.groupby("U_pre")):
         label = "from the settled crystal" if pre == 0 else f"pre-sheared at U = {pre:g}"
         t, c = t.sort_values("U_sp"), f"C{k}"
-        ax_s.plot(t.U_sp, t.stuck_fraction, marker="o", color=c, label=label)
+        label += f" ({t.realisations.min():g}–{t.realisations.max():g} realisations)"
+        ax_s.errorbar(t.U_sp, t.stuck_fraction, yerr=t.stuck_fraction_err.fillna(0), marker="o", color=c,
+                      capsize=3, label=label)
         ax_a.errorbar(t.U_sp, t.force_drop_mean.fillna(0), yerr=t.force_drop_std.fillna(0), color=c, capsize=3, lw=1)
         sticks = t.n_slips_after_stick > 0
         ax_a.plot(t.U_sp[sticks], t.force_drop_mean[sticks], "o", color=c)
         ax_a.plot(t.U_sp[~sticks], t.force_drop_mean.fillna(0)[~sticks], "o", mfc="white", color=c)
-        ax_b.plot(t.U_sp, t.f_relative_std, marker="o", color=c, label=label)
+        ax_b.errorbar(t.U_sp, t.f_relative_std, yerr=t.f_relative_std_err.fillna(0), marker="o", color=c, capsize=3)
     ax_s.set_ylabel("time fraction the wall\nis stuck (V < 0.1 U_sp)")
     ax_a.set_ylabel("mean force drop [mg/d]\n(filled: after a stick)")
     ax_b.set_ylabel(r"std($f$) / mean($f$)")

@@ -3,6 +3,7 @@
 import math
 
 import numpy as np
+import pandas as pd
 import pytest
 
 from conftest import MD_ENGINES, run_on_engine, window_means
@@ -52,6 +53,25 @@ def test_raising_and_lowering_criteria_find_the_crossing():
     v = np.zeros_like(t)
     v[10] = 1.0
     assert math.isnan(chute._crossing(t, theta, v, 0.1, rising=True))
+
+
+def test_ramps_extrapolate_to_a_zero_rate_with_the_realisations_scatter():
+    # theta_m = 30 + 4 x rate (the faster the ramp, the later the surface moves), three
+    # realisations at each of two rates with a scatter of 0.1 degree
+    rng = np.random.default_rng(1)
+    rates = np.repeat([0.2, 0.1], 3)
+    angles = 30 + 4 * rates + rng.normal(0, 0.1, len(rates))
+    group = pd.DataFrame(dict(rate=rates, angles=[{f"{v:g}": a + 0.05 * (v - chute.V_C) / 0.05
+                                                   for v in chute.THRESHOLDS} for a in angles]))
+    out = chute._ramps(group, "angles")
+    assert out["value"] == pytest.approx(30, abs=3 * out["stat_error"])
+    assert 0.02 < out["stat_error"] < 0.3
+    assert out["realisations"] == 3
+    # the extrapolation from the slowest rate (about 0.4 degree) is a systematic error, and so is
+    # the thresholds' half spread (0.075)
+    slowest = angles[rates == 0.1].mean()
+    assert out["sys_error"] == pytest.approx(math.hypot(slowest - out["value"], 0.075), rel=1e-6)
+    assert out["error"] == pytest.approx(math.hypot(out["stat_error"], out["sys_error"]), rel=1e-6)
 
 
 def test_angle_keys_are_checked():

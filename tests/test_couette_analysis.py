@@ -10,32 +10,45 @@ from granflow_wf import cli, engine, geometries, render
 from granflow_wf.analysis import couette
 
 
-def test_boundary_recovers_a_known_jump_in_shear_rate():
+def layered(y, rows, v_of_row, width=0.08):
+    """A time-averaged layered packing: each row of grain centres a narrow peak of rho (y_c, a
+    bin's mean centre height, is its row's), every bin of a row moving at the row's V_x (a layer
+    slides as a whole)."""
+    rho = sum(np.exp(-0.5 * ((y - r) / width) ** 2) for r in rows)
+    nearest = np.asarray(rows)[np.argmin(np.abs(y[:, None] - np.asarray(rows)[None, :]), axis=1)]
+    return rho, nearest, v_of_row(nearest)
+
+
+def test_boundary_recovers_a_known_jump_in_shear_rate_from_the_layers():
     y = np.arange(0.125, 20, 0.25)
+    rows = 0.5 + 0.9 * np.arange(20)
     y_b, gamma_c = 7.3, 1.7
-    v_x = np.where(y > y_b, gamma_c * (y - y_b) + 0.2 * (y - y_b) ** 2, 0.0)
+    rho, y_c, v_x = layered(y, rows, lambda r: np.where(r > y_b, gamma_c * (r - y_b), 0.0))
     v_x += 0.01 * np.sin(7 * y) * (y < y_b)  # static noise well below the threshold
     nu = np.where(y < 18, 0.85, 0.0)
-    found_y, found_g = couette.boundary(y, v_x, nu)
-    assert found_y == pytest.approx(y_b, abs=0.1)
-    # the fit spans BOUNDARY_FIT above the boundary, where the quadratic term adds its slope
-    assert found_g == pytest.approx(gamma_c + 0.2 * couette.BOUNDARY_FIT, rel=0.1)
+    found_y, found_g = couette.boundary(y, v_x, nu, rho, y_c)
+    assert found_y == pytest.approx(y_b, abs=0.05)
+    assert found_g == pytest.approx(gamma_c, rel=1e-3)
+    # a straight line through the bins sees the layers' staircase instead (the old estimator)
+    first = (y > y_b) & (y <= y_b + 1.5) & (nu > 0)
+    assert abs(np.polyfit(y[first], v_x[first], 1)[0] - gamma_c) > 0.1 * gamma_c
 
 
 def test_no_boundary_when_everything_flows():
     y = np.arange(0.125, 10, 0.25)
-    assert all(math.isnan(v) for v in couette.boundary(y, 0.5 + y, np.full_like(y, 0.8)))
+    rho, y_c, v_x = layered(y, 0.5 + 0.9 * np.arange(11), lambda r: 0.5 + r)
+    assert all(math.isnan(v) for v in couette.boundary(y, v_x, np.full_like(y, 0.8), rho, y_c))
 
 
 def test_no_boundary_when_only_the_top_layer_slides():
     # the top wall drags its neighbouring layer over a static packing (small U): one flowing
-    # bin, so no shear-rate profile and no phase boundary (a line through it once gave y_b < 0)
+    # layer, so no shear-rate profile and no phase boundary (a line through it once gave y_b < 0)
     y = np.arange(0.125, 25, 0.25)
     nu = np.where(y < 22.75, 0.85, 0.0)
-    v_x = np.where(y < 22.5, 0.002 * np.sin(5 * y), 0.14)
+    rho, y_c, v_x = layered(y, 0.5 + 0.87 * np.arange(26), lambda r: np.where(r < 22, 0.002 * np.sin(5 * r), 0.14))
+    rho[nu == 0] = 0
     v_x[nu == 0] = np.nan
-    v_x[y > 22.75] = 0.5  # a few grains above the packing, in bins that are mostly empty
-    assert all(math.isnan(v) for v in couette.boundary(y, v_x, nu))
+    assert all(math.isnan(v) for v in couette.boundary(y, v_x, nu, rho, y_c))
 
 
 @pytest.fixture(scope="module")

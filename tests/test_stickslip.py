@@ -150,3 +150,21 @@ def test_restart_files_of_another_deck_are_never_resumed(tmp_path):
     assert result["resumed_from"] is None
     series = RunDir(out).series()
     assert series.t.iloc[0] < p.t_settle  # the whole run again, from the start
+
+
+def test_transition_pools_the_slips_of_a_state_points_realisations():
+    def run(name, U_sp, stuck, rises):
+        summary = dict(run=name, U_pre=10.0, U_sp=U_sp, stick_slip=len(rises) >= stickslip.MIN_CYCLES,
+                       n_slips=len(rises), n_slips_after_stick=len(rises), stuck_fraction=stuck,
+                       slips_per_time=0.04, f_mean=4.0, f_relative_std=0.2, V_w_mean=U_sp, V_w_std=0.4, h_std=0.02)
+        slips = pd.DataFrame({c: np.full(len(rises), 1.0) for c in stickslip.EVENT_COLUMNS})
+        slips["rise"] = rises
+        return summary, slips
+    t = stickslip.transition([run("a", 0.45, 0.30, [0.03, 0.05]), run("b", 0.45, 0.34, [0.04]),
+                              run("c", 0.8, 0.0, [])])
+    assert list(t.U_sp) == [0.45, 0.8] and list(t.realisations) == [2, 1]
+    first = t.iloc[0]
+    assert first.runs == "a b" and first.n_slips == 3
+    assert first.stuck_fraction == pytest.approx(0.32) and first.stuck_fraction_err == pytest.approx(0.02)
+    assert first.rise_mean == pytest.approx(0.04) and first.rise_sem == pytest.approx(0.01 / np.sqrt(3))
+    assert np.isnan(t.iloc[1].stuck_fraction_err) and t.iloc[1].n_slips == 0

@@ -185,6 +185,44 @@ def write(run: RunDir | Path) -> dict:
     return out
 
 
+def _ramps(group: pd.DataFrame, key: str) -> dict:
+    """A ramp's angle at zero ramp rate: a straight line through every run's angle (at v_c)
+    against its rate, read at rate 0. Its error has three parts, in quadrature: the line's
+    standard error at 0 from the scatter of the realisations about it; the extrapolation itself
+    (from the slowest rate to 0), a systematic error, since the line's form is assumed; and half
+    the spread over the thresholds, run by run. With one rate, the mean at that rate, and the
+    spread of its realisations."""
+    rates = group.rate.abs().to_numpy()
+    main = np.array([a[f"{V_C:g}"] for a in group[key]], float)
+    ok = np.isfinite(main)
+    rates, main = rates[ok], main[ok]
+    thresholds = [0.5 * (max(v) - min(v)) for a in group[key] if len(v := [x for x in a.values() if math.isfinite(x)])]
+    if len(main) == 0:
+        return dict(value=math.nan, error=math.nan, stat_error=math.nan, sys_error=math.nan, n=len(group))
+    slowest = main[rates == rates.min()].mean()
+    if len(set(rates)) >= 2:
+        if len(main) > 2:
+            (_, value), cov = np.polyfit(rates, main, 1, cov=True)
+            stat = float(np.sqrt(cov[1, 1]))
+        else:
+            (_, value), stat = np.polyfit(rates, main, 1), math.nan
+        extrapolation = float(abs(value - slowest))
+    else:
+        value, extrapolation = float(main.mean()), 0.0
+        stat = float(main.std(ddof=1) / np.sqrt(len(main))) if len(main) > 1 else math.nan
+    threshold = float(np.mean(thresholds)) if thresholds else 0.0
+    parts = [x for x in (stat, extrapolation, threshold) if math.isfinite(x)]
+    by_rate = pd.Series(main).groupby(rates)
+    detail = "; ".join(f"{r:+.3g} deg/(d/g)^1/2: {m.mean():.2f}" + (f" ± {m.std(ddof=1) / np.sqrt(len(m)):.2f} (n = {len(m)})"
+                                                                   if len(m) > 1 else "")
+                       for r, m in sorted(by_rate, reverse=True))
+    detail += (f"; at rate 0: {value:.2f} (statistical {stat:.2f}, extrapolation {extrapolation:.2f}, "
+               f"thresholds {threshold:.2f})")
+    return dict(value=float(value), error=float(np.sqrt(np.sum(np.square(parts)))), stat_error=stat,
+                sys_error=math.hypot(extrapolation, threshold), n=len(group), detail=detail,
+                realisations=int(by_rate.size().min()))
+
+
 def _bracket(group: pd.DataFrame, key: str) -> dict:
     """theta_r from fixed angles: between the highest angle that stops and the lowest that keeps
     going, at v_c = 0.1; the uncertainty is half that gap, widened to the bracket's spread over
@@ -225,7 +263,7 @@ PAPER = {**{("theta_m", e): (paper.THETA_M, paper.THETA_M_ERR) for e in paper.TH
 #: the columns of the angles table: what, by which protocol and criterion, on which wall or at
 #: which state point (the summary selects rows by these values), and the result
 ANGLE_COLUMNS = ["quantity", "e", "protocol", "criterion", "d_w", "wall_gap", "U", "P_ext", "run", "route",
-                 "value", "error", "n", "lowest_tried", "base_ratio", "base_locks", "detail", "paper", "paper_error",
+                 "value", "error", "stat_error", "sys_error", "n", "realisations", "lowest_tried", "base_ratio", "base_locks", "detail", "paper", "paper_error",
                  "agrees"]
 #: criteria, as the table names them
 SURFACE_MOVES, PILE_SHEARS = "the surface moves", "the pile shears (surface runs ahead of base)"
@@ -236,9 +274,7 @@ STRESS_AT_BOUNDARY = "P_xy/P_yy at the phase boundary"
 def angles_table(chute_runs: list[Path], couette_runs: list[Path]) -> pd.DataFrame:
     """theta_m and theta_r for each e and route, with uncertainties and the paper's values.
 
-    Ramps: the mean over the ramp rates at v_c = 0.1; the uncertainty is half the full spread
-    over rates and thresholds (how much the protocol moves the answer). Fixed angles: see
-    ``_bracket``. Stress route: tan theta_r = P_xy/P_yy at the Couette phase boundary, from
+    Ramps: extrapolated to a zero ramp rate, see ``_ramps``. Fixed angles: see ``_bracket``. Stress route: tan theta_r = P_xy/P_yy at the Couette phase boundary, from
     every analysed Couette run that has one, with its error."""
     rows = []
     runs = [RunDir(r) for r in chute_runs]
@@ -250,15 +286,10 @@ def angles_table(chute_runs: list[Path], couette_runs: list[Path]) -> pd.DataFra
         if kind == "theta_m":
             criteria.append(("angles_pile_shears", PILE_SHEARS))
         for key, criterion in criteria:
-            every = [a for angles in group[key] for a in angles.values() if math.isfinite(a)]
-            mains = pd.Series([angles[f"{V_C:g}"] for angles in group[key]]).dropna()
             rows.append(dict(quantity=kind, e=e, protocol=protocol, criterion=criterion, d_w=d_w, wall_gap=gap,
-                             route=f"chute, {'raised' if kind == 'theta_m' else 'lowered'}: {criterion}",
-                             value=float(mains.mean()) if len(mains) else math.nan,
-                             error=0.5 * (max(every) - min(every)) if every else math.nan, n=len(group),
-                             detail="; ".join(f"{r.rate:+.3g} deg/(d/g)^1/2: {getattr(r, key)[f'{V_C:g}']:.2f}"
-                                              for r in group.itertuples()),
-                             paper=PAPER[(kind, e)][0], paper_error=PAPER[(kind, e)][1]))
+                             route=f"chute, {'raised' if kind == 'theta_m' else 'lowered'}: {criterion}, "
+                                   "extrapolated to a zero ramp rate",
+                             **_ramps(group, key), paper=PAPER[(kind, e)][0], paper_error=PAPER[(kind, e)][1]))
     fixed = pd.DataFrame([r for r in summaries if "moving" in r])
     for (e, d_w, gap), group in fixed.groupby(["e", "d_w", "wall_gap"]) if not fixed.empty else []:
         for criterion, key in ((MOTION_CEASES, "moving"), (SHEAR_CEASES, "shearing")):

@@ -14,20 +14,26 @@ import math
 
 import numpy as np
 import pandas as pd
+from scipy.signal import find_peaks
 
 from .. import atomic, build, model
 from ..rundir import RunDir
 from . import stats, wall
-from .profiles import PlanarProfiles, inside_packing
+from .profiles import PlanarProfiles, grain_momentum, inside_packing
 
 #: a bin flows when its V_x exceeds this, in (gd)^1/2: well above the static crystal's noise
 #: (|V_x| <= 0.05 measured) and well below the first flowing bin's (gamma_c x bin width)
 FLOW_THRESHOLD = 0.1
-#: gamma_c is the slope of V_x over this height just above the boundary, in d
-BOUNDARY_FIT = 1.5
-#: the other reasonable heights of that fit, from one layer to three and a half: half the spread
-#: of gamma_c over all of them is its systematic error
-BOUNDARY_FITS = (1.0, 1.5, 2.0, 3.0)
+#: gamma_c is the slope of the layers' V_x against their heights over this many flowing layers
+#: just above the boundary. The flowing grains stay layered there and each layer slides nearly
+#: as a whole, so a straight line through 0.25-d bins saw a staircase: its slope moved from 1.05
+#: to 1.51 as its height went from 1 d to 3 d (measured at the Fig. 4 point)
+BOUNDARY_LAYERS = 3
+#: the other reasonable numbers of layers: half the spread of gamma_c over all of them is its
+#: systematic error
+BOUNDARY_LAYER_FITS = (2, 3, 4)
+#: two layers' centres are at least this far apart, in d (a triangular crystal's rows: 0.87)
+MIN_LAYER_SPACING = 0.7
 #: a run is steady when no observable drifts: the slopes of the grains' momentum, of h and of
 #: y_b over the averaged window are each within the bound that any of the three exceeds by
 #: chance with this probability
@@ -66,26 +72,45 @@ def shear_rate(y: np.ndarray, v_x: np.ndarray, nu: np.ndarray) -> np.ndarray:
     return out
 
 
-def boundary(y: np.ndarray, v_x: np.ndarray, nu: np.ndarray, fit_height: float = BOUNDARY_FIT) -> tuple[float, float]:
+def layers(y_c: np.ndarray, rho: np.ndarray, v_x: np.ndarray, bin_width: float) -> tuple[np.ndarray, np.ndarray]:
+    """(heights, V_x) of the layers of grains: the peaks of the centres' mass density rho, each
+    layer the bins between the minima around its peak. Its height and V_x are its grains' mean
+    centre height and momentum over its mass (y_c: each bin's mean centre height)."""
+    rho = np.nan_to_num(np.asarray(rho, float))
+    peaks, _ = find_peaks(rho, distance=max(1, math.ceil(MIN_LAYER_SPACING / bin_width)))
+    if len(peaks) == 0:
+        return np.array([]), np.array([])
+    cuts = [0] + [a + int(np.argmin(rho[a:b])) for a, b in zip(peaks[:-1], peaks[1:])] + [len(rho)]
+    momentum, moment = rho * np.nan_to_num(v_x), rho * np.nan_to_num(y_c)
+    sums = [(rho[a:b].sum(), moment[a:b].sum(), momentum[a:b].sum()) for a, b in zip(cuts[:-1], cuts[1:])]
+    return np.array([h / m for m, h, _ in sums]), np.array([p / m for m, _, p in sums])
+
+
+def boundary(y: np.ndarray, v_x: np.ndarray, nu: np.ndarray, rho: np.ndarray, y_c: np.ndarray,
+             n_layers: int = BOUNDARY_LAYERS) -> tuple[float, float]:
     """(y_b, gamma_c): where the flowing region ends, and its shear rate there.
 
-    The flowing region is the run of bins at the top of the packing whose V_x exceeds
-    FLOW_THRESHOLD; gamma_c is the slope of a straight line through its V_x over the first
-    ``fit_height`` above its lowest bin, and y_b is where that line reaches V_x = 0."""
-    inside = np.nonzero(inside_packing(nu) & np.isfinite(v_x))[0]
-    flowing = v_x[inside] > FLOW_THRESHOLD
+    The flowing region is the run of layers at the top of the packing whose V_x exceeds
+    FLOW_THRESHOLD; gamma_c is the slope of a straight line through the V_x of its lowest
+    ``n_layers`` layers against their heights, and y_b is where that line reaches V_x = 0."""
+    inside = inside_packing(nu)
+    heights, speeds = layers(y_c[inside], rho[inside], v_x[inside], y[1] - y[0])
+    if len(heights) == 0:
+        return math.nan, math.nan
+    flowing = speeds > FLOW_THRESHOLD
     static = np.nonzero(~flowing)[0]
-    if len(inside) == 0 or not flowing[-1] or len(static) * (y[1] - y[0]) < MIN_STATIC:
+    if not flowing[-1] or len(static) == 0 or heights[static[-1]] - heights[0] < MIN_STATIC:
         return math.nan, math.nan  # nothing flows at the top, or nothing is static below
-    first = inside[static[-1] + 1]
-    fit = (y >= y[first]) & (y <= y[first] + fit_height) & np.isfinite(v_x)
-    if fit.sum() < 3:
-        return math.nan, math.nan  # one layer slides over the static packing: no profile to fit
-    slope, intercept = np.polyfit(y[fit], v_x[fit], 1)
+    first = static[-1] + 1
+    if len(heights) - first < n_layers:
+        return math.nan, math.nan  # too few flowing layers for this fit (the top layer slides)
+    fit = slice(first, first + n_layers)
+    slope, intercept = np.polyfit(heights[fit], speeds[fit], 1)
     y_b = -intercept / slope
-    # the boundary lies near the fitted window, between the static bins and the flowing ones;
-    # a line that reaches V_x = 0 far from it does not describe one
-    if slope <= 0 or not y[inside[static[-1]]] - fit_height <= y_b <= y[first] + fit_height:
+    # the line reaches V_x = 0 within a layer of the top static layer and the first flowing one
+    # (above it when that layer creeps and the profile curves); one that reaches it elsewhere
+    # does not describe a boundary
+    if slope <= 0 or not heights[static[-1]] - MIN_LAYER_SPACING <= y_b <= heights[first] + MIN_LAYER_SPACING:
         return math.nan, math.nan
     return float(y_b), float(slope)
 
@@ -103,7 +128,7 @@ def _at(y, f, y0):
 
 def derived(y: np.ndarray, prof: dict) -> dict[str, float]:
     """The boundary numbers of one set of profiles (all frames, or one block)."""
-    y_b, gamma_c = boundary(y, prof["V_x"], prof["nu"])
+    y_b, gamma_c = boundary(y, prof["V_x"], prof["nu"], prof["rho"], prof["y_c"])
     out = dict(y_b=y_b, gamma_c=gamma_c)
     if "P_xy" in prof and math.isfinite(y_b):
         for c in ("xx", "yy", "xy"):
@@ -120,9 +145,13 @@ def analyze(run: RunDir | Path, bin_width: float = 0.25) -> tuple[pd.DataFrame, 
     p = u.granflow["params"]
     series = run.series()
     shear = series[series.t > p["t_settle"]]
-    # the transient ends when both the wall height and the shear stress are stationary
-    start_i = max(stats.mser_start(shear[c].to_numpy()) for c in ("h", "Pxy_top"))
-    t_steady = float(shear.t.iloc[start_i])
+    # the transient ends when the wall height, the shear stress and the grains' momentum are all
+    # stationary: at U = 33.5 the momentum levels off 40-65 (d/g)^1/2 after h and P_xy do
+    t_frames, momentum = grain_momentum(u)
+    sheared = t_frames > p["t_settle"]
+    starts = [shear.t.iloc[stats.mser_start(shear[c].to_numpy())] for c in ("h", "Pxy_top")]
+    starts.append(t_frames[sheared][stats.mser_start(momentum[sheared])])
+    t_steady = float(max(starts))
     first = int(np.searchsorted(run.frame_steps() * p["dt"], t_steady))
     prof = PlanarProfiles(u, bin_width=bin_width).run(start=first).results
     y = prof.y
@@ -163,15 +192,16 @@ def analyze(run: RunDir | Path, bin_width: float = 0.25) -> tuple[pd.DataFrame, 
         summary["flowing_layers"] = {"value": layers[1], "error": abs(layers[0] - layers[2]) / 2}
 
     if math.isfinite(whole["gamma_c"]):
-        # how much the fit's height moves gamma_c: a systematic error beside the statistical one
-        by_height = {f"{h:g}": boundary(y, prof.V_x, prof.nu, h)[1] for h in BOUNDARY_FITS}
-        found = [g for g in by_height.values() if math.isfinite(g)]
-        summary["gamma_c"].update(systematic=0.5 * (max(found) - min(found)), by_fit_height=by_height)
+        # how much the number of layers fitted moves gamma_c: a systematic error beside the
+        # statistical one
+        by_layers = {str(n): boundary(y, prof.V_x, prof.nu, prof.rho, prof.y_c, n)[1] for n in BOUNDARY_LAYER_FITS}
+        found = [g for g in by_layers.values() if math.isfinite(g)]
+        summary["gamma_c"].update(systematic=0.5 * (max(found) - min(found)), by_layers=by_layers)
     summary["theta_r_balance_deg"] = _theta_r_balance(summary)
     summary["stationarity"] = stationarity(summary, series[series.t > t_steady], prof, blocks, p["dt"])
 
     gd = shear_rate(y, prof.V_x, prof.nu)
-    table = pd.DataFrame(dict(y=y, nu=prof.nu, nu_err=prof.nu_err, V_x=prof.V_x, V_x_err=prof.V_x_err,
+    table = pd.DataFrame(dict(y=y, nu=prof.nu, nu_err=prof.nu_err, rho=prof.rho, y_c=prof.y_c, V_x=prof.V_x, V_x_err=prof.V_x_err,
                               gamma_dot=gd))
     for c in ("xx", "yy", "xy"):
         for part in ("", "_kinetic", "_contact"):

@@ -9,6 +9,7 @@ Usage, on any run directory of ours with a grain dump (LAMMPS, LIGGGHTS or refer
     prof = PlanarProfiles(u).run(start=20)
     r = prof.results
     r.y, r.nu, r.V_x, r.V_x_err, r.P_xy, r.P_xy_err, r.P_yy_kinetic, r.paper.P_xx
+    r.rho, r.y_c   # the centres' mass per area and mean height in each bin: the layers
 
 ``dim`` is the axis normal to the planes (1, y, in every geometry of granflow: the walls are
 horizontal); the other axis, along which the cell is periodic, is the tangential one. The
@@ -60,6 +61,18 @@ def inside_packing(nu) -> np.ndarray:
     return np.asarray(nu) > INSIDE_PACKING
 
 
+def grain_momentum(u) -> tuple[np.ndarray, np.ndarray]:
+    """(t, P_x): the grains' total momentum along x in every frame of a run's universe. The
+    slowest observable of a sheared cell (the flowing layers speed up long after h and the wall
+    stress have settled), read in a quick pass before the profiles choose their frames."""
+    grains = u.select_atoms(f"type {build.GRAIN}")
+    t, p = [], []
+    for ts in u.trajectory:
+        t.append(ts.time)
+        p.append(float(np.dot(ts.data["mass"][grains.ix], grains.velocities[:, 0])))
+    return np.array(t), np.array(p)
+
+
 class PlanarProfiles(AnalysisBase):
     """nu, V_x and the stress profiles across the planes normal to ``dim``; see the module
     docstring. The universe is a run's (``RunDir.universe``).
@@ -96,8 +109,8 @@ class PlanarProfiles(AnalysisBase):
         self.fine = np.arange(self.y0 - 3 * PAPER_SIGMA, self.top + PAPER_BIN, PAPER_BIN)
         nb, nf, n = len(self.edges) - 1, len(self.fine) - 1, self.n_frames
         # grain sums by bin: mass, momentum (along, normal), second moments, disk area
-        self._kin = np.zeros((n, 6, nb))
-        self._kin_fine = np.zeros((n, 6, nf))
+        self._kin = np.zeros((n, 7, nb))
+        self._kin_fine = np.zeros((n, 7, nf))
         self._area = np.zeros((n, nb))
         self._area_fine = np.zeros((n, nf))
         self._contact = np.zeros((n, 3, nb))
@@ -156,8 +169,9 @@ class PlanarProfiles(AnalysisBase):
 
 
 def _kinetic_sums(y, m, v, edges) -> np.ndarray:
-    """Per bin: sum m, sum m v_x, sum m v_y, sum m v_x^2, sum m v_y^2, sum m v_x v_y."""
-    w = [m, m * v[:, 0], m * v[:, 1], m * v[:, 0] ** 2, m * v[:, 1] ** 2, m * v[:, 0] * v[:, 1]]
+    """Per bin: sum m, sum m v_x, sum m v_y, sum m v_x^2, sum m v_y^2, sum m v_x v_y, and sum m y
+    (the centres' mean height in a bin, which places a layer more finely than its bin)."""
+    w = [m, m * v[:, 0], m * v[:, 1], m * v[:, 0] ** 2, m * v[:, 1] ** 2, m * v[:, 0] * v[:, 1], m * y]
     k = np.digitize(y, edges) - 1
     ok = (k >= 0) & (k < len(edges) - 1)
     return np.stack([np.bincount(k[ok], x[ok], len(edges) - 1) for x in w])
@@ -184,6 +198,8 @@ def _profiles_of(kin, contact, area_sum, bin_area, smooth):
     with np.errstate(invalid="ignore", divide="ignore"):
         mass = k[0]
         vx, vy = k[1] / mass, k[2] / mass
+        # y_c: the centres' mean height in each bin
+        y_c = k[6] / mass
         # fluctuations about the mean flow of these frames, bin by bin
         kinetic = np.stack([k[3] - mass * vx * vx, k[4] - mass * vy * vy, k[5] - mass * vx * vy])
     kinetic = np.nan_to_num(kinetic) / (n * bin_area)
@@ -196,7 +212,9 @@ def _profiles_of(kin, contact, area_sum, bin_area, smooth):
         nu = gaussian_filter1d(nu, smooth, mode="constant")
         kinetic = gaussian_filter1d(kinetic, smooth, axis=1, mode="constant")
         contact_p = gaussian_filter1d(contact_p, smooth, axis=1, mode="constant")
-    return dict(nu=nu, V_x=vx, kinetic=kinetic, contact=contact_p, total=kinetic + contact_p)
+    # rho: the grains' mass per area by centres, which shows the layers (nu smears each disk)
+    rho = mass / (n * bin_area)
+    return dict(nu=nu, rho=rho, y_c=y_c, V_x=vx, kinetic=kinetic, contact=contact_p, total=kinetic + contact_p)
 
 
 def _fill(res, kin, contact, area_sum, bin_area, n_blocks, smooth):
@@ -212,9 +230,10 @@ def _fill(res, kin, contact, area_sum, bin_area, n_blocks, smooth):
         return np.stack([bl[key] for bl in blocks]).std(axis=0, ddof=1) / np.sqrt(n_blocks)
 
     res.nu, res.nu_err = whole["nu"], err("nu")
+    res.rho, res.rho_err, res.y_c = whole["rho"], err("rho"), whole["y_c"]
     res.V_x, res.V_x_err = whole["V_x"], err("V_x")
     # each block's profiles, so that numbers derived from them get errors the same way
-    res.blocks = [dict(nu=bl["nu"], V_x=bl["V_x"], **{f"P_{c}": bl["total"][k] for k, c in enumerate(COMPONENTS)})
+    res.blocks = [dict(nu=bl["nu"], rho=bl["rho"], y_c=bl["y_c"], V_x=bl["V_x"], **{f"P_{c}": bl["total"][k] for k, c in enumerate(COMPONENTS)})
                   for bl in blocks]
     if not contact.any():  # no contact forces were read
         return

@@ -14,6 +14,7 @@ stick-slip without any threshold on the force.
 from __future__ import annotations
 
 import json
+import math
 from pathlib import Path
 
 import numpy as np
@@ -128,23 +129,41 @@ def write(run: RunDir | Path, t_skip: float | None = None) -> dict:
     return summary
 
 
-TRANSITION_COLUMNS = ["U_sp", "U_pre", "stick_slip", "stuck_fraction", "n_slips", "n_slips_after_stick",
-                      "slips_per_time", "f_mean", "f_std", "f_relative_std", "V_w_mean", "V_w_std", "h_std"]
+#: per state point (U_pre, U_sp), over its realisations: the mean of each of these, with its
+#: standard error where there are two or more
+PER_RUN = ("stuck_fraction", "slips_per_time", "f_mean", "f_relative_std", "V_w_mean", "V_w_std", "h_std")
+#: and the slips of all its realisations together: mean, spread and standard error of each of these
+PER_SLIP = ("force_drop", "period", "slip_distance", "rise", "collapse")
 
 
-def transition(summaries: list[dict]) -> pd.DataFrame:
-    """Stick-slip amplitude against U_sp: the mean force drop of the slips (with spread) and
-    the spread of f and of the wall's velocity, which need no threshold."""
+def transition(runs: list[tuple[dict, pd.DataFrame]]) -> pd.DataFrame:
+    """Stick-slip against U_sp, one row a state point (U_pre, U_sp): ``runs`` are the
+    (stickslip.json, slips.csv) of its realisations. The numbers that need no threshold (the
+    stuck fraction, the spread of f and of the wall's velocity) are averaged over the
+    realisations, with the standard error of their spread; the slips are pooled."""
     rows = []
-    for s in sorted(summaries, key=lambda s: (s["U_pre"], s["U_sp"])):
-        row = {k: s[k] for k in TRANSITION_COLUMNS}
-        for name in ("force_drop", "period", "slip_distance", "rise", "collapse"):
-            row[f"{name}_mean"], row[f"{name}_std"] = s[name]["mean"], s[name]["std"]
+    by_state: dict[tuple, list] = {}
+    for summary, slips in runs:
+        by_state.setdefault((summary["U_pre"], summary["U_sp"]), []).append((summary, slips))
+    for (U_pre, U_sp), group in sorted(by_state.items()):
+        summaries = pd.DataFrame([s for s, _ in group])
+        slips = pd.concat([ev for _, ev in group], ignore_index=True)
+        n = len(group)
+        row = dict(U_sp=U_sp, U_pre=U_pre, realisations=n, runs=" ".join(summaries.run),
+                   stick_slip_runs=int(summaries.stick_slip.sum()), n_slips=int(summaries.n_slips.sum()),
+                   n_slips_after_stick=int(summaries.n_slips_after_stick.sum()))
+        for name in PER_RUN:
+            x = summaries[name].astype(float)
+            row[name], row[f"{name}_err"] = x.mean(), x.std(ddof=1) / np.sqrt(n) if n > 1 else math.nan
+        for name in PER_SLIP:
+            stat = _stat(slips[name]) if len(slips) else _stat(pd.Series(dtype=float))
+            row[f"{name}_mean"], row[f"{name}_std"], row[f"{name}_sem"] = stat["mean"], stat["std"], stat["sem"]
         rows.append(row)
     return pd.DataFrame(rows)
 
 
 def write_transition(run_dirs: list[Path], table: Path) -> pd.DataFrame:
-    t = transition([json.loads((Path(d) / "stickslip.json").read_text()) for d in run_dirs])
+    numbers, slips = RunDir.of(run_dirs[0]).geometry.OUTPUTS
+    t = transition([(json.loads((Path(d) / numbers).read_text()), pd.read_csv(Path(d) / slips)) for d in run_dirs])
     atomic.to_csv(t, table)
     return t

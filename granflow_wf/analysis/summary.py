@@ -111,11 +111,11 @@ def interval(what: str, paper_words: str, value, error, lo: float, hi: float, *,
 
 
 def statement(what: str, paper_words: str, ours: str, holds: bool | None, test: str,
-              preconditions: list[tuple[str, bool]] = ()) -> Row:
+              preconditions: list[tuple[str, bool]] = (), error_kind: str = "", realisations: int | None = None) -> Row:
     """A claim tested by counting (no error bar): it holds, or it does not."""
     pre, ok = _checked(list(preconditions))
     verdict = MISSING if holds is None else NOT_COMPARABLE if not ok else AGREES if holds else DISAGREES
-    return Row(what, paper_words, None, ours, None, "", None, None, verdict, test, pre)
+    return Row(what, paper_words, None, ours, None, error_kind, realisations, None, verdict, test, pre)
 
 
 def walls(row) -> list[tuple[str, bool]]:
@@ -154,12 +154,12 @@ def _couette(fig4: RunDir, fig1_U: list[float], stress: pd.DataFrame, rheology: 
     rows = []
     if at4 is not None:
         kind, n = _kind(at4)
-        # the statistical error and the systematic one of the fit's height, in quadrature
+        # the statistical error and the systematic one of the number of layers fitted, in quadrature
         err = math.hypot(at4.gamma_c_err, at4.gamma_c_sys) if _finite(at4.gamma_c_sys) else at4.gamma_c_err
         rows.append(compare("critical shear rate γ̇_c, Fig. 4 system ((g/d)^1/2)", at4.gamma_c, err, paper.GAMMA_C,
-                            paper.GAMMA_C_ERR, error_kind=f"{kind} + fit height", realisations=n,
+                            paper.GAMMA_C_ERR, error_kind=f"{kind} + layers fitted", realisations=n,
                             preconditions=walls(at4),
-                            note=f"statistical {at4.gamma_c_err:.2f}, fit height {at4.gamma_c_sys:.2f}"))
+                            note=f"statistical {at4.gamma_c_err:.2f}, layers fitted {at4.gamma_c_sys:.2f}"))
         lo, hi = paper.FLOWING_LAYERS
         rows.append(interval("flowing layers over the static assembly, Fig. 4 system", f"{lo}–{hi}",
                              at4.flowing_layers, at4.flowing_layers_err, lo, hi, dof=max(n - 1, 1) if n > 1 else math.inf,
@@ -253,16 +253,20 @@ def _pxx_enhancement(fig4: dict, profile: pd.DataFrame) -> Row:
                          f"median {middle:.0f} ({crystal.y.min():.0f}–{crystal.y.max():.0f} d)")
 
 
-def _stickslip(s: dict) -> list[Row]:
-    rise, collapse = s["rise"], s["collapse"]
-    holds = (s["n_slips"] >= 3 and s["n_slips_after_stick"] == s["n_slips"] and rise["mean"] is not None
-             and collapse["mean"] is not None and rise["mean"] > 2 * rise["sem"] and collapse["mean"] < -2 * collapse["sem"])
-    ours = (f"{s['n_slips']} slips ({s['n_slips_after_stick']} after a stick), period "
-            f"{_pm(s['period']['mean'], s['period']['std'], 1)}; rise {_pm(rise['mean'], rise['sem'], 3)} d, "
-            f"collapse {_pm(collapse['mean'], collapse['sem'], 3)} d" if s["n_slips"] else "no slips")
-    return [statement(f"Fig. 3: stick-slip at U_sp = {s['U_sp']:g}; the wall rises while sliding, collapses when sticking",
+def _stickslip(s: pd.Series) -> list[Row]:
+    """Fig. 3 from the transition table's row of its state point: the slips of all its
+    realisations pooled, the stuck fraction over the realisations."""
+    n = int(s.realisations)
+    holds = bool(s.n_slips >= 3 * n and s.n_slips_after_stick == s.n_slips and _finite(s.rise_sem)
+                 and s.rise_mean > 2 * s.rise_sem and s.collapse_mean < -2 * s.collapse_sem)
+    ours = (f"{s.n_slips} slips ({s.n_slips_after_stick} after a stick), period {_pm(s.period_mean, s.period_std, 1)}; "
+            f"rise {_pm(s.rise_mean, s.rise_sem, 3)} d, collapse {_pm(s.collapse_mean, s.collapse_sem, 3)} d; "
+            f"stuck {_pm(s.stuck_fraction, s.stuck_fraction_err)} of the time" if s.n_slips else "no slips")
+    return [statement(f"Fig. 3: stick-slip at U_sp = {s.U_sp:g}; the wall rises while sliding, collapses when sticking",
                       "periodic slips; rise, then collapse", ours, holds,
-                      "≥ 3 slips, each after a stick; rise > 2 s.e. and collapse < −2 s.e. (s.e. over the slips)")]
+                      "≥ 3 slips a realisation, each after a stick; rise > 2 s.e. and collapse < −2 s.e. "
+                      "(s.e. over the slips of all realisations)",
+                      error_kind="realisations" if n > 1 else "slips of one run", realisations=n)]
 
 
 def _angles(angles: pd.DataFrame, fig4: RunDir, fig1c: RunDir | None, stress: pd.DataFrame) -> list[Row]:
@@ -273,8 +277,11 @@ def _angles(angles: pd.DataFrame, fig4: RunDir, fig1c: RunDir | None, stress: pd
     wall = (fig1c.params.d_w, fig1c.derived["wall_gap"]) if fig1c is not None else None
     for r in angles.itertuples():
         if r.quantity == "theta_m" and r.criterion == chute.SURFACE_MOVES:
+            n = int(r.realisations) if pd.notna(r.realisations) else 1
+            kind = "realisations + extrapolation to rate 0" if n > 1 else "extrapolation to rate 0 + thresholds"
             rows.append(compare(f"θ_m, e = {r.e:g} ({r.route})", r.value, r.error, r.paper, r.paper_error,
-                                error_kind="spread over ramp rates and thresholds", realisations=1))
+                                error_kind=kind, realisations=n,
+                                note=f"statistical {r.stat_error:.2f}, systematic {r.sys_error:.2f}"))
         elif (r.quantity == "theta_r" and r.protocol == "fixed" and r.criterion == chute.MOTION_CEASES
               and wall is not None and r.d_w == wall[0] and math.isclose(r.wall_gap, wall[1])):
             what = f"θ_r, chute route, e = {r.e:g} ({r.route})"
@@ -317,8 +324,9 @@ def build(tables: Path, collisions: Path, fig4: Path, fig1: list[Path], fig1c: l
                      pd.read_csv(tables / "flow_curves.csv"))
     rows.append(_pxx_enhancement(fig4.json(fig4.geometry.OUTPUTS[-1]), pd.read_csv(fig4 / fig4.geometry.OUTPUTS[1])))
     if fig3:
-        run = RunDir(fig3[0])
-        rows += _stickslip(run.json(run.geometry.OUTPUTS[0]))
+        s = RunDir(fig3[0]).json(RunDir(fig3[0]).geometry.OUTPUTS[0])
+        t = pd.read_csv(tables / "stickslip_transition.csv")
+        rows += _stickslip(t[(t.U_sp == s["U_sp"]) & (t.U_pre == s["U_pre"])].iloc[0])
     if (tables / "angles.csv").exists():
         rows += _angles(pd.read_csv(tables / "angles.csv"), fig4, RunDir(fig1c[0]) if fig1c else None, stress)
     return rows
@@ -371,7 +379,7 @@ def markdown(table: pd.DataFrame, title: str) -> str:
              "|---|---|---|---|---|---|---|---|"]
     for r in rows:
         ours = _shown(r.ours, r.ours_error) + (f" ({r.note})" if r.note else "")
-        kind = r.error_kind + (f", n = {r.realisations}" if r.realisations and r.error_kind == "realisations" else "")
+        kind = r.error_kind + (f", n = {r.realisations}" if r.realisations and r.error_kind.startswith("realisations") else "")
         cells = (r.what, _shown(r.paper, r.paper_error), ours, kind, "" if r.z is None else f"{r.z:.1f}",
                  f"**{r.verdict}**", r.test or "", r.preconditions or "")
         lines.append("| " + " | ".join(str(c).replace("|", "\\|") for c in cells) + " |")

@@ -11,6 +11,8 @@ rule summary:
         fig1=[f"{ROOT}/runs/{name}/run.json" for name in FIGURES.get("fig1", [])],
         fig1c=[analysis_outputs(name)[0] for name in FIGURES.get("fig1c", [])],
         fig3=[analysis_outputs(name)[0] for name in FIGURES.get("fig3", [])[:1]],
+        # Fig. 3's row pools the slips of its state point's realisations
+        stickslip=rules.stickslip_transition.output.table if FIGURES.get("fig3") else [],
     output:
         md=report(f"{ROOT}/summary.md", caption="../report/summary.rst", category="0. Summary"),
         csv=f"{ROOT}/summary.csv",
