@@ -43,6 +43,17 @@ profiles:
             P_ext: [24, 12]
             U: [15, 22, 33.5]
             t_shear: [150]
+        # the stick-slip cell's constant-U curve (e = 0.82, P_ext = 21): where its flat region
+        # starts, against where stick-slip ends (the paper: stick-slip for U_sp in the
+        # decreasing region, uniform sliding in the flat one)
+        - fixed: {<<: *fig2, e: 0.82, P_ext: 21}
+          sweep:
+            U: [0.5, 1, 2, 3.5, 5, 7.5, 10]
+            t_shear: [60]
+        - fixed: {<<: *fig2, e: 0.82, P_ext: 21}
+          sweep:
+            U: [15, 22, 33.5]
+            t_shear: [150]
       stickslip:
         # Fig. 3 and the transition: the paper's cell (k_sp = 20 mg/d, P_ext = 21 mg/d, e = 0.82),
         # pre-sheared at U = 10 for 20 (d/g)^1/2 so that the stage slows onto a sheared,

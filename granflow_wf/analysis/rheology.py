@@ -90,7 +90,8 @@ def flatness(curve: pd.DataFrame) -> dict:
     P_xy against U there, weighted by the errors, gives the relative change from the lowest to
     the highest of those U, with its error. Without dilation (Bagnold) P_xy ~ U^2 would change
     by (U_max/U_lo)^2 - 1. The drop at small U is P_xy at the smallest U over the mean of the
-    upper half."""
+    upper half. The flat region starts between ``edge_below`` and ``edge``: ``edge`` is the lowest
+    U from which P_xy stays within paper.FLAT_EDGE of the plateau, ``edge_below`` the U before it."""
     c = curve.sort_values("U")
     upper = c.iloc[len(c) // 2:]
     u_lo, u_hi = upper.U.min(), upper.U.max()
@@ -101,12 +102,18 @@ def flatness(curve: pd.DataFrame) -> dict:
     plateau = np.average(upper.Pxy_top, weights=w**2)
     plateau_err = 1 / np.sqrt(np.sum(w**2))
     low = c.iloc[0]
+    # from the top down, the first U below which P_xy leaves the plateau's band
+    inside = (c.Pxy_top >= (1 - paper.FLAT_EDGE) * plateau).to_numpy()
+    first = len(c) - int(np.argmin(inside[::-1])) if not inside.all() else 0
+    edge = float(c.U.iloc[first]) if first < len(c) else math.nan
+    edge_below = float(c.U.iloc[first - 1]) if 0 < first <= len(c) else math.nan
     drop = low.Pxy_top / plateau
     drop_err = drop * math.hypot(low.Pxy_top_err / low.Pxy_top, plateau_err / plateau)
     return dict(U_lo=float(u_lo), U_hi=float(u_hi), relative_change=float(change),
                 relative_change_err=float(math.sqrt(cov[0, 0]) * (u_hi - u_lo) / p_lo),
                 bagnold_change=float((u_hi / u_lo) ** 2 - 1), plateau=float(plateau), plateau_err=float(plateau_err),
-                U_min=float(low.U), drop_ratio=float(drop), drop_ratio_err=float(drop_err))
+                U_min=float(low.U), drop_ratio=float(drop), drop_ratio_err=float(drop_err),
+                edge=edge, edge_below=edge_below)
 
 
 def flow_curves(run_dirs: list[Path], targets=paper.FIG5_P_YY, band: float = P_YY_BAND) -> pd.DataFrame:

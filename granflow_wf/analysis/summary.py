@@ -29,6 +29,7 @@ import math
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
+import numpy as np
 import pandas as pd
 from scipy import stats as _scipy_stats
 
@@ -269,6 +270,30 @@ def _stickslip(s: pd.Series) -> list[Row]:
                       error_kind="realisations" if n > 1 else "slips of one run", realisations=n)]
 
 
+def _stickslip_edge(transition: pd.DataFrame, U_pre: float, curve: dict | None, stress: pd.DataFrame) -> list[Row]:
+    """Where stick-slip ends against where the constant-U curve of the same cell turns flat: the
+    paper has stick-slip for U_sp in the decreasing region and uniform sliding in the flat one.
+    Both are brackets between two tried speeds; the claim holds when they overlap."""
+    what = "Fig. 3 cell: stick-slip where P_xy(U) decreases, uniform sliding where it is flat"
+    words = "stick-slip below the flat region, uniform sliding in it"
+    t = transition[transition.U_pre == U_pre].sort_values("U_sp")
+    sticks = (t.stick_slip_runs / t.realisations >= 0.5).to_numpy()
+    if curve is None or not sticks.any() or sticks.all() or not _finite(curve["edge"]):
+        return [statement(what, words, "no constant-U curve of the cell, or no end of stick-slip in the speeds tried",
+                          None, "")]
+    last = int(np.nonzero(sticks)[0].max())
+    lo, hi = float(t.U_sp.iloc[last]), float(t.U_sp.iloc[last + 1]) if last + 1 < len(t) else math.inf
+    e_lo, e_hi = curve["edge_below"], curve["edge"]
+    at = stress[(stress.e == curve["e"]) & (stress.P_ext == curve["P_ext"]) & (stress.d_w == curve["d_w"])
+                & (stress.U == e_hi)]
+    ours = (f"stick-slip up to U_sp = {lo:g}, none at {hi:g}; P_xy(U) within {paper.FLAT_EDGE:.0%} of its plateau "
+            f"from U = {e_hi:g} (not at {e_lo:g})")
+    overlap = max(lo, e_lo if _finite(e_lo) else -math.inf) < min(hi, e_hi)
+    return [statement(what, words, ours, bool(overlap), "the end of stick-slip, (U_sp where it sticks, where it "
+                      "does not], overlaps the start of the flat region, (U below it, U in it]",
+                      preconditions=walls(at.iloc[0]) if len(at) else [])]
+
+
 def _angles(angles: pd.DataFrame, fig4: RunDir, fig1c: RunDir | None, stress: pd.DataFrame) -> list[Row]:
     """theta_m by the surface criterion; the chute's theta_r from fixed angles on the wall of
     Fig. 1(c); the stress route at the Fig. 4 state point (the paper gives it for one e), from
@@ -327,6 +352,10 @@ def build(tables: Path, collisions: Path, fig4: Path, fig1: list[Path], fig1c: l
         s = RunDir(fig3[0]).json(RunDir(fig3[0]).geometry.OUTPUTS[0])
         t = pd.read_csv(tables / "stickslip_transition.csv")
         rows += _stickslip(t[(t.U_sp == s["U_sp"]) & (t.U_pre == s["U_pre"])].iloc[0])
+        cell = RunDir(fig3[0]).params
+        curves = [c for c in json.loads((tables / "rheology.json").read_text())["curves"]
+                  if (c["e"], c["P_ext"], c["d_w"]) == (cell.e, cell.P_ext, cell.d_w)]
+        rows += _stickslip_edge(t, s["U_pre"], curves[0] if curves else None, stress)
     if (tables / "angles.csv").exists():
         rows += _angles(pd.read_csv(tables / "angles.csv"), fig4, RunDir(fig1c[0]) if fig1c else None, stress)
     return rows
