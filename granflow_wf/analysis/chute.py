@@ -12,8 +12,9 @@ grains' stress on the bottom wall.
   last falls below v_c for good. A flow started above theta_m carries so much momentum that
   this lags far behind the angle (docs/results.md), so the study takes theta_r from fixed
   angles instead:
-- A fixed angle, reached from a flowing start, either keeps flowing or stops: theta_r lies
-  between the highest angle at which it stops and the lowest at which it flows. A flowing run
+- A fixed angle, reached from a flowing start, either keeps flowing or stops (both the mean V_x
+  and the surface layer's fall below v_c): theta_r lies between the highest angle at which it
+  stops and the lowest at which it flows. A flowing run
   also gives the profiles of V_x and nu against depth, the Bagnold form, and the force balance
   P_xy/P_yy = tan(theta) in the bulk.
 
@@ -142,13 +143,15 @@ def steady(run: RunDir | Path, t_steady: float | None = None, margin: float = 3.
     # the force balance bin by bin, with the profiles' block errors
     z = (table.P_xy - tan * table.P_yy)[bulk] / np.hypot(table.P_xy_err, tan * table.P_yy_err)[bulk]
     final = s[s.t > end - T_FINAL]
-    # the final state against each threshold: moving (V_x), and shearing rather than sliding
-    # on the wall as a block (surface against base)
-    v_final = float(final.Vx.mean())
+    # the final state against each threshold: moving (the mean V_x, or the surface layer's: at
+    # rest on average, a pile can still roll its top row), and shearing rather than sliding on
+    # the wall as a block (surface against base)
+    v_final, surface_final = float(final.Vx.mean()), float(final.Vx_surface.mean())
     shear_final = float((final.Vx_surface - final.Vx_base).mean())
     out = dict(run=run.dir.name, e=p["e"], d_w=p["d_w"], wall_gap=d["wall_gap"], theta=p["theta_end"],
-               tan_theta=tan, Vx_final=v_final, Vx_base_final=float(final.Vx_base.mean()), shear_final=shear_final,
-               moving={f"{v:g}": v_final > v for v in THRESHOLDS},
+               tan_theta=tan, Vx_final=v_final, Vx_base_final=float(final.Vx_base.mean()),
+               Vx_surface_final=surface_final, shear_final=shear_final,
+               moving={f"{v:g}": max(v_final, surface_final) > v for v in THRESHOLDS},
                shearing={f"{v:g}": shear_final > v for v in THRESHOLDS},
                t_averaged=float(end - t0), Vx_mean=float(late.Vx.mean()), Vx_slope=float(slope[0]),
                Vx_slope_err=float(math.sqrt(cov[0, 0])), flowing=bool(v_final > V_C),
