@@ -93,10 +93,10 @@ profiles:
             t_ramp: [80]
         # theta_r and steady flow: fixed angles on the touching d_w = 1 wall, the one wall whose
         # base locks (the wall study: on every d_w = 2 wall the pile slides on the base as a plug,
-        # V_base/V_surface = 0.16-0.68), each reached from a flowing start (35 degrees for 3, then 2
-        # to theta_end) and held for 75, at 1-degree steps up to 21. A slow lowering from 35 degrees does not measure theta_r:
-        # the flow it starts is too fast to stop in time (measured: at 0.1 degree per (d/g)^1/2,
-        # still moving at 5 degrees).
+        # V_base/V_surface = 0.16-0.68), at 1-degree steps up to 21, each reached from a flowing
+        # start (35 degrees for 3, then 2 to theta_end) and held for 75. A slow lowering from 35
+        # degrees does not measure theta_r: the flow it starts is too fast to stop in time
+        # (measured: at 0.1 degree per (d/g)^1/2, still moving at 5 degrees).
         - fixed: {N: 750, L: 30, d_w: 1, t_settle: 10, theta: 35, t_hold: 3, t_ramp: 2, t_run: 80, t_dump: 1}
           sweep:
             e: [0.92, 0.82]
