@@ -78,19 +78,22 @@ profiles:
             U_pre: [0]
       chute:
         # theta_m: the settled crystal on the touching d_w = 1 wall (Fig. 5 caption), theta
-        # raised from 26 degrees at 0.2 and 0.1 degree per (d/g)^1/2, three realisations each,
-        # extrapolated to a zero rate. The surface has always moved by 31 (measured), so each run
-        # stops at the end of its ramp, at 34
+        # raised from 26 degrees at 0.2, 0.1 and 0.05 degree per (d/g)^1/2, extrapolated to a
+        # zero rate. One realisation: the settled crystal hardly depends on the seed (three
+        # realisations gave the same theta_m to 0.002 degree, measured). The surface has always
+        # moved by 31 (measured), so each run stops at the end of its ramp, at 34
         - fixed: {N: 750, L: 30, d_w: 1, t_settle: 10, theta: 26, theta_end: 34, t_run: 40}
-          realisations: 3
           sweep:
             e: [0.92, 0.82]
             t_ramp: [40]
         - fixed: {N: 750, L: 30, d_w: 1, t_settle: 10, theta: 26, theta_end: 34, t_run: 80}
-          realisations: 3
           sweep:
             e: [0.92, 0.82]
             t_ramp: [80]
+        - fixed: {N: 750, L: 30, d_w: 1, t_settle: 10, theta: 26, theta_end: 34, t_run: 160}
+          sweep:
+            e: [0.92, 0.82]
+            t_ramp: [160]
         # theta_r and steady flow: fixed angles on the touching d_w = 1 wall, the one wall whose
         # base locks (the wall study: on every d_w = 2 wall the pile slides on the base as a plug,
         # V_base/V_surface = 0.16-0.68), at 1-degree steps up to 21, each reached from a flowing
