@@ -33,11 +33,6 @@ FLAT_EXPONENT = 0.5
 #: "a drastic reduction in friction" at small U: P_xy at the smallest U below this fraction of
 #: the plateau, at least a halving
 DRASTIC_DROP = 0.5
-#: "for values of U_sp in the flat region of the shear stress curve, the wall translated
-#: uniformly; for U_sp in the decreasing region, the system was unstable": the flat region
-#: starts at the lowest U from which P_xy stays within this fraction of the plateau (a reading
-#: error of the paper's word "flat")
-FLAT_EDGE = 0.1
 #: the local normal stresses of the flow curves of Fig. 5, mg/d, and their restitution
 FIG5_P_YY = (31.0, 26.0, 16.0)
 FIG5_E = 0.92

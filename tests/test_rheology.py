@@ -15,16 +15,16 @@ def test_flatness_measures_a_known_slope_and_the_drop():
     assert f["relative_change"] == pytest.approx(0.01 * (33.5 - 7.5) / (8.0 + 0.075), rel=1e-9)
     assert f["bagnold_change"] == pytest.approx((33.5 / 7.5) ** 2 - 1)
     assert f["drop_ratio"] == pytest.approx(2.0 / np.mean(p[5:]), rel=1e-6)
-    # the flat region starts at U = 2, where P_xy reaches the plateau's band
+    # the flat region starts at U = 2, above the steep rise from U = 1
     assert (f["edge_below"], f["edge"]) == (1.0, 2.0)
 
 
-def test_the_flat_region_starts_where_the_curve_stays_in_the_plateaus_band():
+def test_the_flat_region_starts_above_the_last_steep_step_of_the_curve():
     u = np.array([0.5, 1, 2, 3.5, 5, 7.5, 10])
-    p = np.array([1.0, 2.0, 7.5, 5.0, 9.6, 10.0, 10.4])  # a point inside the band, then one out
+    p = np.array([1.0, 2.0, 7.5, 5.0, 9.6, 10.0, 10.4])  # steep up, a dip, steep up, then flat
     f = rheology.flatness(pd.DataFrame(dict(U=u, Pxy_top=p, Pxy_top_err=np.full(len(u), 0.1))))
     assert (f["edge_below"], f["edge"]) == (3.5, 5.0)
-    # a top point below the band: no flat region
+    # a steep fall at the top: no flat region
     f = rheology.flatness(pd.DataFrame(dict(U=u, Pxy_top=np.r_[p[:-1], 5.0], Pxy_top_err=np.full(len(u), 0.1))))
     assert np.isnan(f["edge"])
 

@@ -91,7 +91,8 @@ def flatness(curve: pd.DataFrame) -> dict:
     the highest of those U, with its error. Without dilation (Bagnold) P_xy ~ U^2 would change
     by (U_max/U_lo)^2 - 1. The drop at small U is P_xy at the smallest U over the mean of the
     upper half. The flat region starts between ``edge_below`` and ``edge``: ``edge`` is the lowest
-    U from which P_xy stays within paper.FLAT_EDGE of the plateau, ``edge_below`` the U before it."""
+    U above which P_xy ∝ U^α holds with |α| < paper.FLAT_EXPONENT between every two neighbouring
+    U (the flatness test's bound, applied locally), ``edge_below`` the U before it."""
     c = curve.sort_values("U")
     upper = c.iloc[len(c) // 2:]
     u_lo, u_hi = upper.U.min(), upper.U.max()
@@ -102,11 +103,13 @@ def flatness(curve: pd.DataFrame) -> dict:
     plateau = np.average(upper.Pxy_top, weights=w**2)
     plateau_err = 1 / np.sqrt(np.sum(w**2))
     low = c.iloc[0]
-    # from the top down, the first U below which P_xy leaves the plateau's band
-    inside = (c.Pxy_top >= (1 - paper.FLAT_EDGE) * plateau).to_numpy()
-    first = len(c) - int(np.argmin(inside[::-1])) if not inside.all() else 0
-    edge = float(c.U.iloc[first]) if first < len(c) else math.nan
-    edge_below = float(c.U.iloc[first - 1]) if 0 < first <= len(c) else math.nan
+    # the local exponents between neighbouring U; the flat region starts above the last steep one
+    with np.errstate(invalid="ignore", divide="ignore"):
+        local = np.diff(np.log(c.Pxy_top.to_numpy())) / np.diff(np.log(c.U.to_numpy()))
+    steep = np.nonzero(~(np.abs(local) < paper.FLAT_EXPONENT))[0]
+    first = int(steep[-1]) + 1 if len(steep) else 0
+    edge = float(c.U.iloc[first]) if first < len(c) - 1 else math.nan
+    edge_below = float(c.U.iloc[first - 1]) if 0 < first < len(c) - 1 else math.nan
     drop = low.Pxy_top / plateau
     drop_err = drop * math.hypot(low.Pxy_top_err / low.Pxy_top, plateau_err / plateau)
     return dict(U_lo=float(u_lo), U_hi=float(u_hi), relative_change=float(change),

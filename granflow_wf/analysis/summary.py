@@ -286,8 +286,8 @@ def _stickslip_edge(transition: pd.DataFrame, U_pre: float, curve: dict | None, 
     e_lo, e_hi = curve["edge_below"], curve["edge"]
     at = stress[(stress.e == curve["e"]) & (stress.P_ext == curve["P_ext"]) & (stress.d_w == curve["d_w"])
                 & (stress.U == e_hi)]
-    ours = (f"stick-slip up to U_sp = {lo:g}, none at {hi:g}; P_xy(U) within {paper.FLAT_EDGE:.0%} of its plateau "
-            f"from U = {e_hi:g} (not at {e_lo:g})")
+    ours = (f"stick-slip up to U_sp = {lo:g}, none at {hi:g}; P_xy ∝ U^α with |α| < {paper.FLAT_EXPONENT:g} "
+            f"from U = {e_hi:g} up, not from {e_lo:g}")
     overlap = max(lo, e_lo if _finite(e_lo) else -math.inf) < min(hi, e_hi)
     return [statement(what, words, ours, bool(overlap), "the end of stick-slip, (U_sp where it sticks, where it "
                       "does not], overlaps the start of the flat region, (U below it, U in it]",
