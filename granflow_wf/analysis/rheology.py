@@ -93,7 +93,8 @@ def flatness(curve: pd.DataFrame) -> dict:
     upper half. The flat region starts between ``edge_below`` and ``edge``: ``edge`` is the lowest
     U above which P_xy ∝ U^α holds with |α| < paper.FLAT_EXPONENT between every two neighbouring
     U (the flatness test's bound, applied locally), ``edge_below`` the U before it."""
-    c = curve.sort_values("U")
+    # one point a U: where two runs share it (the Fig. 4 runs beside the sweep's), the longer one
+    c = curve.sort_values(["U", "t_shear"] if "t_shear" in curve else "U").drop_duplicates("U", keep="last")
     upper = c.iloc[len(c) // 2:]
     u_lo, u_hi = upper.U.min(), upper.U.max()
     w = 1 / np.maximum(upper.Pxy_top_err.to_numpy(), 1e-9)
