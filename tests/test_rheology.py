@@ -44,3 +44,25 @@ def test_mu_of_I_fit_recovers_its_parameters_with_errors_from_the_runs():
     assert fit["mu_s_err"] > 2 * fit["mu_s_err_fit"]
     for key, true in (("mu_s", 0.26), ("mu_2", 0.65), ("I_0", 0.28)):
         assert abs(fit[key] - true) < 3 * fit[f"{key}_err"], key
+
+
+def test_a_flow_curve_point_takes_its_shear_rate_from_the_layers(tmp_path):
+    # a rendered cell with a synthetic layered profile: rows 0.9 d apart sliding as wholes at
+    # gamma_dot = 1.2 above y = 8 (static below), P_yy falling by 1 mg/d a d from the bottom
+    from granflow_wf import geometries, render
+
+    out = render.render(geometries.Couette.parse(dict(N=150, L=15, t_settle=1, t_shear=1)), tmp_path / "run")
+    (out / "summary.json").write_text("{}")
+    y = np.arange(0.125, 20, 0.25)
+    rows = 0.5 + 0.9 * np.arange(22)
+    nearest = rows[np.argmin(np.abs(y[:, None] - rows[None, :]), axis=1)]
+    v = np.where(nearest > 8, 1.2 * (nearest - 8), 0.0)
+    prof = pd.DataFrame(dict(y=y, nu=0.85, rho=sum(np.exp(-0.5 * ((y - r) / 0.08) ** 2) for r in rows), y_c=nearest,
+                             V_x=v, P_yy=30.0 - y, P_xy=5.0, P_xy_err=0.1))
+    prof.to_csv(out / "profiles.csv", index=False)
+    t = rheology.flow_curves([out], targets=(17.0, 25.0), band=1.0).set_index("P_yy_target")
+    # P_yy = 17 at y = 13, in the flow: the layers within 12-14 d give the shear rate exactly,
+    # where the bins' own gradient would swing between 0 and 1.2 / 0.25 across each layer
+    assert t.loc[17.0, "gamma_dot"] == pytest.approx(1.2, rel=1e-6)
+    assert t.loc[17.0, "n_layers"] == 3
+    assert t.loc[25.0, "gamma_dot"] == pytest.approx(0.0, abs=1e-9)  # y = 4-6: the static crystal

@@ -14,6 +14,7 @@ from scipy.optimize import curve_fit
 
 from .. import atomic, paper
 from ..rundir import RunDir
+from . import couette
 from .profiles import inside_packing
 
 #: the local P_yy of a flow-curve point lies within this of its target, mg/d: one layer of
@@ -121,23 +122,32 @@ def flatness(curve: pd.DataFrame) -> dict:
 
 
 def flow_curves(run_dirs: list[Path], targets=paper.FIG5_P_YY, band: float = P_YY_BAND) -> pd.DataFrame:
-    """Fig. 5's points: in each run, the bins whose local P_yy lies within ``band`` of a target,
-    averaged into one point of (gamma_dot, P_xy) with errors."""
+    """Fig. 5's points: in each run, the layers of grains (``couette.layers``) whose local P_yy
+    lies within ``band`` of a target give one point: gamma_dot is the slope of their V_x against
+    their heights (two layers at least; each layer slides nearly as a whole, so the bins' own
+    gradient swings with the layering), its spread that of the slopes between neighbouring
+    layers; P_xy and P_yy are the means over the bins between them."""
     rows = []
     for d in run_dirs:
         p, _ = _load(d)
         prof = pd.read_csv(Path(d) / "profiles.csv")
         prof = prof[inside_packing(prof.nu)]
+        heights, speeds = couette.layers(prof.y_c.to_numpy(), prof.rho.to_numpy(), prof.V_x.to_numpy(),
+                                         float(prof.y.iloc[1] - prof.y.iloc[0]))
+        p_yy = np.interp(heights, prof.y, prof.P_yy)
         for target in targets:
-            sel = prof[(prof.P_yy - target).abs() <= band].dropna(subset=["gamma_dot", "P_xy"])
-            if sel.empty:
+            near = np.abs(p_yy - target) <= band
+            if near.sum() < 2:
                 continue
+            h, v = heights[near], speeds[near]
+            pairs = np.diff(v) / np.diff(h)
+            sel = prof[(prof.y >= h.min()) & (prof.y <= h.max())].dropna(subset=["P_xy"])
             n = len(sel)
             rows.append(dict(run=Path(d).name, e=p["e"], P_ext=p["P_ext"], U=p["U"], P_yy_target=target,
-                             P_yy=sel.P_yy.mean(), gamma_dot=sel.gamma_dot.mean(),
-                             gamma_dot_spread=sel.gamma_dot.std(ddof=1) if n > 1 else math.nan,
+                             P_yy=sel.P_yy.mean(), gamma_dot=float(np.polyfit(h, v, 1)[0]),
+                             gamma_dot_spread=float(pairs.std(ddof=1)) if len(pairs) > 1 else math.nan,
                              P_xy=sel.P_xy.mean(), P_xy_err=float(np.sqrt(np.sum(sel.P_xy_err**2)) / n),
-                             y_lo=sel.y.min(), y_hi=sel.y.max(), n_bins=n))
+                             y_lo=float(h.min()), y_hi=float(h.max()), n_layers=int(near.sum())))
     return pd.DataFrame(rows)
 
 
