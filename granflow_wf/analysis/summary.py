@@ -212,7 +212,9 @@ def _couette(fig4: RunDir, fig1_U: list[float], stress: pd.DataFrame, rheology: 
             ra, rb = at.loc[[a]].iloc[0], at.loc[[b]].iloc[0]
             d, s = sign * (rb.gamma_c - ra.gamma_c), math.hypot(rb.gamma_c_err, ra.gamma_c_err)
             rows.append(interval(label + f", U = {stress.U.max():g}", "yes", d, s, 0.0, math.inf,
-                                 error_kind=rb.error_kind, realisations=int(min(ra.n_realisations, rb.n_realisations)),
+                                 error_kind=rb.error_kind if ra.error_kind == rb.error_kind
+                                 else f"{ra.error_kind} + {rb.error_kind}",
+                                 realisations=int(min(ra.n_realisations, rb.n_realisations)),
                                  preconditions=walls(ra) + walls(rb), region="(0, ∞): the paper's sign",
                                  note=f"the change in the paper's direction, {ra.gamma_c:.2f} → {rb.gamma_c:.2f}"))
     for target, c in flow.groupby("P_yy_target"):
