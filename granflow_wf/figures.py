@@ -346,7 +346,8 @@ def stickslip_transition(table: pd.DataFrame, path: Path) -> None:
     for k, (pre, t) in enumerate(table.groupby("U_pre")):
         label = "from the settled crystal" if pre == 0 else f"pre-sheared at U = {pre:g}"
         t, c = t.sort_values("U_sp"), f"C{k}"
-        label += f" ({t.realisations.min():g}–{t.realisations.max():g} realisations)"
+        lo, hi = t.realisations.min(), t.realisations.max()
+        label += f" ({lo:g} realisation{'s' if hi > 1 else ''})" if lo == hi else f" ({lo:g}–{hi:g} realisations)"
         ax_s.errorbar(t.U_sp, t.stuck_fraction, yerr=t.stuck_fraction_err.fillna(0), marker="o", color=c,
                       capsize=3, label=label)
         ax_a.errorbar(t.U_sp, t.force_drop_mean.fillna(0), yerr=t.force_drop_std.fillna(0), color=c, capsize=3, lw=1)
@@ -360,7 +361,8 @@ def stickslip_transition(table: pd.DataFrame, path: Path) -> None:
     ax_b.set_xlabel(r"$U_{sp}$ [$(gd)^{1/2}$]")
     ax_b.set_xscale("log")
     ax_s.legend(fontsize=8)
-    fig.suptitle("Stick-slip against the stage velocity (error bars: spread over the falls of f)", fontsize=9)
+    fig.suptitle("Stick-slip against the stage velocity\n(error bars: standard error over the realisations in (a) "
+                 "and (c), spread over the falls of f in (b))", fontsize=9)
     fig.tight_layout()
     _save(fig, path, table, dpi=130)
 
