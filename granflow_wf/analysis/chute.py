@@ -14,9 +14,8 @@ grains' stress on the bottom wall.
   angles instead:
 - A fixed angle, reached from a flowing start, either keeps flowing or stops (both the mean V_x
   and the surface layer's fall below v_c): theta_r lies between the highest angle at which it
-  stops and the lowest at which it flows. A flowing run
-  also gives the profiles of V_x and nu against depth, the Bagnold form, and the force balance
-  P_xy/P_yy = tan(theta) in the bulk.
+  stops and the lowest at which it flows. A flowing run also gives the profiles of V_x and nu
+  against depth, the Bagnold form, and the force balance P_xy/P_yy = tan(theta) in the bulk.
 
 The criteria are measured velocities; each is reported for several thresholds, so that how
 much the answer depends on v_c is shown, not assumed.
@@ -266,8 +265,8 @@ PAPER = {**{("theta_m", e): (paper.THETA_M, paper.THETA_M_ERR) for e in paper.TH
 #: the columns of the angles table: what, by which protocol and criterion, on which wall or at
 #: which state point (the summary selects rows by these values), and the result
 ANGLE_COLUMNS = ["quantity", "e", "protocol", "criterion", "d_w", "wall_gap", "U", "P_ext", "run", "route",
-                 "value", "error", "stat_error", "sys_error", "n", "realisations", "lowest_tried", "base_ratio", "base_locks", "detail", "paper", "paper_error",
-                 "agrees"]
+                 "value", "error", "stat_error", "sys_error", "n", "realisations", "lowest_tried", "base_ratio",
+                 "base_locks", "detail", "paper", "paper_error", "agrees"]
 #: criteria, as the table names them
 SURFACE_MOVES, PILE_SHEARS = "the surface moves", "the pile shears (surface runs ahead of base)"
 MOTION_CEASES, SHEAR_CEASES = "motion ceases", "shear ceases"
@@ -277,8 +276,9 @@ STRESS_AT_BOUNDARY = "P_xy/P_yy at the phase boundary"
 def angles_table(chute_runs: list[Path], couette_runs: list[Path]) -> pd.DataFrame:
     """theta_m and theta_r for each e and route, with uncertainties and the paper's values.
 
-    Ramps: extrapolated to a zero ramp rate, see ``_ramps``. Fixed angles: see ``_bracket``. Stress route: tan theta_r = P_xy/P_yy at the Couette phase boundary, from
-    every analysed Couette run that has one, with its error."""
+    Ramps: extrapolated to a zero ramp rate, see ``_ramps``. Fixed angles: see ``_bracket``.
+    Stress route: tan theta_r = P_xy/P_yy at the Couette phase boundary, from every analysed
+    Couette run that has one, with its error."""
     rows = []
     runs = [RunDir(r) for r in chute_runs]
     summaries = [run.json(run.geometry.OUTPUTS[0]) | dict(wall_gap=run.derived["wall_gap"]) for run in runs]

@@ -152,7 +152,7 @@ def analyze(run: RunDir | Path, bin_width: float = 0.25) -> tuple[pd.DataFrame, 
     starts = [shear.t.iloc[stats.mser_start(shear[c].to_numpy())] for c in ("h", "Pxy_top")]
     starts.append(t_frames[sheared][stats.mser_start(momentum[sheared])])
     t_steady = float(max(starts))
-    first = int(np.searchsorted(run.frame_steps() * p["dt"], t_steady))
+    first = int(np.searchsorted(t_frames, t_steady))
     prof = PlanarProfiles(u, bin_width=bin_width).run(start=first).results
     y = prof.y
 
@@ -198,11 +198,11 @@ def analyze(run: RunDir | Path, bin_width: float = 0.25) -> tuple[pd.DataFrame, 
         found = [g for g in by_layers.values() if math.isfinite(g)]
         summary["gamma_c"].update(systematic=0.5 * (max(found) - min(found)), by_layers=by_layers)
     summary["theta_r_balance_deg"] = _theta_r_balance(summary)
-    summary["stationarity"] = stationarity(summary, series[series.t > t_steady], prof, blocks, p["dt"])
+    summary["stationarity"] = stationarity(series[series.t > t_steady], t_frames[first:], momentum[first:], blocks)
 
     gd = shear_rate(y, prof.V_x, prof.nu)
-    table = pd.DataFrame(dict(y=y, nu=prof.nu, nu_err=prof.nu_err, rho=prof.rho, y_c=prof.y_c, V_x=prof.V_x, V_x_err=prof.V_x_err,
-                              gamma_dot=gd))
+    table = pd.DataFrame(dict(y=y, nu=prof.nu, nu_err=prof.nu_err, rho=prof.rho, y_c=prof.y_c, V_x=prof.V_x,
+                              V_x_err=prof.V_x_err, gamma_dot=gd))
     for c in ("xx", "yy", "xy"):
         for part in ("", "_kinetic", "_contact"):
             table[f"P_{c}{part}"] = prof[f"P_{c}{part}"]
@@ -232,13 +232,13 @@ def _theta_r_balance(s: dict) -> dict:
             "P_yy_b": p_yy_b}
 
 
-def stationarity(s: dict, steady: pd.DataFrame, prof, blocks: list[dict], dt: float) -> dict:
+def stationarity(steady: pd.DataFrame, t_frames: np.ndarray, momentum: np.ndarray, blocks: list[dict]) -> dict:
     """Does anything drift over the averaged window? The slope of the grains' x momentum (from
-    the frames), of h (from the series) and of y_b (block by block), each with its error and as
-    the drift over the window relative to the mean; steady when each slope is within the bound
-    that any of them exceeds by chance with probability STEADY_ALPHA (Student's t)."""
-    t_frames = prof.steps * dt
-    checks = {"momentum_x": (t_frames, prof.momentum), "h": (steady.t.to_numpy(), steady.h.to_numpy())}
+    the averaged frames, at times ``t_frames``), of h (from the series) and of y_b (block by
+    block), each with its error and as the drift over the window relative to the mean; steady
+    when each slope is within the bound that any of them exceeds by chance with probability
+    STEADY_ALPHA (Student's t)."""
+    checks = {"momentum_x": (t_frames, momentum), "h": (steady.t.to_numpy(), steady.h.to_numpy())}
     y_b = np.array([b.get("y_b", math.nan) for b in blocks], float)
     found = np.isfinite(y_b)
     if found.sum() >= 4:

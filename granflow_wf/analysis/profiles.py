@@ -157,8 +157,6 @@ class PlanarProfiles(AnalysisBase):
         res.y = (self.edges[:-1] + self.edges[1:]) / 2
         res.n_frames = self.n_frames
         res.steps = self._steps
-        # the grains' total momentum along the planes in each frame: steady when it does not drift
-        res.momentum = self._kin[:, 1].sum(axis=1)
         area = self.bin_width * self.L
         _fill(res, self._kin, self._contact, self._area, area, self.n_blocks, smooth=None)
         paper = Results()
@@ -230,11 +228,11 @@ def _fill(res, kin, contact, area_sum, bin_area, n_blocks, smooth):
         return np.stack([bl[key] for bl in blocks]).std(axis=0, ddof=1) / np.sqrt(n_blocks)
 
     res.nu, res.nu_err = whole["nu"], err("nu")
-    res.rho, res.rho_err, res.y_c = whole["rho"], err("rho"), whole["y_c"]
+    res.rho, res.y_c = whole["rho"], whole["y_c"]
     res.V_x, res.V_x_err = whole["V_x"], err("V_x")
     # each block's profiles, so that numbers derived from them get errors the same way
-    res.blocks = [dict(nu=bl["nu"], rho=bl["rho"], y_c=bl["y_c"], V_x=bl["V_x"], **{f"P_{c}": bl["total"][k] for k, c in enumerate(COMPONENTS)})
-                  for bl in blocks]
+    res.blocks = [dict(nu=bl["nu"], rho=bl["rho"], y_c=bl["y_c"], V_x=bl["V_x"],
+                       **{f"P_{c}": bl["total"][k] for k, c in enumerate(COMPONENTS)}) for bl in blocks]
     if not contact.any():  # no contact forces were read
         return
     for part in ("kinetic", "contact", "total"):

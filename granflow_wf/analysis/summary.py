@@ -351,10 +351,10 @@ def build(tables: Path, collisions: Path, fig4: Path, fig1: list[Path], fig1c: l
                      pd.read_csv(tables / "flow_curves.csv"))
     rows.append(_pxx_enhancement(fig4.json(fig4.geometry.OUTPUTS[-1]), pd.read_csv(fig4 / fig4.geometry.OUTPUTS[1])))
     if fig3:
-        s = RunDir(fig3[0]).json(RunDir(fig3[0]).geometry.OUTPUTS[0])
+        run = RunDir(fig3[0])
+        s, cell = run.json(run.geometry.OUTPUTS[0]), run.params
         t = pd.read_csv(tables / "stickslip_transition.csv")
         rows += _stickslip(t[(t.U_sp == s["U_sp"]) & (t.U_pre == s["U_pre"])].iloc[0])
-        cell = RunDir(fig3[0]).params
         curves = [c for c in json.loads((tables / "rheology.json").read_text())["curves"]
                   if (c["e"], c["P_ext"], c["d_w"]) == (cell.e, cell.P_ext, cell.d_w)]
         rows += _stickslip_edge(t, s["U_pre"], curves[0] if curves else None, stress)
