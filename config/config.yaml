@@ -59,8 +59,10 @@ profiles:
         # pre-sheared at U = 10 for 20 (d/g)^1/2 so that the stage slows onto a sheared,
         # disordered packing, then driven at U_sp for 180. From the settled crystal the wall
         # slides uniformly over the top layer instead (the third block, drawn in grey in Fig. 3).
-        # Three realisations of each point up to the transition: its slips are pooled
-        - fixed: {N: 750, L: 30, d_w: 2, e: 0.82, P_ext: 21, k_sp: 20, t_settle: 20, t_shear: 200, t_pre: 20}
+        # Three realisations of each point up to the transition: its slips are pooled. A slip
+        # lasts 7-18 (d/g)^1/2 (measured at 0.45), so a dump every 1 puts 7 or more in each: the
+        # slipping zone's depth comes from them
+        - fixed: {N: 750, L: 30, d_w: 2, e: 0.82, P_ext: 21, k_sp: 20, t_settle: 20, t_shear: 200, t_pre: 20, t_dump: 1}
           realisations: 3
           sweep:
             U_sp: [0.45, 0.6, 0.8]
@@ -68,11 +70,11 @@ profiles:
         # above the transition: no stick in 180 (d/g)^1/2 at U_sp = 1-10 (measured). A period
         # scales as 1/U_sp, since the spring reloads at k_sp U_sp: 24 at 0.45 (measured), so
         # about 11 at 1, and 80 of drive after the pre-shear still hold 7 or more
-        - fixed: {N: 750, L: 30, d_w: 2, e: 0.82, P_ext: 21, k_sp: 20, t_settle: 20, t_shear: 100, t_pre: 20}
+        - fixed: {N: 750, L: 30, d_w: 2, e: 0.82, P_ext: 21, k_sp: 20, t_settle: 20, t_shear: 100, t_pre: 20, t_dump: 1}
           sweep:
             U_sp: [1, 2, 3.5, 5, 10]
             U_pre: [10]
-        - fixed: {N: 750, L: 30, d_w: 2, e: 0.82, P_ext: 21, k_sp: 20, t_settle: 20, t_shear: 200}
+        - fixed: {N: 750, L: 30, d_w: 2, e: 0.82, P_ext: 21, k_sp: 20, t_settle: 20, t_shear: 200, t_dump: 1}
           sweep:
             U_sp: [0.45]
             U_pre: [0]
@@ -115,22 +117,22 @@ profiles:
           sweep: &couette_points {e: [0.92, 0.82], P_ext: [24], U: [0.5, 5, 33.5]}
         # the lighter load, where the top wall slipped at U = 33.5
         - &wall_couette_light {<<: *wall_couette, sweep: &light_points {e: [0.92], P_ext: [12], U: [33.5]}}
-        - {<<: *wall_couette, fixed: &gap75 {<<: *couette_cell, wall_gap: 0.75}}
-        - {<<: *wall_couette_light, fixed: *gap75}
-        - {<<: *wall_couette, fixed: &jitter {<<: *couette_cell, wall_jitter: 0.2}}
-        - {<<: *wall_couette_light, fixed: *jitter}
-        - {<<: *wall_couette, fixed: &offset {<<: *couette_cell, wall_offset: 0.3}}
-        - {<<: *wall_couette_light, fixed: *offset}
         - {<<: *wall_couette, fixed: &touching {<<: *couette_cell, d_w: 1, wall_gap: 0}}
         - {<<: *wall_couette_light, fixed: *touching}
+        # pre-sheared at U = 10 for 20 (d/g)^1/2 before U, as the stick-slip cell is. From the
+        # settled crystal every top wall tried (d_w = 1 or 2, touching or with gaps, with a
+        # glued second layer) slid over the crystal's top row at U = 0.5; after the pre-shear
+        # the d_w = 2 top wall dragged the top layer along (measured, one realisation each).
+        # Then with the touching d_w = 1 bottom wall, the one that held the crystal everywhere
+        - {<<: *wall_couette, fixed: &pre {<<: *couette_cell, t_shear: 50, U_pre: 10, t_pre: 20}}
+        - {<<: *wall_couette_light, fixed: *pre}
+        - {<<: *wall_couette, fixed: &pre_mixed {<<: *pre, d_w: 1, wall_gap: 0, top_d_w: 2, top_wall_gap: 0.5}}
+        - {<<: *wall_couette_light, fixed: *pre_mixed}
       chute:
         - &wall_chute
           fixed: &chute_cell {N: 750, L: 30, d_w: 2, wall_gap: 0.5, t_settle: 10, theta: 35, t_hold: 3, t_ramp: 2, t_run: 40, t_dump: 1}
           realisations: 3
           sweep: {e: [0.82], theta_end: [12, 15, 18]}
-        - {<<: *wall_chute, fixed: {<<: *chute_cell, wall_gap: 0.75}}
-        - {<<: *wall_chute, fixed: {<<: *chute_cell, wall_jitter: 0.2}}
-        - {<<: *wall_chute, fixed: {<<: *chute_cell, wall_offset: 0.3}}
         - {<<: *wall_chute, fixed: {<<: *chute_cell, d_w: 1, wall_gap: 0}}
     # the MPI check: a cell ten times wider (7,500 grains) on 1 and on 2 ranks, the same rule.
     # h decorrelates in 3-4 (d/g)^1/2 here (measured), so 85 of steady shear give blocks of two
@@ -200,6 +202,9 @@ profiles:
       couette:
         - fixed: {N: 150, L: 15, d_w: 2, t_settle: 2, t_shear: 3, t_dump: 0.05}
           sweep: {U: [5], wall_jitter: [0, 0.2]}
+        - fixed: {N: 150, L: 15, d_w: 1, wall_gap: 0, top_d_w: 2, top_wall_gap: 0.5, t_settle: 2, t_shear: 3,
+                  U_pre: 5, t_pre: 1, t_dump: 0.05}
+          sweep: {U: [0.5], top_layers: [1, 2]}
       chute:
         fixed: {N: 60, L: 10, d_w: 2, t_settle: 1, theta: 40, t_hold: 1, t_ramp: 0.5, t_run: 4, t_dump: 0.2}
         sweep: {theta_end: [20], wall_offset: [0, 0.3]}

@@ -68,17 +68,32 @@ class Configuration:
         path.write_text("\n".join(lines) + "\n")
 
 
-def wall_row(p, which: int) -> np.ndarray:
-    """The centres of one wall's grains (``which``: 0 the bottom, 1 the top), about y = 0: evenly
-    spaced over L, each shifted by seeded uniform draws in ±wall_jitter along x and ±wall_offset
-    along y (``p`` has the fields of ``params.Walls``). The draws come from their own stream, so
-    the grains' start is the same whatever the wall."""
-    n_w = p.n_wall
-    xy = np.column_stack([(np.arange(n_w) + 0.5) * p.wall_spacing, np.zeros(n_w)])
+def wall_row(p, which: int) -> tuple[np.ndarray, np.ndarray]:
+    """The centres and diameters of one wall's grains (``which``: 0 the bottom, 1 the top),
+    about y = 0, as ``p.row(which)`` designs it: a row evenly spaced over L, each grain shifted
+    by seeded uniform draws in ±wall_jitter along x and ±wall_offset along y (``p`` has the
+    fields of ``params.Walls``). The draws come from their own stream, so the grains' start is
+    the same whatever the wall. A second layer glues a unit grain into every pocket of the row,
+    touching both of its neighbours, on the grains' side (below the top wall, above the bottom
+    one)."""
+    d_w, n_w, spacing, layers = p.row(which)
+    xy = np.column_stack([(np.arange(n_w) + 0.5) * spacing, np.zeros(n_w)])
     if p.wall_jitter or p.wall_offset:
         draw = np.random.default_rng([p.seed, which]).uniform(-1.0, 1.0, (n_w, 2))
         xy += draw * [p.wall_jitter, p.wall_offset]
-    return xy
+    diam = np.full(n_w, d_w)
+    if layers == 2:
+        # each pocket between a grain and its right-hand neighbour (periodic in x): the unit
+        # grain whose centre is (d_w + d)/2 from both
+        right = np.roll(xy, -1, axis=0)
+        right[-1, 0] += p.L
+        mid, half = (xy + right) / 2, (right - xy) / 2
+        up = np.column_stack([-half[:, 1], half[:, 0]]) / np.hypot(*half.T)[:, None]
+        depth = np.sqrt(((d_w + model.D) / 2) ** 2 - (half**2).sum(axis=1))[:, None]
+        glued = mid + (-1.0 if which == 1 else 1.0) * up * depth
+        glued[:, 0] %= p.L
+        xy, diam = np.concatenate([xy, glued]), np.concatenate([diam, np.full(n_w, model.D)])
+    return xy, diam
 
 
 def cell(p, top: bool) -> Configuration:
@@ -91,28 +106,29 @@ def cell(p, top: bool) -> Configuration:
     deck settles it under the load before shearing; random velocities seed the chaos.
     """
     rng = np.random.default_rng(p.seed)
-    n_w = p.n_wall
-    bottom = wall_row(p, 0)
+    bottom, bottom_d = wall_row(p, 0)
+    n_w = len(bottom)
 
     per_row = int(np.floor(p.L / model.D))
     dx = p.L / per_row
     row_gap = np.sqrt(3.0) / 2 * dx * 1.002  # just apart: the load closes the gaps while it settles
-    y0 = bottom[:, 1].max() + p.d_w / 2 + model.D / 2 + 0.1
+    y0 = bottom[:, 1].max() + bottom_d.max() / 2 + model.D / 2 + 0.1
     k = np.arange(p.N)
     row = k // per_row
     gx = ((k % per_row) + 0.5 * (row % 2) + 0.25) * dx
     gy = y0 + row * row_gap
-    top_row = wall_row(p, 1)
-    # the row's lowest grain clears the highest grain by 0.1 d
-    y_top = gy.max() + model.D / 2 + p.d_w / 2 + 0.1 - top_row[:, 1].min()
+    top_row, top_d = wall_row(p, 1)
+    # the wall's lowest grain clears the highest grain by 0.1 d
+    low = np.argmin(top_row[:, 1] - top_d / 2)
+    y_top = gy.max() + model.D / 2 + top_d[low] / 2 + 0.1 - top_row[low, 1]
     top_row += [0.0, y_top]
-    n_top = n_w if top else 0
+    n_top = len(top_row) if top else 0
 
     parts = [bottom, np.column_stack([gx, gy])]
     if top:
         parts.append(top_row)
     typ = np.concatenate([np.full(n_w, FIXED_WALL), np.full(p.N, GRAIN), np.full(n_top, TOP_WALL)])
-    diam = np.concatenate([np.full(n_w, p.d_w), np.full(p.N, model.D), np.full(n_top, p.d_w)])
+    diam = np.concatenate([bottom_d, np.full(p.N, model.D), top_d[:n_top]])
     v = np.zeros((len(typ), 2))
     v[n_w:n_w + p.N] = rng.normal(0.0, 0.1, (p.N, 2))
     info = dict(y_bottom=float(bottom[:, 1].mean()), xlo=0.0, ylo=-p.d_w, y_max=float(2.0 * y_top + p.d_w))

@@ -360,18 +360,22 @@ class Walls(Params):
         if self.N < per_row:
             raise ParamError(f"N = {self.N} is too small for a cell of L = {self.L:g}: N must be ≥ {per_row} "
                              f"(one full layer)")
-        if self.n_wall < 2:
-            raise ParamError(f"L = {self.L:g} holds fewer than two wall grains of d_w = {self.d_w:g}")
-        actual = self.L / self.n_wall - self.d_w
+        self._check_row("d_w, wall_gap", self.d_w, self.wall_gap, self.n_wall, self.wall_spacing)
+
+    def _check_row(self, keys: str, d_w: float, wall_gap: float, n: int, spacing: float) -> None:
+        """Refuse a wall row (its keys named in ``keys``) that a grain could fall through."""
+        if n < 2:
+            raise ParamError(f"L = {self.L:g} holds fewer than two wall grains of {keys.split(',')[0]} = {d_w:g}")
+        actual = spacing - d_w
         if not 0.0 <= actual < model.D:
-            raise ParamError(f"L = {self.L:g}, d_w = {self.d_w:g}, wall_gap = {self.wall_gap:g}: evenly spaced wall "
+            raise ParamError(f"L = {self.L:g}, {keys} = {d_w:g}, {wall_gap:g}: evenly spaced wall "
                              f"grains would leave gaps of {actual:.3g} d; the gap must be ≥ 0 and < {model.D:g} d "
                              "or grains fall through the wall")
         if self.wall_jitter > actual / 2 + 1e-12:
             raise ParamError(f"wall_jitter = {self.wall_jitter:g} is not allowed here: at most half the gap between "
                              f"wall grains ({actual:.3g} d / 2), or neighbouring wall grains could overlap")
         # the widest opening two neighbours can leave: pushed apart along x and y at once
-        widest = math.hypot(self.wall_spacing + 2 * self.wall_jitter, 2 * self.wall_offset) - self.d_w
+        widest = math.hypot(spacing + 2 * self.wall_jitter, 2 * self.wall_offset) - d_w
         if widest >= model.D:
             raise ParamError(f"wall_jitter = {self.wall_jitter:g}, wall_offset = {self.wall_offset:g}: two neighbouring "
                              f"wall grains could open a gap of {widest:.3g} d, and a grain of {model.D:g} d falls "
@@ -385,6 +389,11 @@ class Walls(Params):
     def n_wall(self) -> int:
         """Wall grains per wall: as many as fit at the requested gap, spaced evenly over L."""
         return max(1, round(self.L / (self.d_w + self.gap)))
+
+    def row(self, which: int) -> tuple[float, int, float, int]:
+        """One wall's design (``which``: 0 the bottom, 1 the top): the diameter of its grains,
+        how many there are in its row, their spacing, and its layers of grains."""
+        return self.d_w, self.n_wall, self.wall_spacing, 1
 
     @property
     def wall_spacing(self) -> float:
@@ -428,19 +437,60 @@ class Cell(Walls):
     M_w: float = _f(30.0, "mass of the top wall", lo=0.0, lo_open=True, unit="m")
     P_ext: float = _f(24.0, "load per unit length on the top wall", lo=0.0, lo_open=True, unit="mg/d")
     t_shear: float = _f(100.0, "shearing time", lo=0.0, unit="(d/g)^1/2")
+    U_pre: float = _f(0.0, "velocity of the drive (the top wall, or the stick-slip stage) during the pre-shear, "
+                           "before it slows to its own", lo=0.0, unit="(gd)^1/2")
+    t_pre: float = _f(0.0, "duration of the pre-shear at U_pre, at the start of t_shear (0: none)", lo=0.0,
+                      unit="(d/g)^1/2")
+    # the top wall may differ from the bottom one: the bottom must hold a static crystal, the
+    # top must grip grains that shear
+    top_d_w: float = _f(-1.0, "diameter of the top wall's grains (-1: d_w)", choices=(-1.0, 1.0, 2.0))
+    top_wall_gap: float = _f(-1.0, "gap between neighbouring top-wall grains (-1: wall_gap if top_d_w is d_w, "
+                                   "else the measured default for top_d_w)", lo=-1.0, unit="d")
+    top_layers: int = _f(1, "layers of grains in the top wall: 2 glues a unit grain into every pocket of its "
+                            "row, on the grains' side", lo=1, hi=2)
 
     #: the wall time series: stresses on both walls, h, the top wall's displacement and velocity
     SERIES: ClassVar[tuple[str, ...]] = ("wall.dat",)
 
     @property
+    def top_diameter(self) -> float:
+        return self.d_w if self.top_d_w == -1.0 else self.top_d_w
+
+    @property
+    def top_gap(self) -> float:
+        if self.top_wall_gap != -1.0:
+            return self.top_wall_gap
+        return self.gap if self.top_diameter == self.d_w else self.DEFAULT_WALL_GAP[self.top_diameter]
+
+    def row(self, which: int) -> tuple[float, int, float, int]:
+        if which == 0:
+            return super().row(0)
+        n = max(1, round(self.L / (self.top_diameter + self.top_gap)))
+        return self.top_diameter, n, self.L / n, self.top_layers
+
+    @property
+    def n_top(self) -> int:
+        """Grains in the top wall: its row, and one glued grain per pocket of a second layer."""
+        _, n, _, layers = self.row(1)
+        return n * layers
+
+    @property
     def m_wall_grain(self) -> float:
         """Each top-wall grain carries an equal share of M_w, so the wall accelerates as one body."""
-        return self.M_w / self.n_wall
+        return self.M_w / self.n_top
 
     def __post_init__(self):
         super().__post_init__()
+        if self.t_pre >= self.t_shear and self.t_shear > 0:
+            raise ParamError(f"t_pre = {self.t_pre:g} is not allowed: the pre-shear must end before the drive "
+                             f"does, t_pre < t_shear = {self.t_shear:g}")
+        if self.top_wall_gap != -1.0 and self.top_wall_gap < 0:
+            raise ParamError(f"top_wall_gap = {self.top_wall_gap!r} is not allowed: top_wall_gap must be ≥ 0, or -1 "
+                             "for the default")
+        d_w, n, spacing, _ = self.row(1)
+        self._check_row("top_d_w, top_wall_gap", d_w, self.top_gap, n, spacing)
         if not self.m_wall_grain > 0:
-            raise ParamError(f"M_w = {self.M_w!r} is not allowed: shared over {self.n_wall} wall grains it leaves each "
+            raise ParamError(f"M_w = {self.M_w!r} is not allowed: shared over {self.n_top} wall grains it leaves each "
                              "a mass of 0; M_w must be a positive number that a grain's mass can hold")
 
     def configuration(self):
@@ -448,13 +498,17 @@ class Cell(Walls):
 
     def species(self) -> dict[int, dict]:
         # a fixed wall grain never moves, so its mass only enters LAMMPS's m_eff (compensated)
-        return build.species(("bottom wall", self.d_w, model.M), ("top wall", self.d_w, self.m_wall_grain, "wall"))
+        return build.species(("bottom wall", self.d_w, model.M), ("top wall", self.top_diameter, self.m_wall_grain, "wall"))
 
     def derived(self) -> dict[str, Any]:
         out = super().derived()
+        _, n, spacing, _ = self.row(1)
         out.update(
+            top_wall_gap=spacing - self.top_diameter,
+            n_top=self.n_top,
             m_wall_grain=self.m_wall_grain,
-            load_per_wall_grain=self.P_ext * self.L / self.n_wall,
+            load_per_wall_grain=self.P_ext * self.L / self.n_top,
+            pre_steps=out["settle_steps"] + (self.steps(self.t_pre) if self.t_pre > 0 else 0),
             shear_steps=self.steps(self.t_shear) if self.t_shear > 0 else 0,
         )
         return out

@@ -43,3 +43,27 @@ def window_means(p, function, series):
     n, stride = p.derived()["sample_steps"], p.series_stride
     steps = series.step.to_numpy()[:, None] - stride * np.arange(n // stride)[None, :]
     return function(steps * p.dt).mean(axis=1)
+
+
+def kill_after_restart(out, restart: str = "restart.a"):
+    """Run ``out`` in a child process and SIGKILL it as soon as ``restart`` is whole (checksummed,
+    so the other restart file has been written after it), long before the end. The resume
+    point."""
+    import os
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    from granflow_wf import engine
+    from granflow_wf.rundir import RunDir
+
+    proc = subprocess.Popen([sys.executable, "-m", "granflow_wf.cli", "run", str(out), "--quiet"],
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    deadline = time.time() + 120
+    while not (out / f"{restart}.sha256").exists() and proc.poll() is None and time.time() < deadline:
+        time.sleep(0.005)
+    os.kill(proc.pid, signal.SIGKILL)
+    proc.wait()
+    assert not RunDir(out).is_done(), "the run finished before it could be killed"
+    return engine.resume_point(out)

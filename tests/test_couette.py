@@ -4,7 +4,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from conftest import MD_ENGINES
+from conftest import MD_ENGINES, kill_after_restart, render_and_run, run_on_engine
 
 from granflow_wf.rundir import RunDir
 from granflow_wf import build, engine, geometries, render, rundir
@@ -79,3 +79,49 @@ def test_dumps_are_irregular_and_contacts_come_with_them(couette_run):
     while len(expected) < len(steps):
         expected.append(render.next_dump(expected[-1], every))
     assert steps == expected
+
+
+# settle 0.5, pre-shear at U_pre = 5 until 6.5, then U = 0.5; restarts every 0.5
+PRE = dict(N=150, L=15, U=0.5, U_pre=5, t_pre=6, t_settle=0.5, t_shear=7.5, t_sample=0.05, t_dump=0.5, t_restart=0.5)
+
+
+def _wall_speeds(p, series):
+    """The top wall's mean velocity along x in the pre-shear and after it, from X_w."""
+    d = p.derived()
+    t_pre_end = d["pre_steps"] * p.dt
+    def speed(a, b):
+        s = series[(series.t > a) & (series.t < b)]
+        return np.polyfit(s.t, s.X_w, 1)[0]
+    return speed(p.t_settle + 0.1, t_pre_end - 0.1), speed(t_pre_end + 0.1, p.t_settle + p.t_shear)
+
+
+@pytest.fixture(scope="module", params=MD_ENGINES)
+def pre_sheared(request, tmp_path_factory):
+    return run_on_engine(request, tmp_path_factory, geometries.Couette, PRE, "pre")
+
+
+def test_a_pre_shear_drives_the_top_wall_at_U_pre_then_at_U(pre_sheared):
+    p, out = pre_sheared
+    series = RunDir(out).series()
+    pre, after = _wall_speeds(p, series)
+    assert pre == pytest.approx(p.U_pre, rel=1e-6) and after == pytest.approx(p.U, rel=1e-6)
+    settle = series[series.t < p.t_settle - 0.05]
+    assert np.abs(settle.X_w).max() < 1e-9  # at rest while the packing settles
+
+
+def test_a_run_killed_in_its_pre_shear_resumes_it(tmp_path):
+    # the paper's cell: slow enough that the engine checksums each restart file as it goes
+    p = geometries.Couette.parse({**PRE, "N": 750, "L": 30})
+    whole = render_and_run(p, tmp_path / "whole")
+    out = render.render(p, tmp_path / "killed")
+    # restart.b is whole once restart.a has followed it, at t = 1.5: the kill comes well before
+    # the pre-shear ends at 6.5
+    file, step = kill_after_restart(out, "restart.b")
+    d = p.derived()
+    assert d["settle_steps"] < step < d["pre_steps"], "the resume point is not inside the pre-shear"
+    engine.run(out, screen=False)
+    series, reference = RunDir(out).series(), RunDir(whole).series()
+    np.testing.assert_array_equal(series.step, reference.step)
+    pre, after = _wall_speeds(p, series)
+    assert pre == pytest.approx(p.U_pre, rel=1e-6) and after == pytest.approx(p.U, rel=1e-6)
+    np.testing.assert_allclose(series.X_w, reference.X_w, atol=1e-9)

@@ -1,17 +1,12 @@
 """The spring-driven top wall (Fig. 3): the spring force is exactly k_sp (x_stage(t) - X_w),
 continuous across run commands and across a SIGKILL and resume, on LAMMPS and on LIGGGHTS; slips
 are found where they are."""
-import os
-import signal
-import subprocess
-import sys
-import time
 
 import numpy as np
 import pandas as pd
 import pytest
 
-from conftest import MD_ENGINES, render_and_run, run_on_engine, window_means
+from conftest import MD_ENGINES, kill_after_restart, render_and_run, run_on_engine, window_means
 from granflow_wf import engine, geometries, params, render, rundir
 from granflow_wf.analysis import stickslip
 from granflow_wf.rundir import RunDir
@@ -49,17 +44,7 @@ def test_spring_force_is_k_times_stretch_across_run_commands(uninterrupted):
 def test_spring_is_continuous_across_sigkill_and_resume(tmp_path, uninterrupted):
     p, whole = uninterrupted
     out = render.render(p, tmp_path / "killed")
-    proc = subprocess.Popen([sys.executable, "-m", "granflow_wf.cli", "run", str(out), "--quiet"],
-                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    # kill it soon after its second restart file, long before the end
-    deadline = time.time() + 120
-    # (restart.a is whole, and checksummed, once restart.b has been written after it)
-    while not (out / "restart.a.sha256").exists() and proc.poll() is None and time.time() < deadline:
-        time.sleep(0.005)
-    os.kill(proc.pid, signal.SIGKILL)
-    proc.wait()
-    assert not RunDir(out).is_done(), "the run finished before it could be killed"
-    file, step = engine.resume_point(out)
+    file, step = kill_after_restart(out)
     assert step < p.derived()["settle_steps"] + p.derived()["shear_steps"]
 
     result = engine.run(out, screen=False)
@@ -153,18 +138,21 @@ def test_restart_files_of_another_deck_are_never_resumed(tmp_path):
 
 
 def test_transition_pools_the_slips_of_a_state_points_realisations():
-    def run(name, U_sp, stuck, rises):
+    def run(name, U_sp, stuck, rises, depth=None):
         summary = dict(run=name, U_pre=10.0, U_sp=U_sp, stick_slip=len(rises) >= stickslip.MIN_CYCLES,
                        n_slips=len(rises), n_slips_after_stick=len(rises), stuck_fraction=stuck,
-                       slips_per_time=0.04, f_mean=4.0, f_relative_std=0.2, V_w_mean=U_sp, V_w_std=0.4, h_std=0.02)
+                       slips_per_time=0.04, f_mean=4.0, f_relative_std=0.2, V_w_mean=U_sp, V_w_std=0.4, h_std=0.02,
+                       slip_layers=depth)
         slips = pd.DataFrame({c: np.full(len(rises), 1.0) for c in stickslip.EVENT_COLUMNS})
         slips["rise"] = rises
         return summary, slips
-    t = stickslip.transition([run("a", 0.45, 0.30, [0.03, 0.05]), run("b", 0.45, 0.34, [0.04]),
+    t = stickslip.transition([run("a", 0.45, 0.30, [0.03, 0.05], 1), run("b", 0.45, 0.34, [0.04], 2),
                               run("c", 0.8, 0.0, [])])
     assert list(t.U_sp) == [0.45, 0.8] and list(t.realisations) == [2, 1]
     first = t.iloc[0]
     assert first.runs == "a b" and first.n_slips == 3
     assert first.stuck_fraction == pytest.approx(0.32) and first.stuck_fraction_err == pytest.approx(0.02)
     assert first.rise_mean == pytest.approx(0.04) and first.rise_sem == pytest.approx(0.01 / np.sqrt(3))
+    assert first.slip_layers == pytest.approx(1.5) and np.isnan(t.iloc[1].slip_layers)
+    assert first.rise_in_layer_lifts == pytest.approx(0.04 / (1 - np.sqrt(3) / 2))
     assert np.isnan(t.iloc[1].stuck_fraction_err) and t.iloc[1].n_slips == 0

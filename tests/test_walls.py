@@ -69,3 +69,45 @@ def test_a_bumpy_wall_stays_where_the_deck_puts_it(tmp_path):
     for _ in u.trajectory[[0, -1]]:
         np.testing.assert_allclose(bottom.positions[:, 1] + run.origin[1], start[:, 1], atol=1e-6)  # the dump in float32
     assert run.layout["y_bottom"] == pytest.approx(start[:, 1].mean())
+
+
+@pytest.mark.parametrize("top", [dict(top_d_w=1), dict(top_layers=2), dict(top_d_w=1, top_wall_gap=0.5, top_layers=2)])
+def test_a_top_wall_of_its_own_design_carries_the_load_as_one_body(top):
+    p = geometries.Couette.parse({**CELL, **top})
+    c = build.cell(p, top=True)
+    d_top, n, spacing, layers = p.row(1)
+    wall, d = c.x[c.type == build.TOP_WALL], c.diameter[c.type == build.TOP_WALL]
+    assert len(wall) == p.n_top == n * layers
+    # the bottom wall is the bottom wall's design whatever the top's
+    assert (c.diameter[c.type == build.FIXED_WALL] == p.d_w).all() and (c.type == build.FIXED_WALL).sum() == p.n_wall
+    row = wall[:n]  # the row first, then the glued layer
+    assert (d[:n] == d_top).all() and (d[n:] == model.D).all()
+    np.testing.assert_allclose(np.diff(row[:, 0]), spacing)
+    if layers == 2:
+        # every glued grain touches both grains of its pocket (periodic in x), below the row
+        right = np.roll(row, -1, axis=0)
+        right[-1, 0] += p.L
+        for g, a, b in zip(wall[n:], row, right):
+            for w in (a, b):
+                dx = (g[0] - w[0] + p.L / 2) % p.L - p.L / 2
+                assert np.hypot(dx, g[1] - w[1]) == pytest.approx((d_top + model.D) / 2)
+            assert g[1] < row[0, 1]
+    # equal masses, so that aveforce moves the wall as one body, and the load adds up to P_ext L
+    derived = p.derived()
+    assert p.m_wall_grain * p.n_top == pytest.approx(p.M_w)
+    assert derived["load_per_wall_grain"] * p.n_top == pytest.approx(p.P_ext * p.L)
+    assert p.species()[build.TOP_WALL]["d"] == d_top
+    grains = c.x[c.type == build.GRAIN]
+    gaps = np.hypot(*(wall[:, None, :] - grains[None, :, :]).transpose(2, 0, 1)) - (d[:, None] + model.D) / 2
+    assert gaps.min() > 0.09  # the grains start clear of the wall
+
+
+@pytest.mark.parametrize("top, message", [
+    (dict(top_d_w=1, top_wall_gap=1.2), r"top_d_w, top_wall_gap = 1, 1.2: evenly spaced wall grains would leave gaps"),
+    (dict(top_wall_gap=-0.5), r"^top_wall_gap = -0.5 is not allowed"),
+    (dict(top_layers=3), r"^top_layers = 3 "),
+    (dict(top_d_w=1.5), r"^top_d_w = 1.5 "),
+])
+def test_a_top_wall_that_lets_grains_through_is_refused(top, message):
+    with pytest.raises(params.ParamError, match=message):
+        geometries.Couette.parse({**CELL, **top})

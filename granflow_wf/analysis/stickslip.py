@@ -34,6 +34,12 @@ MIN_CYCLES = 5
 #: the start of the drive at U_sp that is not analysed: the spring's first loading and, after
 #: a pre-shear, the wall's overshoot (at most this, and at most a quarter of the drive)
 T_SKIP = 20.0
+#: a layer takes part in a slip when it moves at more than this fraction of the wall's mean
+#: velocity over the dumps taken inside slips
+SLIP_MOVES = 0.1
+#: the most one layer can lift the wall: a row of a triangular crystal rides from its pocket
+#: (rows 3^1/2/2 d apart) onto the tops of the row below (1 d apart)
+LAYER_LIFT = 1.0 - math.sqrt(3.0) / 2
 EVENT_COLUMNS = ["t_peak", "t_trough", "f_peak", "f_trough", "force_drop", "slip_distance", "slip_time",
                  "h_before", "rise", "collapse", "period", "V_min_before", "after_stick"]
 
@@ -119,10 +125,40 @@ def analyze(run: RunDir | Path, t_skip: float | None = None, min_drop: float = M
     return summary, ev, s
 
 
+def slip_zone(run: RunDir, ev: pd.DataFrame, s: pd.DataFrame) -> dict:
+    """How deep a slip reaches: the grains' layers (``couette.layers``) averaged over the dumps
+    taken inside slips (from a peak of f to its trough), their V_x as fractions of the wall's
+    mean velocity over the same dumps (from the series ``s``), top layer first. The slipping
+    zone is the run of layers from the top that move at more than SLIP_MOVES of the wall; with
+    no dump inside a slip there is nothing to measure (dumps far apart against a slip)."""
+    from .couette import layers
+    from .profiles import PlanarProfiles, inside_packing
+
+    out = dict(slip_frames=0, slip_layers=None, slip_layer_speeds=None, V_w_in_slips=None)
+    if ev.empty:
+        return out
+    u = run.universe()
+    t = np.array([ts.time for ts in u.trajectory])
+    inside = ((t[:, None] >= ev.t_peak.to_numpy()) & (t[:, None] <= ev.t_trough.to_numpy())).any(axis=1)
+    frames = np.nonzero(inside)[0]
+    if len(frames) < 2:
+        return dict(out, slip_frames=int(len(frames)))
+    prof = PlanarProfiles(u, stress=False, n_blocks=2).run(frames=frames).results
+    filled = inside_packing(prof.nu)
+    _, speeds = layers(prof.y_c[filled], prof.rho[filled], prof.V_x[filled], prof.y[1] - prof.y[0])
+    v_w = float(np.interp(t[frames], s.t, wall_velocity(s)).mean())
+    relative = speeds[::-1] / v_w
+    moving = int(np.argmin(relative > SLIP_MOVES)) if (relative <= SLIP_MOVES).any() else len(relative)
+    return dict(slip_frames=int(len(frames)), slip_layers=moving, slip_layer_speeds=[float(x) for x in relative[:6]],
+                V_w_in_slips=v_w)
+
+
 def write(run: RunDir | Path, t_skip: float | None = None) -> dict:
-    """``granflow analyze``: stickslip.json (the summary) and slips.csv (one row a slip)."""
+    """``granflow analyze``: stickslip.json (the summary, with the slipping zone's depth) and
+    slips.csv (one row a slip)."""
     run = RunDir.of(run)
-    summary, ev, _ = analyze(run, t_skip)
+    summary, ev, s = analyze(run, t_skip)
+    summary.update(slip_zone(run, ev, s))
     numbers, slips = run.geometry.OUTPUTS
     atomic.to_csv(ev, run / slips)
     atomic.write_json(run / numbers, summary)
@@ -131,7 +167,8 @@ def write(run: RunDir | Path, t_skip: float | None = None) -> dict:
 
 #: per state point (U_pre, U_sp), over its realisations: the mean of each of these, with its
 #: standard error where there are two or more
-PER_RUN = ("stuck_fraction", "slips_per_time", "f_mean", "f_relative_std", "V_w_mean", "V_w_std", "h_std")
+PER_RUN = ("stuck_fraction", "slips_per_time", "f_mean", "f_relative_std", "V_w_mean", "V_w_std", "h_std",
+           "slip_layers")
 #: and the slips of all its realisations together: mean, spread and standard error of each of these
 PER_SLIP = ("force_drop", "period", "slip_distance", "rise", "collapse")
 
@@ -158,6 +195,8 @@ def transition(runs: list[tuple[dict, pd.DataFrame]]) -> pd.DataFrame:
         for name in PER_SLIP:
             stat = _stat(slips[name]) if len(slips) else _stat(pd.Series(dtype=float))
             row[f"{name}_mean"], row[f"{name}_std"], row[f"{name}_sem"] = stat["mean"], stat["std"], stat["sem"]
+        # the wall's rise per slip in units of the most one slipping layer can lift it
+        row["rise_in_layer_lifts"] = row["rise_mean"] / LAYER_LIFT if row["rise_mean"] is not None else math.nan
         rows.append(row)
     return pd.DataFrame(rows)
 

@@ -2,7 +2,7 @@
 
 Eq. (1) has no static friction, so only the wall grains' geometry can hold a crystal on a wall.
 Each design (the wall grains' diameter d_w, the gap between them, a seeded jitter along x and
-offset along y) runs at Couette state points and chute angles, in independent realisations.
+offset along y; a top wall of its own; a pre-shear that prepares the packing) runs at Couette state points and chute angles, in independent realisations.
 A design is judged on slip, never on whether the paper's numbers come out:
 
 - the bottom wall holds: the static assembly's |V_static| < 0.02 (gd)^1/2 and < 0.01 U
@@ -26,8 +26,9 @@ from ..rundir import RunDir
 from .chute import base_layer
 from .couette import bottom_holds, top_grips
 
-#: what tells two designs apart
-DESIGN = ["d_w", "wall_gap", "wall_jitter", "wall_offset"]
+#: what tells two designs apart: the bottom wall's; the top wall's, and the pre-shear that
+#: prepares the packing, where there is one (0 in the chute)
+DESIGN = ["d_w", "wall_gap", "wall_jitter", "wall_offset", "top_d_w", "top_wall_gap", "top_layers", "U_pre", "t_pre"]
 
 
 def design_label(row) -> str:
@@ -36,6 +37,11 @@ def design_label(row) -> str:
         label += f", jitter ±{row['wall_jitter']:g}"
     if row["wall_offset"]:
         label += f", offset ±{row['wall_offset']:g}"
+    top = (row["top_d_w"], row["top_wall_gap"], row["top_layers"])
+    if row["top_d_w"] and top != (row["d_w"], row["wall_gap"], 1):
+        label += f"; top d_w = {top[0]:g}, gap {top[1]:.2g}" + (f", {top[2]} layers" if top[2] > 1 else "")
+    if row["t_pre"]:
+        label += f"; pre-sheared at U = {row['U_pre']:g} for {row['t_pre']:g}"
     return label
 
 
@@ -45,8 +51,12 @@ def run_row(run_dir: Path) -> dict:
     p = run.record["params"]
     geometry = run.geometry.geometry
     row = dict(run=run.dir.name, geometry=geometry, seed=p["seed"], e=p["e"], d_w=p["d_w"],
-               wall_gap=run.derived["wall_gap"], wall_jitter=p["wall_jitter"], wall_offset=p["wall_offset"])
+               wall_gap=run.derived["wall_gap"], wall_jitter=p["wall_jitter"], wall_offset=p["wall_offset"],
+               top_d_w=0.0, top_wall_gap=0.0, top_layers=0, U_pre=0.0, t_pre=0.0)
     if geometry == "couette":
+        top_d_w, _, _, layers = run.params.row(1)
+        row.update(top_d_w=top_d_w, top_wall_gap=run.derived["top_wall_gap"], top_layers=layers,
+                   U_pre=p["U_pre"], t_pre=p["t_pre"])
         s = run.json("summary.json")
         U, v_static, top_slip = p["U"], s["V_static"]["value"], s["top_slip"]["value"]
         row.update(P_ext=p["P_ext"], U=U, bottom_slip=v_static / U, top_slip=top_slip / U,

@@ -14,7 +14,7 @@ class Couette(Cell):
 
     geometry: ClassVar[str] = "couette"
     name_keys: ClassVar[tuple[str, ...]] = ("e", "P_ext", "U")
-    PROTOCOL: ClassVar[dict[str, Any]] = {"U": 0.0, "t_shear": 0.0}
+    PROTOCOL: ClassVar[dict[str, Any]] = {"U": 0.0, "U_pre": 0.0, "t_pre": 0.0, "t_shear": 0.0}
     packing_keys: ClassVar[tuple[str, ...]] = ("d_w", "N")
     OUTPUTS: ClassVar[tuple[str, ...]] = ("profiles.csv", "profiles_paper.csv", "summary.json")
 

@@ -6,7 +6,7 @@ from typing import Any, ClassVar
 
 import numpy as np
 
-from ..params import Cell, ParamError, _f
+from ..params import Cell, _f
 
 
 @dataclass(frozen=True)
@@ -28,27 +28,17 @@ class StickSlip(Cell):
     k_sp: float = _f(20.0, "stiffness of the spring between stage and top wall (force per displacement "
                            "of the whole wall)", lo=0.0, lo_open=True, unit="mg/d")
     U_sp: float = _f(0.45, "velocity of the stage along x", lo=0.0, unit="(gd)^1/2")
-    U_pre: float = _f(0.0, "velocity of the stage during the pre-shear, before it slows to U_sp", lo=0.0,
-                      unit="(gd)^1/2")
-    t_pre: float = _f(0.0, "duration of the pre-shear at U_pre, at the start of t_shear (0: none)", lo=0.0,
-                      unit="(d/g)^1/2")
     t_shear: float = _f(200.0, "driving time", lo=0.0, unit="(d/g)^1/2")
     t_sample: float = _f(0.05, "averaging window of each line of the wall time series", lo=0.0, lo_open=True,
                          unit="(d/g)^1/2")
     t_dump: float = _f(5.0, "interval between dumps of the grains", lo=0.0, lo_open=True, unit="(d/g)^1/2")
-
-    def __post_init__(self):
-        super().__post_init__()
-        if self.t_pre >= self.t_shear and self.t_shear > 0:
-            raise ParamError(f"t_pre = {self.t_pre:g} is not allowed: the pre-shear must end before the drive "
-                             f"does, t_pre < t_shear = {self.t_shear:g}")
 
     def derived(self) -> dict[str, Any]:
         out = super().derived()
         # the stage starts when the settling ends and slows to U_sp after the pre-shear, at
         # whole steps, as the deck's clock (step dt) reads them
         out["t_stage0"] = out["settle_steps"] * self.dt
-        out["t_stage1"] = (out["settle_steps"] + (self.steps(self.t_pre) if self.t_pre > 0 else 0)) * self.dt
+        out["t_stage1"] = out["pre_steps"] * self.dt
         return out
 
     def x_stage(self, t):
