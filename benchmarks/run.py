@@ -16,6 +16,9 @@ reported as ratios. Run it on an idle machine; the table records the machine.
 3. The steps/s of the 750-grain cell on the reference DEM and on LIGGGHTS, next to LAMMPS's.
 4. Scaling: cost per atom-step of the bare deck for N from 10^3 to 10^5 grains (wider cells, the
    same height), and 1 against 2 MPI ranks at the largest N.
+5. A render job: the ``granflow render`` command that the render rule runs, against Snakemake
+   parsing the paper study, which is what each job of a ``run:`` rule pays (Snakemake runs it in
+   a process that parses the workflow again).
 """
 from __future__ import annotations
 
@@ -142,6 +145,30 @@ def scaling(sizes: list[int], mpi_n: int) -> list[tuple]:
     return rows
 
 
+def render_job(repeats: int) -> list[tuple]:
+    """One render job's command against a dry run of the paper study, alternately."""
+    import subprocess
+
+    root = Path(__file__).resolve().parents[1]
+    with tempfile.TemporaryDirectory() as tmp:
+        commands = {
+            "granflow render": [sys.executable, "-m", "granflow_wf.cli", "render", "couette", "--set=U=33.5",
+                                "--out", f"{tmp}/run", "--overwrite"],
+            "Snakemake parsing the study": [sys.executable, "-m", "snakemake", "--directory", str(root), "-n",
+                                            "--quiet", "all", "--snakefile", str(root / "Snakefile")],
+        }
+        times = {name: [] for name in commands}
+        for _ in range(repeats):
+            for name, command in commands.items():
+                t0 = time.perf_counter()
+                subprocess.run(command, check=True, capture_output=True, cwd=root)
+                times[name].append(time.perf_counter() - t0)
+    render, parse = (statistics.median(t) for t in times.values())
+    return [("render job: `granflow render` (a shell rule)", f"{render:.2f} s", "", "1"),
+            ("render job: Snakemake parsing the paper study (a run: rule's process)", f"{parse:.2f} s", "",
+             f"{parse / render:.1f} × the shell rule")]
+
+
 def machine() -> str:
     cpu = next((l.split(":", 1)[1].strip() for l in Path("/proc/cpuinfo").read_text().splitlines()
                 if l.startswith("model name")), platform.processor())
@@ -162,6 +189,7 @@ def main() -> int:
     rows += analysis_cost(t_shear=4 if fast else 60, t_dump=0.1 if fast else 0.5)
     rows += engine_speeds(steps=20 if fast else 2000)
     rows += scaling([1000, 2000] if fast else [1000, 10_000, 100_000], mpi_n=2000 if fast else 50_000)
+    rows += render_job(repeats=1 if fast else 5)
     lines = [f"# granflow benchmarks{' (--fast: sizes too small to mean anything)' if fast else ''}", "",
              f"Machine: {header}. Took {(time.perf_counter() - start) / 60:.1f} min.", "",
              "| what | speed | Matom-step/s | compared |", "|---|---|---|---|"]

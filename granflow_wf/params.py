@@ -228,6 +228,16 @@ class Params:
     def replace(self, **changes) -> "Params":
         return dataclasses.replace(self, **changes)
 
+    def settings(self) -> dict[str, str]:
+        """The fields that differ from their defaults, as text that ``parse`` reads back as this
+        very set: what ``granflow render --set KEY=VALUE`` takes."""
+        out = {}
+        for f in dataclasses.fields(self):
+            value = getattr(self, f.name)
+            if value != f.default:
+                out[f.name] = repr(float(value)) if isinstance(value, float) else str(value)
+        return out
+
     # ---- derived quantities -------------------------------------------------------------
     @property
     def gamma_n(self) -> float:

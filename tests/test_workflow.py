@@ -191,3 +191,15 @@ def test_realisations_are_independent_runs_and_a_profile_can_extend_another():
     config["profiles"]["paper"]["extends"] = "precise"
     with pytest.raises(ParamError, match="no profile may extend itself"):
         study.runs(dict(config, profile="precise"))
+
+
+@pytest.mark.parametrize("profile", ["paper", "smoke", "chute_check"])
+def test_every_run_reads_back_from_the_settings_its_render_job_passes(profile):
+    # the render rule passes `granflow render --set KEY=VALUE` for the fields that differ from
+    # their defaults: each must parse back to the very same parameters, or the deck would differ
+    config = dict(_config(), profile=profile)
+    runs = {**study.runs(config), **study.wall_study(config)}
+    runs.update({f"validation/{k}": p for g in study.validation(config).values() for k, p in g["runs"].items()})
+    assert runs
+    for key, p in runs.items():
+        assert type(p).parse(p.settings()) == p, key

@@ -1,5 +1,6 @@
 # Validate the config, and expand it into the study's runs (granflow_wf.study).
 import os
+import shlex
 import sys
 
 from granflow_wf import cluster, render, study, validation
@@ -47,6 +48,19 @@ def run_derived(wildcards):
     """What the deck is rendered from besides the fields: a change in granflow_wf's model or
     derived values renders the run again (Snakemake compares a rule's params between runs)."""
     return run_params(wildcards).derived()
+
+
+#: the render rules' command: in a process of its own, not a run: block, which Snakemake runs
+#: by parsing the whole study again (10 s a job, measured); a run rendered again (its template
+#: or parameters changed) starts over
+RENDER = "'{params.python}' -m granflow_wf.cli render {params.args} --out $(dirname {output.deck}) --overwrite > {log} 2>&1"
+
+
+def render_args(p):
+    """`granflow render`'s arguments for a run's parameters ``p``: its geometry, and its
+    settings, each checked by its params class already (numbers and plain tokens; quoted all
+    the same)."""
+    return " ".join([p.geometry] + [shlex.quote(f"--set={k}={v}") for k, v in p.settings().items()])
 
 
 def run_packing(wildcards):

@@ -13,13 +13,14 @@ rule render:
     params:
         run=run_params,
         derived=run_derived,
+        python=sys.executable,
+        args=lambda wildcards: render_args(run_params(wildcards)),
     log:
         f"{ROOT}/logs/render/{{kind}}/{{geometry}}/{{name}}.log",
-    run:
-        from granflow_wf import render
-
-        # a run rendered again (its template or parameters changed) starts over
-        render.render(params.run, os.path.dirname(output.deck), overwrite=True)
+    conda:
+        "../envs/granflow.yaml"
+    shell:
+        RENDER
 
 
 rule simulate:

@@ -10,12 +10,14 @@ rule render_validation:
         deck=f"{ROOT}/validation/runs/{{geometry}}/{{engine}}/{{name}}/in.lammps",
     params:
         run=validation_params,
+        python=sys.executable,
+        args=lambda wildcards: render_args(validation_params(wildcards)),
     log:
         f"{ROOT}/logs/render_validation/{{geometry}}/{{engine}}/{{name}}.log",
-    run:
-        from granflow_wf import render
-
-        render.render(params.run, os.path.dirname(output.deck), overwrite=True)
+    conda:
+        "../envs/granflow.yaml"
+    shell:
+        RENDER
 
 
 rule simulate_validation:
