@@ -111,3 +111,21 @@ def test_a_top_wall_of_its_own_design_carries_the_load_as_one_body(top):
 def test_a_top_wall_that_lets_grains_through_is_refused(top, message):
     with pytest.raises(params.ParamError, match=message):
         geometries.Couette.parse({**CELL, **top})
+
+
+def test_a_chute_counts_with_the_cells_whose_top_wall_is_its_base_and_a_pre_shear_is_a_design(tmp_path):
+    from granflow_wf.analysis import walls
+
+    def cell(name, **settings):
+        d = render.render(geometries.Couette.parse({**CELL, "U": 5, **settings}), tmp_path / name)
+        (d / "summary.json").write_text('{"V_static": {"value": 0.001}, "top_slip": {"value": 0.5}}')
+        return d
+
+    chute = render.render(geometries.Chute.parse({"N": 150, "L": 15, "d_w": 2, "theta": 15}), tmp_path / "chute")
+    (chute / "chute.json").write_text('{"theta": 15, "Vx_base_final": 0.0, "shear_final": 0.0}')
+    runs, _, designs = walls.tables([cell("plain"), cell("pre", U_pre=10, t_pre=1), cell("top", top_d_w=1), chute])
+    assert len(designs) == 3
+    plain = designs[designs.design == "d_w = 2, gap 0.5"].iloc[0]
+    assert (plain.holds, plain.grips, plain.locks) == ("1/1", "1/1", "1/1")
+    assert set(designs.design) == {"d_w = 2, gap 0.5", "d_w = 2, gap 0.5; pre-sheared at U = 10 for 1",
+                                   "d_w = 2, gap 0.5; top d_w = 1, gap 0"}

@@ -27,7 +27,8 @@ from .chute import base_layer
 from .couette import bottom_holds, top_grips
 
 #: what tells two designs apart: the bottom wall's; the top wall's, and the pre-shear that
-#: prepares the packing, where there is one (0 in the chute)
+#: prepares the packing. A chute's base is its design's bottom wall: its runs count with the
+#: cells whose top wall is the bottom one's, without a pre-shear
 DESIGN = ["d_w", "wall_gap", "wall_jitter", "wall_offset", "top_d_w", "top_wall_gap", "top_layers", "U_pre", "t_pre"]
 
 
@@ -38,7 +39,7 @@ def design_label(row) -> str:
     if row["wall_offset"]:
         label += f", offset ±{row['wall_offset']:g}"
     top = (row["top_d_w"], row["top_wall_gap"], row["top_layers"])
-    if row["top_d_w"] and top != (row["d_w"], row["wall_gap"], 1):
+    if top != (row["d_w"], row["wall_gap"], 1):
         label += f"; top d_w = {top[0]:g}, gap {top[1]:.2g}" + (f", {top[2]} layers" if top[2] > 1 else "")
     if row["t_pre"]:
         label += f"; pre-sheared at U = {row['U_pre']:g} for {row['t_pre']:g}"
@@ -52,7 +53,7 @@ def run_row(run_dir: Path) -> dict:
     geometry = run.geometry.geometry
     row = dict(run=run.dir.name, geometry=geometry, seed=p["seed"], e=p["e"], d_w=p["d_w"],
                wall_gap=run.derived["wall_gap"], wall_jitter=p["wall_jitter"], wall_offset=p["wall_offset"],
-               top_d_w=0.0, top_wall_gap=0.0, top_layers=0, U_pre=0.0, t_pre=0.0)
+               top_d_w=p["d_w"], top_wall_gap=run.derived["wall_gap"], top_layers=1, U_pre=0.0, t_pre=0.0)
     if geometry == "couette":
         top_d_w, _, _, layers = run.params.row(1)
         row.update(top_d_w=top_d_w, top_wall_gap=run.derived["top_wall_gap"], top_layers=layers,
