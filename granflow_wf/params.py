@@ -332,6 +332,11 @@ def _convert(f, raw):
         raise ParamError(f"{f.name} = {raw!r} is not {kind}: {f.name} must be {_allowed(f.metadata)}") from None
 
 
+def _row_count(L: float, d_w: float, gap: float) -> int:
+    """Grains in a wall row of length L: as many of diameter d_w as fit at the gap."""
+    return max(1, round(L / (d_w + gap)))
+
+
 @dataclass(frozen=True)
 class Walls(Params):
     """What every geometry with a bottom wall shares: N grains resting on a rigid row of wall
@@ -398,7 +403,7 @@ class Walls(Params):
     @property
     def n_wall(self) -> int:
         """Wall grains per wall: as many as fit at the requested gap, spaced evenly over L."""
-        return max(1, round(self.L / (self.d_w + self.gap)))
+        return _row_count(self.L, self.d_w, self.gap)
 
     def row(self, which: int) -> tuple[float, int, float, int]:
         """One wall's design (``which``: 0 the bottom, 1 the top): the diameter of its grains,
@@ -475,7 +480,7 @@ class Cell(Walls):
     def row(self, which: int) -> tuple[float, int, float, int]:
         if which == 0:
             return super().row(0)
-        n = max(1, round(self.L / (self.top_diameter + self.top_gap)))
+        n = _row_count(self.L, self.top_diameter, self.top_gap)
         return self.top_diameter, n, self.L / n, self.top_layers
 
     @property

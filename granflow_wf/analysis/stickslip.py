@@ -148,7 +148,7 @@ def slip_zone(run: RunDir, ev: pd.DataFrame, s: pd.DataFrame) -> dict:
     _, speeds = layers(prof.y_c[filled], prof.rho[filled], prof.V_x[filled], prof.y[1] - prof.y[0])
     v_w = float(np.interp(t[frames], s.t, wall_velocity(s)).mean())
     relative = speeds[::-1] / v_w
-    moving = int(np.argmin(relative > SLIP_MOVES)) if (relative <= SLIP_MOVES).any() else len(relative)
+    moving = int(np.cumprod(relative > SLIP_MOVES).sum())  # the run of moving layers from the top
     return dict(slip_frames=int(len(frames)), slip_layers=moving, slip_layer_speeds=[float(x) for x in relative[:6]],
                 V_w_in_slips=v_w)
 

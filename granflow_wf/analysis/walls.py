@@ -2,7 +2,8 @@
 
 Eq. (1) has no static friction, so only the wall grains' geometry can hold a crystal on a wall.
 Each design (the wall grains' diameter d_w, the gap between them, a seeded jitter along x and
-offset along y; a top wall of its own; a pre-shear that prepares the packing) runs at Couette state points and chute angles, in independent realisations.
+offset along y; a top wall of its own; a pre-shear that prepares the packing) runs at Couette
+state points and chute angles, in independent realisations.
 A design is judged on slip, never on whether the paper's numbers come out:
 
 - the bottom wall holds: the static assembly's |V_static| < 0.02 (gd)^1/2 and < 0.01 U
