@@ -10,18 +10,24 @@ profiles:
   paper:
     runs:
       couette:
+        # Every Couette cell has the walls the wall study chose (docs/results.md, "The walls"): a
+        # touching d_w = 1 bottom wall, which held the crystal at every state point, and a d_w = 2
+        # top wall with gaps of 0.5 d, pre-sheared at U = 10 for 20 (d/g)^1/2 before U, the one
+        # top wall that gripped the grains at small U. The pre-shear is part of t_shear, and it is
+        # never averaged.
         # Figs. 1 and 4. The grains' momentum is the slowest observable: at U = 33.5 it takes
-        # 40-65 (d/g)^1/2 of shear to level off (measured), so 300 leave about 240 steady; at
-        # U = 5 and 10 it levels off within 10, and 100 leave 90. Four independent realisations:
-        # the spread of gamma_c across them is 2 to 5 times its block error in one run
-        # (measured), so its error comes from their spread
-        - fixed: &fig1 {N: 750, L: 30, d_w: 2, t_settle: 20, t_shear: 100, t_dump: 0.5}
+        # 40-65 (d/g)^1/2 of shear to level off (measured), so 300 after the pre-shear leave
+        # about 240 steady; at U = 5 and 10 it levels off within 10, and 100 leave 90. Four
+        # independent realisations: the spread of gamma_c across them is 2 to 5 times its block
+        # error in one run (measured), so its error comes from their spread
+        - fixed: &fig1 {<<: &fig2 {<<: &walls {N: 750, L: 30, d_w: 1, wall_gap: 0, top_d_w: 2, top_wall_gap: 0.5},
+                                   U_pre: 10, t_pre: 20, t_settle: 20, t_dump: 0.5}, t_shear: 120}
           realisations: 4
           sweep:
             e: [0.92]
             P_ext: [24]
             U: [5, 10]
-        - fixed: {<<: *fig1, t_shear: 300}
+        - fixed: {<<: *fig1, t_shear: 320}
           realisations: 4
           sweep:
             e: [0.92]
@@ -29,40 +35,47 @@ profiles:
             U: [33.5]
         # Figs. 2 and 5, mu(I): the wall's P_xy decorrelates within 0.05 (d/g)^1/2 and h within
         # 3.5 (measured at U = 5, 10, 33.5). The grains' momentum levels off within 15 of shear
-        # up to U = 10, and within 30-65 above (measured), so 60 of shear below and 150 above
-        # leave about 10 correlation times of h and hundreds of P_xy
-        - fixed: &fig2 {N: 750, L: 30, d_w: 2, t_settle: 20, t_dump: 0.5}
-          sweep:
-            e: [0.92, 0.82]
-            P_ext: [24, 12]
-            U: [0.5, 1, 2, 3.5, 5, 7.5, 10]
-            t_shear: [60]
+        # up to U = 10, and within 30-65 above (measured), so 60 of shear below and 150 above,
+        # after the pre-shear, leave about 10 correlation times of h and hundreds of P_xy
         - fixed: *fig2
           sweep:
             e: [0.92, 0.82]
             P_ext: [24, 12]
+            U: [0.5, 1, 2, 3.5, 5, 7.5, 10]
+            t_shear: [80]
+        - fixed: *fig2
+          sweep:
+            e: [0.92]
+            P_ext: [24, 12]
             U: [15, 22, 33.5]
-            t_shear: [150]
+            t_shear: [170]
+        # at e = 0.82 the grains gripped by the top wall speed up for longer: 300 after the pre-shear
+        - fixed: *fig2
+          sweep:
+            e: [0.82]
+            P_ext: [24, 12]
+            U: [15, 22, 33.5]
+            t_shear: [320]
         # the stick-slip cell's constant-U curve (e = 0.82, P_ext = 21): where its flat region
         # starts, against where stick-slip ends (the paper: stick-slip for U_sp in the
         # decreasing region, uniform sliding in the flat one)
         - fixed: {<<: *fig2, e: 0.82, P_ext: 21}
           sweep:
             U: [0.5, 1, 2, 3.5, 5, 7.5, 10]
-            t_shear: [60]
+            t_shear: [80]
         - fixed: {<<: *fig2, e: 0.82, P_ext: 21}
           sweep:
             U: [15, 22, 33.5]
-            t_shear: [150]
+            t_shear: [170]
       stickslip:
-        # Fig. 3 and the transition: the paper's cell (k_sp = 20 mg/d, P_ext = 21 mg/d, e = 0.82),
-        # pre-sheared at U = 10 for 20 (d/g)^1/2 so that the stage slows onto a sheared,
-        # disordered packing, then driven at U_sp for 180. From the settled crystal the wall
-        # slides uniformly over the top layer instead (the third block, drawn in grey in Fig. 3).
+        # Fig. 3 and the transition: the paper's cell (k_sp = 20 mg/d, P_ext = 21 mg/d, e = 0.82)
+        # with the Couette cell's walls, pre-sheared at U = 10 for 20 (d/g)^1/2 so that the stage slows onto a sheared,
+        # disordered packing, then driven at U_sp for 180. The third block starts from the settled
+        # crystal instead (drawn in grey in Fig. 3): is the pre-shear needed?
         # Three realisations of each point up to the transition: its slips are pooled. A slip
         # lasts 7-18 (d/g)^1/2 (measured at 0.45), so a dump every 1 puts 7 or more in each: the
         # slipping zone's depth comes from them
-        - fixed: {N: 750, L: 30, d_w: 2, e: 0.82, P_ext: 21, k_sp: 20, t_settle: 20, t_shear: 200, t_pre: 20, t_dump: 1}
+        - fixed: {<<: *walls, e: 0.82, P_ext: 21, k_sp: 20, t_settle: 20, t_shear: 200, t_pre: 20, t_dump: 1}
           realisations: 3
           sweep:
             U_sp: [0.45, 0.6, 0.8]
@@ -70,11 +83,11 @@ profiles:
         # above the transition: no stick in 180 (d/g)^1/2 at U_sp = 1-10 (measured). A period
         # scales as 1/U_sp, since the spring reloads at k_sp U_sp: 24 at 0.45 (measured), so
         # about 11 at 1, and 80 of drive after the pre-shear still hold 7 or more
-        - fixed: {N: 750, L: 30, d_w: 2, e: 0.82, P_ext: 21, k_sp: 20, t_settle: 20, t_shear: 100, t_pre: 20, t_dump: 1}
+        - fixed: {<<: *walls, e: 0.82, P_ext: 21, k_sp: 20, t_settle: 20, t_shear: 100, t_pre: 20, t_dump: 1}
           sweep:
             U_sp: [1, 2, 3.5, 5, 10]
             U_pre: [10]
-        - fixed: {N: 750, L: 30, d_w: 2, e: 0.82, P_ext: 21, k_sp: 20, t_settle: 20, t_shear: 200, t_dump: 1}
+        - fixed: {<<: *walls, e: 0.82, P_ext: 21, k_sp: 20, t_settle: 20, t_shear: 200, t_dump: 1}
           sweep:
             U_sp: [0.45]
             U_pre: [0]
