@@ -107,6 +107,9 @@ def test_a_pre_shear_drives_the_top_wall_at_U_pre_then_at_U(pre_sheared):
     assert pre == pytest.approx(p.U_pre, rel=1e-6) and after == pytest.approx(p.U, rel=1e-6)
     settle = series[series.t < p.t_settle - 0.05]
     assert np.abs(settle.X_w).max() < 1e-9  # at rest while the packing settles
+    # the analysis averages frames only: none is taken in the pre-shear
+    steps = [int(ts.data["step"]) for ts in RunDir(out).universe().trajectory]
+    assert steps and min(steps) > p.derived()["pre_steps"]
 
 
 def test_a_run_killed_in_its_pre_shear_resumes_it(tmp_path):

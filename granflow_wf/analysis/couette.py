@@ -151,8 +151,9 @@ def analyze(run: RunDir | Path, bin_width: float = 0.25) -> tuple[pd.DataFrame, 
     sheared = t_frames > p["t_settle"]
     starts = [shear.t.iloc[stats.mser_start(shear[c].to_numpy())] for c in ("h", "Pxy_top")]
     starts.append(t_frames[sheared][stats.mser_start(momentum[sheared])])
-    # a pre-shear at U_pre is never part of the steady state at U, whatever MSER finds
-    t_steady = float(max(starts + [p["t_settle"] + p["t_pre"]]))
+    # the deck dumps from the end of a pre-shear on, so t_steady, never before the momentum's
+    # start, never lets the pre-shear at U_pre into the steady state at U
+    t_steady = float(max(starts))
     first = int(np.searchsorted(t_frames, t_steady))
     prof = PlanarProfiles(u, bin_width=bin_width).run(start=first).results
     y = prof.y
