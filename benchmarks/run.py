@@ -19,12 +19,16 @@ reported as ratios. Run it on an idle machine; the table records the machine.
 5. A render job: the ``granflow render`` command that the render rule runs, against Snakemake
    parsing the paper study, which is what each job of a ``run:`` rule pays (Snakemake runs it in
    a process that parses the workflow again).
+6. The stick-slip drive: the bare stick-slip deck against the bare Couette deck of the same cell,
+   with LAMMPS's own timing breakdown, so that the cost of the drive (Modify) stands apart from
+   the contacts (Pair).
 """
 from __future__ import annotations
 
 import argparse
 import os
 import platform
+import re
 import statistics
 import sys
 import tempfile
@@ -70,6 +74,48 @@ def deck_overhead(repeats: int, t_run: float) -> list[tuple]:
         rows += [(f"{geometry} deck: {label}", f"{statistics.median(r):,.0f} steps/s",
                   f"{statistics.median(r) * atoms / 1e6:.2f}", f"{statistics.median(r) / base:.3f} of bare")
                  for label, r in rates.items()]
+    return rows
+
+
+#: the sections of LAMMPS's own timing breakdown, printed after every run command
+SECTION = re.compile(r"^(Pair|Neigh|Comm|Output|Modify|Other)\s*\|\s*([\d.]+)?\s*\|\s*([\d.]+)")
+
+
+def timing_breakdown(run_dir: Path, deck: str, settle_steps: int) -> tuple[float, dict[str, float]]:
+    """Steps/s of what follows the settling, as `shear_rate`, and LAMMPS's timing breakdown of
+    it: the seconds of each section (average over ranks), summed over its run commands."""
+    log = run_dir / "breakdown.log"
+    settle = deck.index("\n", deck.index(f'then "run {settle_steps} upto"'))
+    rate = shear_rate(run_dir, deck[:settle] + f"\nlog {log}\n" + deck[settle:], settle_steps)
+    seconds: dict[str, float] = {}
+    for line in log.read_text().splitlines():
+        if m := SECTION.match(line):
+            seconds[m.group(1)] = seconds.get(m.group(1), 0.0) + float(m.group(3))
+    return rate, seconds
+
+
+def stickslip_drive(repeats: int, t_run: float) -> list[tuple]:
+    """The stick-slip deck against the Couette deck of the same cell (bare decks, the wall at
+    U = U_sp), alternately: steps/s, and the seconds per step LAMMPS books under Modify (the
+    fixes; the stick-slip drive is a fix aveforce whose force is an equal-style variable of the
+    wall's centre of mass, evaluated every step) and under Pair."""
+    cell = {"e": 0.82, "P_ext": 21, "t_settle": 2, "t_shear": t_run}
+    cells = {"Couette deck at U = U_sp": geometries.Couette.parse({**cell, "U": 0.45}),
+             "stick-slip deck": geometries.StickSlip.parse({**cell, "U_sp": 0.45})}
+    work = Path(tempfile.mkdtemp())
+    decks = {label: (render.render(p, work / str(i)), p) for i, (label, p) in enumerate(cells.items())}
+    runs = {label: [] for label in decks}
+    for _ in range(repeats):
+        for label, (d, p) in decks.items():
+            rate, seconds = timing_breakdown(d, bare((d / "in.lammps").read_text()), p.derived()["settle_steps"])
+            steps = rate * sum(seconds.values())
+            runs[label].append((rate, seconds["Modify"] / steps * 1e6, seconds["Pair"] / steps * 1e6))
+    base = statistics.median(r[0] for r in runs["Couette deck at U = U_sp"])
+    rows = []
+    for label, r in runs.items():
+        rate, modify, pair = (statistics.median(x) for x in zip(*r))
+        rows.append((f"{label} (bare), e = 0.82, P_ext = 21", f"{rate:,.0f} steps/s", "",
+                     f"{rate / base:.3f} of the Couette deck; Modify {modify:.1f} µs a step, Pair {pair:.1f}"))
     return rows
 
 
@@ -186,6 +232,7 @@ def main() -> int:
     header = machine()
     start = time.perf_counter()
     rows = deck_overhead(repeats=1 if fast else 3, t_run=0.5 if fast else 10)
+    rows += stickslip_drive(repeats=1 if fast else 3, t_run=0.5 if fast else 10)
     rows += analysis_cost(t_shear=4 if fast else 60, t_dump=0.1 if fast else 0.5)
     rows += engine_speeds(steps=20 if fast else 2000)
     rows += scaling([1000, 2000] if fast else [1000, 10_000, 100_000], mpi_n=2000 if fast else 50_000)
