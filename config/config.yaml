@@ -49,7 +49,9 @@ profiles:
             P_ext: [24, 12]
             U: [15, 22, 33.5]
             t_shear: [170]
-        # at e = 0.82 the grains gripped by the top wall speed up for longer: 300 after the pre-shear
+        # at e = 0.82 the grains gripped by the top wall speed up for longer, 300 after the
+        # pre-shear: after 150, their momentum still grew by 17% over the averaged 77 (P_ext = 21,
+        # U = 33.5, measured)
         - fixed: *fig2
           sweep:
             e: [0.82]
@@ -66,7 +68,7 @@ profiles:
         - fixed: {<<: *fig2, e: 0.82, P_ext: 21}
           sweep:
             U: [15, 22, 33.5]
-            t_shear: [170]
+            t_shear: [320]
       stickslip:
         # Fig. 3 and the transition: the paper's cell (k_sp = 20 mg/d, P_ext = 21 mg/d, e = 0.82)
         # with the Couette cell's walls, pre-sheared at U = 10 for 20 (d/g)^1/2 so that the stage slows onto a sheared,
