@@ -6,9 +6,19 @@ Reads the log of a `snakemake -j2` run (the newest one by default). Each job's t
 the timestamp before its "rule X:" block to the one before "Finished jobid: N". The table gives,
 for every rule, its jobs, their summed time and its share of the total; and the whole run's wall
 time, and how many cores were busy on average (summed job time over wall time). Markdown.
+
+With ``--results results/PROFILE`` it also writes ``--json`` (default ``benchmarks/study.json``)
+from the study's own records: the log's wall time and jobs; for every rule with a Snakemake
+``benchmark:`` file (``results/PROFILE/benchmarks/RULE/...``), its jobs, their summed wall time
+and CPU time; and the engines' core-seconds (wall time × ranks) from each run's ``run.json``.
+Snakemake samples a job's CPU time every 30 s after its first 15 s, so the CPU time of a long
+job misses up to its last 30 s a process: a lower bound. ``run.json``'s core-seconds are exact.
 """
 from __future__ import annotations
 
+import argparse
+import csv
+import json
 import re
 import sys
 from collections import defaultdict
@@ -53,12 +63,41 @@ def table(times: dict[str, list[float]], wall: float) -> str:
     return "\n".join(lines)
 
 
+def records(results: Path) -> dict:
+    """Per rule, from its benchmark files: jobs, summed wall time and CPU time (seconds); and the
+    engines' core-seconds from every run.json under ``results``."""
+    rules: dict[str, dict] = {}
+    for tsv in sorted((results / "benchmarks").glob("*/**/*.tsv")):
+        rule = tsv.relative_to(results / "benchmarks").parts[0]
+        row = list(csv.DictReader(tsv.open(), delimiter="\t"))[-1]
+        r = rules.setdefault(rule, {"jobs": 0, "wall_s": 0.0, "cpu_s": 0.0})
+        r["jobs"] += 1
+        r["wall_s"] += float(row["s"])
+        r["cpu_s"] += float(row["cpu_time"]) if row["cpu_time"] not in ("", "NA") else 0.0
+    engine = 0.0
+    for done in results.glob("**/run.json"):
+        run = json.loads(done.read_text())
+        engine += run.get("wall_seconds", 0.0) * run.get("ranks", 1)
+    return {"rules": rules, "engine_core_s": engine}
+
+
 def main(argv: list[str]) -> int:
-    logs = sorted(Path(".snakemake/log").glob("*.snakemake.log"))
-    log = Path(argv[0]) if argv else logs[-1]
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("log", nargs="?", type=Path, help="a Snakemake log (the newest one by default)")
+    ap.add_argument("--results", type=Path, help="the study's results/PROFILE, for its records")
+    ap.add_argument("--json", type=Path, default=Path(__file__).with_name("study.json"))
+    args = ap.parse_args(argv)
+    log = args.log or sorted(Path(".snakemake/log").glob("*.snakemake.log"))[-1]
     times, wall = parse(log)
     print(f"{log}\n")
     print(table(times, wall))
+    if args.results:
+        rec = records(args.results)
+        study = {"log": str(log), "wall_s": wall, "jobs": sum(len(v) for v in times.values()),
+                 "cpu_s": sum(r["cpu_s"] for r in rec["rules"].values()), **rec}
+        args.json.write_text(json.dumps(study, indent=1) + "\n")
+        print(f"\n{args.json}: cpu_s {study['cpu_s']:.0f} (a lower bound), engines' core-seconds "
+              f"{rec['engine_core_s']:.0f}, wall_s {wall:.0f}")
     return 0
 
 

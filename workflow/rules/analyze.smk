@@ -17,6 +17,8 @@ for _geometry, _cls in GEOMETRIES.items():
             python=sys.executable,
         log:
             f"{ROOT}/logs/analyze/{_geometry}/{{name}}.log",
+        benchmark:
+            f"{ROOT}/benchmarks/analyze_{_geometry}/{{name}}.tsv"
         # pandas over the dumps: seconds to a minute, and ~300 MB of dump at 7,500 grains
         resources:
             runtime=15,

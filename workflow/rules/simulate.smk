@@ -17,6 +17,8 @@ rule render:
         args=lambda wildcards: render_args(run_params(wildcards)),
     log:
         f"{ROOT}/logs/render/{{kind}}/{{geometry}}/{{name}}.log",
+    benchmark:
+        f"{ROOT}/benchmarks/render/{{kind}}/{{geometry}}/{{name}}.tsv"
     conda:
         "../envs/granflow.yaml"
     shell:
@@ -35,6 +37,9 @@ rule simulate:
         packing=lambda wildcards, input: f"--packing {os.path.dirname(input.packing[0])}" if input.packing else "",
     log:
         f"{ROOT}/logs/simulate/{{kind}}/{{geometry}}/{{name}}.log",
+    # the job's own wall and CPU time (its MPI ranks included), for benchmarks/study_breakdown.py
+    benchmark:
+        f"{ROOT}/benchmarks/simulate/{{kind}}/{{geometry}}/{{name}}.tsv"
     # an MPI run holds one core a rank
     threads: run_ranks
     resources:

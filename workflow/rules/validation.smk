@@ -29,6 +29,8 @@ rule simulate_validation:
         python=sys.executable,
     log:
         f"{ROOT}/logs/simulate_validation/{{geometry}}/{{engine}}/{{name}}.log",
+    benchmark:
+        f"{ROOT}/benchmarks/simulate_validation/{{geometry}}/{{engine}}/{{name}}.tsv"
     threads: 1
     resources:
         runtime=lambda wildcards, attempt: cluster.runtime_minutes(validation_params(wildcards), 1, attempt, wildcards.engine),
@@ -69,6 +71,8 @@ rule collision:
         python=sys.executable,
     log:
         f"{ROOT}/logs/validation/collisions/{{case}}.log",
+    benchmark:
+        f"{ROOT}/benchmarks/collision/{{case}}.tsv"
     # seconds each on three engines: on a cluster the profile bundles them into one job
     # (group-components), instead of one queue wait a case
     group:
