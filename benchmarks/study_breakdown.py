@@ -12,7 +12,8 @@ from the study's own records: the log's wall time and jobs; for every rule with 
 ``benchmark:`` file (``results/PROFILE/benchmarks/RULE/...``), its jobs, their summed wall time
 and CPU time; and the engines' core-seconds (wall time × ranks) from each run's ``run.json``.
 Snakemake samples a job's CPU time every 30 s after its first 15 s, so the CPU time of a long
-job misses up to its last 30 s a process: a lower bound. ``run.json``'s core-seconds are exact.
+job misses up to its last 30 s a process: a lower bound. ``run.json``'s core-seconds are the
+cores the runs held (wall time × ranks): on a shared machine, more than their CPU time.
 """
 from __future__ import annotations
 
