@@ -27,13 +27,18 @@ def bare(deck: str) -> str:
     return "\n".join(re.sub(r"^thermo\s+\d+", "thermo          1000000", l) for l in lines) + "\n"
 
 
+def settle_end(deck: str, settle_steps: int) -> int:
+    """Where the deck's settling ends: the end of the line of its first run command."""
+    return deck.index("\n", deck.index(f'then "run {settle_steps} upto"'))
+
+
 def shear_rate(run_dir: Path, deck: str, settle_steps: int) -> float:
     """Steps/s of what follows the settling: the deck's run commands after the first."""
     (run_dir / "in.lammps").write_text(deck)
     lmp = engine.lammps_module().lammps(cmdargs=["-log", "none", "-screen", "none", "-nocite"])
     try:
         with engine._inside(run_dir):
-            settle = deck.index("\n", deck.index(f'then "run {settle_steps} upto"'))
+            settle = settle_end(deck, settle_steps)
             lmp.commands_string(deck[:settle])
             start = time.perf_counter()
             lmp.commands_string(deck[settle:])

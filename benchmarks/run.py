@@ -37,7 +37,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).parent))
 
-from deck_overhead import bare, shear_rate  # noqa: E402
+from deck_overhead import bare, settle_end, shear_rate  # noqa: E402
 
 from granflow_wf import engine, geometries, params, render  # noqa: E402
 
@@ -85,7 +85,7 @@ def timing_breakdown(run_dir: Path, deck: str, settle_steps: int) -> tuple[float
     """Steps/s of what follows the settling, as `shear_rate`, and LAMMPS's timing breakdown of
     it: the seconds of each section (average over ranks), summed over its run commands."""
     log = run_dir / "breakdown.log"
-    settle = deck.index("\n", deck.index(f'then "run {settle_steps} upto"'))
+    settle = settle_end(deck, settle_steps)
     rate = shear_rate(run_dir, deck[:settle] + f"\nlog {log}\n" + deck[settle:], settle_steps)
     seconds: dict[str, float] = {}
     for line in log.read_text().splitlines():
@@ -108,7 +108,7 @@ def stickslip_drive(repeats: int, t_run: float) -> list[tuple]:
     for _ in range(repeats):
         for label, (d, p) in decks.items():
             rate, seconds = timing_breakdown(d, bare((d / "in.lammps").read_text()), p.derived()["settle_steps"])
-            steps = rate * sum(seconds.values())
+            steps = p.derived()["shear_steps"]
             runs[label].append((rate, seconds["Modify"] / steps * 1e6, seconds["Pair"] / steps * 1e6))
     base = statistics.median(r[0] for r in runs["Couette deck at U = U_sp"])
     rows = []

@@ -71,13 +71,15 @@ profiles:
             t_shear: [320]
       stickslip:
         # Fig. 3 and the transition: the paper's cell (k_sp = 20 mg/d, P_ext = 21 mg/d, e = 0.82)
-        # with the Couette cell's walls, pre-sheared at U = 10 for 20 (d/g)^1/2 so that the stage slows onto a sheared,
-        # disordered packing, then driven at U_sp for 180. The third block starts from the settled
-        # crystal instead (drawn in grey in Fig. 3): is the pre-shear needed?
+        # with the Couette cell's walls, pre-sheared at U = 10 for 20 (d/g)^1/2 so that the stage
+        # slows onto a sheared, disordered packing, then driven at U_sp for 180. The third block
+        # starts from the settled crystal instead (drawn in grey in Fig. 3): is the pre-shear
+        # needed?
         # Three realisations of each point up to the transition: its slips are pooled. A slip
         # lasts 7-18 (d/g)^1/2 (measured at 0.45), so a dump every 1 puts 7 or more in each: the
         # slipping zone's depth comes from them
-        - fixed: {<<: *walls, e: 0.82, P_ext: 21, k_sp: 20, t_settle: 20, t_shear: 200, t_pre: 20, t_dump: 1}
+        - fixed: &stick {<<: &spring {<<: *walls, e: 0.82, P_ext: 21, k_sp: 20, t_settle: 20, t_dump: 1},
+                         t_shear: 200, t_pre: 20}
           realisations: 3
           sweep:
             U_sp: [0.45, 0.6, 0.8]
@@ -85,11 +87,11 @@ profiles:
         # above the transition: no stick in 180 (d/g)^1/2 at U_sp = 1-10 (measured). A period
         # scales as 1/U_sp, since the spring reloads at k_sp U_sp: 24 at 0.45 (measured), so
         # about 11 at 1, and 80 of drive after the pre-shear still hold 7 or more
-        - fixed: {<<: *walls, e: 0.82, P_ext: 21, k_sp: 20, t_settle: 20, t_shear: 100, t_pre: 20, t_dump: 1}
+        - fixed: {<<: *stick, t_shear: 100}
           sweep:
             U_sp: [1, 2, 3.5, 5, 10]
             U_pre: [10]
-        - fixed: {<<: *walls, e: 0.82, P_ext: 21, k_sp: 20, t_settle: 20, t_shear: 200, t_dump: 1}
+        - fixed: {<<: *spring, t_shear: 200}
           sweep:
             U_sp: [0.45]
             U_pre: [0]
