@@ -97,8 +97,7 @@ def timing_breakdown(run_dir: Path, deck: str, settle_steps: int) -> tuple[float
 def stickslip_drive(repeats: int, t_run: float) -> list[tuple]:
     """The stick-slip deck against the Couette deck of the same cell (bare decks, the wall at
     U = U_sp), alternately: steps/s, and the seconds per step LAMMPS books under Modify (the
-    fixes; the stick-slip drive is a fix aveforce whose force is an equal-style variable of the
-    wall's centre of mass, evaluated every step) and under Pair."""
+    fixes; the stick-slip drive is fix spring couple to a one-atom stage) and under Pair."""
     cell = {"e": 0.82, "P_ext": 21, "t_settle": 2, "t_shear": t_run}
     cells = {"Couette deck at U = U_sp": geometries.Couette.parse({**cell, "U": 0.45}),
              "stick-slip deck": geometries.StickSlip.parse({**cell, "U_sp": 0.45})}

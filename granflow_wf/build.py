@@ -1,7 +1,8 @@
 """Initial configurations, written as LAMMPS data files (atom_style sphere).
 
 Atom types are species of the model: 1 is a free grain, 2 a fixed wall grain (the bottom wall,
-or a wall target), 3 a grain of the top wall. Masses are not taken from the data file: LAMMPS
+or a wall target), 3 a grain of the top wall, and 4 the stick-slip cell's stage (one atom that
+touches nothing: the far end of the spring). Masses are not taken from the data file: LAMMPS
 turns its density column into the mass of a *sphere*, also in 2D, so the deck sets the mass of
 each type explicitly from the geometry's ``species()``.
 """
@@ -14,8 +15,7 @@ import numpy as np
 
 from . import model
 
-GRAIN, FIXED_WALL, TOP_WALL = 1, 2, 3
-N_TYPES = 3
+GRAIN, FIXED_WALL, TOP_WALL, STAGE = 1, 2, 3, 4
 
 
 def species(fixed: tuple[str, float, float], third: tuple[str, float, float, str]) -> dict[int, dict]:
@@ -40,6 +40,17 @@ class Configuration:
     v: np.ndarray  # (n, 2)
     omega: np.ndarray  # (n,)
     info: dict  # numbers the template needs about the layout (wall heights, ...)
+    n_types: int = 3  # the atom types the data file declares: the geometry's species
+
+    def with_stage(self) -> "Configuration":
+        """The same configuration and one more atom, the stage (type 4): at rest where the top
+        wall's centre of mass starts, so that a spring between the two starts unstretched."""
+        def more(a, value):
+            return np.concatenate([a, np.asarray([value], dtype=a.dtype)])
+        return Configuration(box=self.box, type=more(self.type, STAGE), diameter=more(self.diameter, model.D),
+                             x=np.vstack([self.x, [self.info["x_top0"], self.info["y_top0"]]]),
+                             v=np.vstack([self.v, [0.0, 0.0]]), omega=more(self.omega, 0.0), info=self.info,
+                             n_types=STAGE)
 
     def write(self, path: Path, title: str) -> None:
         def f(value) -> str:  # shortest text that reads back as the same double
@@ -52,7 +63,7 @@ class Configuration:
             f"LAMMPS data file, granflow: {title}",
             "",
             f"{n} atoms",
-            f"{N_TYPES} atom types",
+            f"{self.n_types} atom types",
             "",
             f"{f(xlo)} {f(xhi)} xlo xhi",
             f"{f(ylo)} {f(yhi)} ylo yhi",

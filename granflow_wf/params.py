@@ -131,7 +131,8 @@ class Params:
         raise NotImplementedError(f"{type(self).__name__} declares no initial configuration")
 
     def species(self) -> dict[int, dict]:
-        """Diameter, mass, name and motion ("free", "fixed" or "wall") of each atom type."""
+        """Diameter, mass, name and motion of each atom type: "free", "fixed", "wall" (moves as one
+        body), or "stage" (touches nothing: the stick-slip spring's far end)."""
         raise NotImplementedError(f"{type(self).__name__} declares no species")
 
     def context(self) -> dict[str, Any]:

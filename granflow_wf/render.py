@@ -99,7 +99,8 @@ def pair_table(p: Params, species: dict[int, dict]) -> dict:
     Eq. (1) damps every contact with m/2. LAMMPS damps with m_i m_j/(m_i + m_j), which is m/2
     only between two grains of mass m: a wall grain (which LAMMPS integrates or not, but whose
     mass it uses) gets its damping constants scaled by (m/2) / m_eff. Pairs of wall grains
-    never interact (they belong to rigid walls) and are excluded from the neighbour lists.
+    never interact (they belong to rigid walls) and are excluded from the neighbour lists, as is
+    every pair with the stick-slip stage.
     """
     style = "gran/hooke" if p.tangential == "eq1" else "gran/hooke/history"
     k_t = p.k_t_over_k_n * p.k_n if p.tangential == "history" else 0.0  # eq1: no tangential spring
@@ -110,9 +111,10 @@ def pair_table(p: Params, species: dict[int, dict]) -> dict:
             if b < a:
                 continue
             sa, sb = species[a], species[b]
-            if sa["motion"] != "free" and sb["motion"] != "free":
+            if "stage" in (sa["motion"], sb["motion"]) or (sa["motion"] != "free" and sb["motion"] != "free"):
                 excluded.append((a, b))
-                coeffs.append(dict(i=a, j=b, sub=Token("none"), why=Token(f"{sa['name']} - {sb['name']}: rigid walls")))
+                why = "the stage touches nothing" if "stage" in (sa["motion"], sb["motion"]) else "rigid walls"
+                coeffs.append(dict(i=a, j=b, sub=Token("none"), why=Token(f"{sa['name']} - {sb['name']}: {why}")))
                 continue
             scale = model.reduced_mass() / lammps_meff(sa["m"], sb["m"])
             coef = (p.k_n, k_t, p.gamma_n * scale, p.gamma_s * scale, p.mu)

@@ -248,7 +248,7 @@ class RunDir:
         return frame_steps(self.dir / DUMP)
 
     def universe(self):
-        """The grain dump as an MDAnalysis Universe, its topology from the data file.
+        """The grain dump as an MDAnalysis Universe, its topology (IDs, types) from the dump.
 
         - Positions are MDAnalysis's: float32 and relative to the box's lower corner
           ``run.origin`` = (xlo, ylo) (MDAnalysis's LAMMPS reader shifts them so). Add
@@ -266,9 +266,10 @@ class RunDir:
 
         check_complete(self.dir / DUMP)
         record = self.record
-        u = mda.Universe(str(self.dir / DATA_FILE), str(self.dir / DUMP), format="LAMMPSDUMP",
-                         atom_style="id type diameter density x y z", additional_columns=list(EXTRA_COLUMNS),
-                         dt=record["params"]["dt"], to_guess=())
+        # the topology (IDs and types) from the dump itself: it holds every disk, but not the
+        # stick-slip stage that the data file also holds
+        u = mda.Universe(str(self.dir / DUMP), format="LAMMPSDUMP", topology_format="LAMMPSDUMP",
+                         additional_columns=list(EXTRA_COLUMNS), dt=record["params"]["dt"], to_guess=())
         species = record["species"]
         u.add_TopologyAttr("masses", [float(species[str(t)]["m"]) for t in u.atoms.types.astype(int)])
         u.trajectory.add_transformations(_time_and_forces(record["params"]["dt"]))

@@ -7,7 +7,7 @@ import pandas as pd
 import pytest
 
 from conftest import MD_ENGINES, kill_after_restart, render_and_run, run_on_engine, window_means
-from granflow_wf import engine, geometries, params, render, rundir
+from granflow_wf import build, engine, geometries, params, render, rundir
 from granflow_wf.analysis import stickslip
 from granflow_wf.rundir import RunDir
 
@@ -39,6 +39,14 @@ def test_spring_force_is_k_times_stretch_across_run_commands(uninterrupted):
     settle = series[series.t <= d["t_stage0"]]
     assert (settle.x_stage == 0).all()
     assert series.t.iloc[-1] == pytest.approx((d["settle_steps"] + d["shear_steps"]) * p.dt, abs=p.t_sample)
+    # the stage is one atom that touches nothing: in no contact, and not in the dumps of the disks
+    run = RunDir(out)
+    stage_id = len(p.configuration().type)
+    assert p.configuration().type[-1] == build.STAGE
+    u = run.universe()
+    assert len(u.atoms) == stage_id - 1 and build.STAGE not in set(u.atoms.types.astype(int))
+    contacts = np.loadtxt([l for l in (out / "contacts.dump").read_text().splitlines() if l[:1].isdigit() and len(l.split()) == 6])
+    assert len(contacts) and stage_id not in set(contacts[:, :2].astype(int).ravel())
 
 
 def test_spring_is_continuous_across_sigkill_and_resume(tmp_path, uninterrupted):

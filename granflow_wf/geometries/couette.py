@@ -20,6 +20,11 @@ class Couette(Cell):
 
     U: float = _f(10.0, "velocity of the top wall along x", lo=0.0, unit="(gd)^1/2")
 
+    def context(self) -> dict[str, Any]:
+        from ..render import Token
+
+        return dict(drive=dict(group=Token("top"), U=self.U))  # the body the shear moves, and at what speed
+
     @classmethod
     def analyze(cls, run) -> dict:
         """Profiles (exact and the paper's smoothed bins) after the automatically detected

@@ -6,6 +6,7 @@ from typing import Any, ClassVar
 
 import numpy as np
 
+from .. import build, model
 from ..params import Cell, _f
 
 
@@ -41,8 +42,20 @@ class StickSlip(Cell):
         out["t_stage1"] = out["pre_steps"] * self.dt
         return out
 
+    def configuration(self):
+        return super().configuration().with_stage()
+
+    def species(self) -> dict[int, dict]:
+        # the stage is a point the spring is tied to: it touches nothing, and its mass is unused
+        return {**super().species(), build.STAGE: dict(name="stage", d=model.D, m=model.M, motion="stage")}
+
+    def context(self) -> dict[str, Any]:
+        from ..render import Token
+
+        return dict(drive=dict(group=Token("stage"), U=self.U_sp))  # the shear moves the stage
+
     def x_stage(self, t):
-        """The stage's displacement at time t, as the deck computes it."""
+        """The stage's displacement at time t: at rest, then U_pre, then U_sp, as the deck sets it."""
         d = self.derived()
         t0, t1 = d["t_stage0"], d["t_stage1"]
         return self.U_pre * (np.clip(t, t0, t1) - t0) + self.U_sp * np.maximum(np.asarray(t) - t1, 0.0)
