@@ -86,10 +86,17 @@ profiles:
             U_pre: [10]
         # above the transition: no stick in 180 (d/g)^1/2 at U_sp = 1-10 (measured). A period
         # scales as 1/U_sp, since the spring reloads at k_sp U_sp: 24 at 0.45 (measured), so
-        # about 11 at 1, and 80 of drive after the pre-shear still hold 7 or more
-        - fixed: {<<: *stick, t_shear: 100}
+        # about 11 at 1, and 80 of drive after the pre-shear still hold 7 or more. Three
+        # realisations up to and beyond the edge of the cell's flat region (U = 1-3.5 on its
+        # constant-U curve, measured on these walls), one above
+        - fixed: &above {<<: *stick, t_shear: 100}
+          realisations: 3
           sweep:
-            U_sp: [1, 2, 3.5, 5, 10]
+            U_sp: [1, 2, 3.5]
+            U_pre: [10]
+        - fixed: *above
+          sweep:
+            U_sp: [5, 10]
             U_pre: [10]
         - fixed: {<<: *spring, t_shear: 200}
           sweep:
