@@ -58,12 +58,21 @@ def kill_after_restart(out, restart: str = "restart.a"):
     from granflow_wf import engine
     from granflow_wf.rundir import RunDir
 
+    # its own session, so that the engine it starts (LIGGGHTS runs as a child process) stops and
+    # dies with it
     proc = subprocess.Popen([sys.executable, "-m", "granflow_wf.cli", "run", str(out), "--quiet"],
-                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
     deadline = time.time() + 120
-    while not (out / f"{restart}.sha256").exists() and proc.poll() is None and time.time() < deadline:
+    while proc.poll() is None and time.time() < deadline:
+        if (out / f"{restart}.sha256").exists():
+            # stopped, the restart is checked: on a fast engine the file may already have been
+            # written again since its checksum (measured on LIGGGHTS), and then the run goes on
+            os.killpg(proc.pid, signal.SIGSTOP)
+            if engine.checksum_holds(out / restart):
+                break
+            os.killpg(proc.pid, signal.SIGCONT)
         time.sleep(0.005)
-    os.kill(proc.pid, signal.SIGKILL)
+    os.killpg(proc.pid, signal.SIGKILL)
     proc.wait()
     assert not RunDir(out).is_done(), "the run finished before it could be killed"
     return engine.resume_point(out)

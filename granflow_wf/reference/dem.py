@@ -105,9 +105,14 @@ class ContactModel:
         else:
             tree = cKDTree(pts)
         pairs = tree.query_pairs(self.cutoff + self.skin, output_type="ndarray")
-        keep = self.interacts[pairs[:, 0]] | self.interacts[pairs[:, 1]]
-        self.pi, self.pj = pairs[keep, 0], pairs[keep, 1]
-        self.rc = (self.d[self.pi] + self.d[self.pj]) / 2
+        pairs = pairs[self.interacts[pairs[:, 0]] | self.interacts[pairs[:, 1]]]
+        # the tree's radius is the widest pair's (a grain and a d_w = 2 wall grain); each pair
+        # keeps only its own contact distance plus the skin, which drops about two thirds of the
+        # grain-grain candidates beside a d_w = 2 wall. No pair can touch before the next build.
+        rc = (self.d[pairs[:, 0]] + self.d[pairs[:, 1]]) / 2
+        dx = self._minimum_image(x[pairs[:, 0]] - x[pairs[:, 1]])
+        near = np.einsum("ij,ij->i", dx, dx) < (rc + self.skin) ** 2
+        self.pi, self.pj, self.rc = pairs[near, 0], pairs[near, 1], rc[near]
         self._ref = x.copy()
 
     def forces(self, x: np.ndarray, v: np.ndarray, omega: np.ndarray) -> Contacts:

@@ -60,37 +60,41 @@ class Slab:
         species = p.species()
         motion = np.array([species[t]["motion"] for t in atoms["type"]])
         self.atoms, self.p, self.L = atoms, p, L
+        # which atoms are free grains (only pairs with one interact) and top-wall grains
         self.free, self.top = motion == "free", motion == "wall"
+        # the same as slices where they are contiguous (they are in granflow's data files): a
+        # slice copies a block each step where a mask gathers
+        self.grains, self.top_at = _index(self.free), _index(self.top)
         self.x, self.v, self.omega = atoms["x"].copy(), atoms["v"].copy(), atoms["omega"].copy()
         self.m = model.M
         self.inertia = model.disk_inertia(model.M, model.D)
         self.gravity = gravity
         self.contacts = ContactModel(atoms["d"], self.free, L, p.k_n, p.gamma_n, p.gamma_s, p.mu)
-        self.pos = Gear(self.x[self.free], self.v[self.free], p.dt)
-        self.phi = Gear(np.zeros(self.free.sum()), self.omega[self.free], p.dt)
+        self.pos = Gear(self.x[self.grains], self.v[self.grains], p.dt)
+        self.phi = Gear(np.zeros(self.free.sum()), self.omega[self.grains], p.dt)
         self.has_top = bool(self.top.any())
         self.U, self.M_w, self.load = 0.0, M_w, load
         if self.has_top:
-            self.top_x0 = self.x[self.top, 0].copy()
-            self.top_dy = self.x[self.top, 1] - self.x[self.top, 1].mean()
-            self.wall = Gear(np.array([self.x[self.top, 1].mean()]), np.zeros(1), p.dt)
+            self.top_x0 = self.x[self.top_at, 0].copy()
+            self.top_dy = self.x[self.top_at, 1] - self.x[self.top_at, 1].mean()
+            self.wall = Gear(np.array([self.x[self.top_at, 1].mean()]), np.zeros(1), p.dt)
             self.wall_x = 0.0  # displacement along x since the start
         self.last = None
         self._sync()
         c = self._evaluate()
         self.pos.set_acceleration(self._a_free(c))
-        self.phi.set_acceleration(c.torque[self.free] / self.inertia)
+        self.phi.set_acceleration(c.torque[self.grains] / self.inertia)
         if self.has_top:
             self.wall.set_acceleration(self._a_wall(c))
 
     def _sync(self) -> None:
         """Positions and velocities of every atom from the integrators' (predicted) state."""
-        self.x[self.free], self.v[self.free] = self.pos.q, self.pos.v
-        self.omega[self.free] = self.phi.v
+        self.x[self.grains], self.v[self.grains] = self.pos.q, self.pos.v
+        self.omega[self.grains] = self.phi.v
         if self.has_top:
-            self.x[self.top, 0] = self.top_x0 + self.wall_x
-            self.x[self.top, 1] = self.wall.q[0] + self.top_dy
-            self.v[self.top] = [self.U, self.wall.v[0]]
+            self.x[self.top_at, 0] = self.top_x0 + self.wall_x
+            self.x[self.top_at, 1] = self.wall.q[0] + self.top_dy
+            self.v[self.top_at] = [self.U, self.wall.v[0]]
 
     def _evaluate(self):
         c = self.contacts.forces(self.x, self.v, self.omega)
@@ -98,11 +102,11 @@ class Slab:
         return c
 
     def _a_free(self, c) -> np.ndarray:
-        return c.force[self.free] / self.m + self.gravity
+        return c.force[self.grains] / self.m + self.gravity
 
     def _a_wall(self, c) -> np.ndarray:
         # contacts, the load P_ext L and the wall's own weight, on the wall's mass
-        f_y = c.force[self.top, 1].sum() - self.load + self.M_w * self.gravity[1]
+        f_y = c.force[self.top_at, 1].sum() - self.load + self.M_w * self.gravity[1]
         return np.array([f_y / self.M_w])
 
     def step(self) -> None:
@@ -114,10 +118,18 @@ class Slab:
         self._sync()
         c = self._evaluate()
         self.pos.correct(self._a_free(c))
-        self.phi.correct(c.torque[self.free] / self.inertia)
+        self.phi.correct(c.torque[self.grains] / self.inertia)
         if self.has_top:
             self.wall.correct(self._a_wall(c))
         self._sync()
+
+
+def _index(mask: np.ndarray):
+    """The atoms a boolean mask selects: a slice when they are one contiguous run, else indices."""
+    idx = np.flatnonzero(mask)
+    if len(idx) and idx[-1] - idx[0] + 1 == len(idx):
+        return slice(int(idx[0]), int(idx[-1]) + 1)
+    return idx
 
 
 def _collision(p, atoms: dict, run_dir: Path, progress: Progress, layout: dict) -> int:
