@@ -35,4 +35,4 @@ smoke: liggghts $(STAMP)
 
 ## the test suite; the long validation runs are in the study (snakemake validation)
 test: liggghts $(STAMP)
-	$(BIN)/python -m pytest
+	$(BIN)/python -m pytest --durations=20
