@@ -16,8 +16,10 @@ profiles:
         # top wall that gripped the grains at small U. The pre-shear is part of t_shear, and it is
         # never averaged.
         # Figs. 1 and 4. The grains' momentum is the slowest observable: at U = 33.5 it takes
-        # 40-65 (d/g)^1/2 of shear to level off (measured), so 300 after the pre-shear leave
-        # about 240 steady; at U = 5 and 10 it levels off within 10, and 100 leave 90. Four
+        # 40-65 (d/g)^1/2 of shear to level off, and after 300 past the pre-shear one realisation
+        # of four still grew by 6.2% over the 262 averaged (4.5 standard errors); the same
+        # realisation sheared for 500 grew by 0.6% over 472 and passed (measured). So 500 at
+        # U = 33.5; at U = 5 and 10 it levels off within 10, and 100 leave 90. Four
         # independent realisations: the spread of gamma_c across them is 2 to 5 times its block
         # error in one run (measured), so its error comes from their spread
         - fixed: &fig1 {<<: &fig2 {<<: &walls {N: 750, L: 30, d_w: 1, wall_gap: 0, top_d_w: 2, top_wall_gap: 0.5},
@@ -27,7 +29,7 @@ profiles:
             e: [0.92]
             P_ext: [24]
             U: [5, 10]
-        - fixed: {<<: *fig1, t_shear: 320}
+        - fixed: {<<: *fig1, t_shear: 520}
           realisations: 4
           sweep:
             e: [0.92]
