@@ -45,7 +45,7 @@ def test_spring_force_is_k_times_stretch_across_run_commands(uninterrupted):
     assert p.configuration().type[-1] == build.STAGE
     u = run.universe()
     assert len(u.atoms) == stage_id - 1 and build.STAGE not in set(u.atoms.types.astype(int))
-    contacts = np.loadtxt([l for l in (out / "contacts.dump").read_text().splitlines() if l[:1].isdigit() and len(l.split()) == 6])
+    contacts = np.concatenate(list(run.contacts().values()))
     assert len(contacts) and stage_id not in set(contacts[:, :2].astype(int).ravel())
 
 
