@@ -1,4 +1,6 @@
 """The stress-curve reductions on data with known answers."""
+import json
+
 import numpy as np
 import pandas as pd
 import pytest
@@ -46,23 +48,32 @@ def test_mu_of_I_fit_recovers_its_parameters_with_errors_from_the_runs():
         assert abs(fit[key] - true) < 3 * fit[f"{key}_err"], key
 
 
-def test_a_flow_curve_point_takes_its_shear_rate_from_the_layers(tmp_path):
+def test_a_flow_curve_point_takes_its_shear_rate_from_the_layers_of_one_state(tmp_path):
     # a rendered cell with a synthetic layered profile: rows 0.9 d apart sliding as wholes at
-    # gamma_dot = 1.2 above y = 8 (static below), P_yy falling by 1 mg/d a d from the bottom
+    # gamma_dot = 1.2 above y = 8 (static below), P_yy falling by 1 mg/d a d from the bottom,
+    # and the top row, which touches the wall (h = 20.9, its grains' lower edge at 19.9), dragged
+    # at 20 instead of the flow's 13.7
     from granflow_wf import geometries, render
 
     out = render.render(geometries.Couette.parse(dict(N=150, L=15, t_settle=1, t_shear=1)), tmp_path / "run")
-    (out / "summary.json").write_text("{}")
+    (out / "summary.json").write_text(json.dumps({"h": {"value": 20.9, "error": 0.01}}))
     y = np.arange(0.125, 20, 0.25)
     rows = 0.5 + 0.9 * np.arange(22)
     nearest = rows[np.argmin(np.abs(y[:, None] - rows[None, :]), axis=1)]
     v = np.where(nearest > 8, 1.2 * (nearest - 8), 0.0)
+    v[nearest == rows[-1]] = 20.0
     prof = pd.DataFrame(dict(y=y, nu=0.85, rho=sum(np.exp(-0.5 * ((y - r) / 0.08) ** 2) for r in rows), y_c=nearest,
                              V_x=v, P_yy=30.0 - y, P_xy=5.0, P_xy_err=0.1))
     prof.to_csv(out / "profiles.csv", index=False)
-    t = rheology.flow_curves([out], targets=(17.0, 25.0), band=1.0).set_index("P_yy_target")
-    # P_yy = 17 at y = 13, in the flow: the layers within 12-14 d give the shear rate exactly,
+    t = rheology.flow_curves([out], targets=(11.0, 17.0, 22.0, 25.0), band=2.0).set_index(["P_yy_target", "phase"])
+    # P_yy = 17 at y = 13, in the flow: the layers within 11-15 d give the shear rate exactly,
     # where the bins' own gradient would swing between 0 and 1.2 / 0.25 across each layer
-    assert t.loc[17.0, "gamma_dot"] == pytest.approx(1.2, rel=1e-6)
-    assert t.loc[17.0, "n_layers"] == 3
-    assert t.loc[25.0, "gamma_dot"] == pytest.approx(0.0, abs=1e-9)  # y = 4-6: the static crystal
+    assert t.loc[(17.0, "flowing"), "gamma_dot"] == pytest.approx(1.2, rel=1e-6)
+    assert t.loc[(17.0, "flowing"), "n_layers"] == 5
+    assert t.loc[(25.0, "static"), "gamma_dot"] == pytest.approx(0.0, abs=1e-9)  # y = 3-7: the static crystal
+    # y = 6-10 holds two static layers and two flowing ones: a point on each side, none across
+    assert t.loc[(22.0, "static"), ["gamma_dot", "n_layers"]].tolist() == pytest.approx([0.0, 2])
+    assert t.loc[(22.0, "flowing"), ["gamma_dot", "n_layers"]].tolist() == pytest.approx([1.2, 2])
+    # y = 17-21: the dragged top row is left out
+    assert t.loc[(11.0, "flowing"), ["gamma_dot", "n_layers"]].tolist() == pytest.approx([1.2, 2])
+    assert len(t) == 5

@@ -86,6 +86,14 @@ def layers(y_c: np.ndarray, rho: np.ndarray, v_x: np.ndarray, bin_width: float) 
     return np.array([h / m for m, h, _ in sums]), np.array([p / m for m, _, p in sums])
 
 
+def first_flowing(speeds: np.ndarray) -> int:
+    """The index of the lowest layer of the flowing region, the run of layers at the top of the
+    packing whose V_x exceeds FLOW_THRESHOLD: one above the highest layer that does not (0 when
+    every layer flows, len(speeds) when the top layer does not)."""
+    static = np.nonzero(~(np.asarray(speeds) > FLOW_THRESHOLD))[0]
+    return int(static[-1]) + 1 if len(static) else 0
+
+
 def boundary(y: np.ndarray, v_x: np.ndarray, nu: np.ndarray, rho: np.ndarray, y_c: np.ndarray,
              n_layers: int = BOUNDARY_LAYERS) -> tuple[float, float]:
     """(y_b, gamma_c): where the flowing region ends, and its shear rate there.
@@ -97,11 +105,9 @@ def boundary(y: np.ndarray, v_x: np.ndarray, nu: np.ndarray, rho: np.ndarray, y_
     heights, speeds = layers(y_c[inside], rho[inside], v_x[inside], y[1] - y[0])
     if len(heights) == 0:
         return math.nan, math.nan
-    flowing = speeds > FLOW_THRESHOLD
-    static = np.nonzero(~flowing)[0]
-    if not flowing[-1] or len(static) == 0 or heights[static[-1]] - heights[0] < MIN_STATIC:
+    first = first_flowing(speeds)
+    if first == len(heights) or first == 0 or heights[first - 1] - heights[0] < MIN_STATIC:
         return math.nan, math.nan  # nothing flows at the top, or nothing is static below
-    first = static[-1] + 1
     if len(heights) - first < n_layers:
         return math.nan, math.nan  # too few flowing layers for this fit (the top layer slides)
     fit = slice(first, first + n_layers)
@@ -110,7 +116,7 @@ def boundary(y: np.ndarray, v_x: np.ndarray, nu: np.ndarray, rho: np.ndarray, y_
     # the line reaches V_x = 0 within a layer of the top static layer and the first flowing one
     # (above it when that layer creeps and the profile curves); one that reaches it elsewhere
     # does not describe a boundary
-    if slope <= 0 or not heights[static[-1]] - MIN_LAYER_SPACING <= y_b <= heights[first] + MIN_LAYER_SPACING:
+    if slope <= 0 or not heights[first - 1] - MIN_LAYER_SPACING <= y_b <= heights[first] + MIN_LAYER_SPACING:
         return math.nan, math.nan
     return float(y_b), float(slope)
 

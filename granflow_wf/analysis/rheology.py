@@ -12,7 +12,7 @@ import numpy as np
 import pandas as pd
 from scipy.optimize import curve_fit
 
-from .. import atomic, paper
+from .. import atomic, model, paper
 from ..rundir import RunDir
 from . import couette
 from .profiles import inside_packing
@@ -22,9 +22,6 @@ from .profiles import inside_packing
 P_YY_BAND = 1.0
 #: local points for mu(I) come from bins that flow at least this fast, (g/d)^1/2
 MIN_SHEAR_RATE = 0.05
-#: a flow-curve point flows when its mean local shear rate exceeds this, (g/d)^1/2: the static
-#: points sit at |gamma_dot| < 0.1, the flowing ones at 0.9 and above (measured)
-FLOWING_CURVE_POINT = 0.3
 
 
 def _load(run_dir: Path) -> tuple[dict, dict]:
@@ -121,33 +118,51 @@ def flatness(curve: pd.DataFrame) -> dict:
                 edge=edge, edge_below=edge_below)
 
 
+def below_top_wall(run_dir: Path, s: dict) -> float:
+    """The height below which the grains are bulk: one d below the top wall grains' lower edge.
+    The grains above it touch the wall, which drags them (at small U that layer slides with the
+    wall over the static crystal): a boundary layer, not the bulk's rheology."""
+    return s["h"]["value"] - RunDir(run_dir).params.top_diameter / 2 - model.D
+
+
 def flow_curves(run_dirs: list[Path], targets=paper.FIG5_P_YY, band: float = P_YY_BAND) -> pd.DataFrame:
     """Fig. 5's points: in each run, the layers of grains (``couette.layers``) whose local P_yy
     lies within ``band`` of a target give one point: gamma_dot is the slope of their V_x against
     their heights (two layers at least; each layer slides nearly as a whole, so the bins' own
     gradient swings with the layering), its spread that of the slopes between neighbouring
-    layers; P_xy and P_yy are the means over the bins between them."""
+    layers; P_xy and P_yy are the means over the bins between them.
+
+    A point measures one state: a band never holds both the top static layer and the first
+    flowing one (``couette.first_flowing``); each side of that step that holds two layers of the
+    band gives its own point (the slope from a static layer to a flowing one is neither branch
+    of the flow curve, and at small U that step is a single layer sliding over the crystal). The
+    layers the top wall drags (``below_top_wall``) are left out, as from mu(I)."""
     rows = []
     for d in run_dirs:
-        p, _ = _load(d)
+        p, s = _load(d)
         prof = pd.read_csv(Path(d) / "profiles.csv")
         prof = prof[inside_packing(prof.nu)]
         heights, speeds = couette.layers(prof.y_c.to_numpy(), prof.rho.to_numpy(), prof.V_x.to_numpy(),
                                          float(prof.y.iloc[1] - prof.y.iloc[0]))
+        flowing = np.arange(len(heights)) >= couette.first_flowing(speeds)
+        bulk = heights < below_top_wall(d, s)
+        heights, speeds, flowing = heights[bulk], speeds[bulk], flowing[bulk]
         p_yy = np.interp(heights, prof.y, prof.P_yy)
         for target in targets:
-            near = np.abs(p_yy - target) <= band
-            if near.sum() < 2:
-                continue
-            h, v = heights[near], speeds[near]
-            pairs = np.diff(v) / np.diff(h)
-            sel = prof[(prof.y >= h.min()) & (prof.y <= h.max())].dropna(subset=["P_xy"])
-            n = len(sel)
-            rows.append(dict(run=Path(d).name, e=p["e"], P_ext=p["P_ext"], U=p["U"], P_yy_target=target,
-                             P_yy=sel.P_yy.mean(), gamma_dot=float(np.polyfit(h, v, 1)[0]),
-                             gamma_dot_spread=float(pairs.std(ddof=1)) if len(pairs) > 1 else math.nan,
-                             P_xy=sel.P_xy.mean(), P_xy_err=float(np.sqrt(np.sum(sel.P_xy_err**2)) / n),
-                             y_lo=float(h.min()), y_hi=float(h.max()), n_layers=int(near.sum())))
+            for phase, side in (("static", ~flowing), ("flowing", flowing)):
+                near = side & (np.abs(p_yy - target) <= band)
+                if near.sum() < 2:
+                    continue
+                h, v = heights[near], speeds[near]
+                pairs = np.diff(v) / np.diff(h)
+                sel = prof[(prof.y >= h.min()) & (prof.y <= h.max())].dropna(subset=["P_xy"])
+                n = len(sel)
+                rows.append(dict(run=Path(d).name, e=p["e"], P_ext=p["P_ext"], U=p["U"], P_yy_target=target,
+                                 P_yy=sel.P_yy.mean(), gamma_dot=float(np.polyfit(h, v, 1)[0]),
+                                 gamma_dot_spread=float(pairs.std(ddof=1)) if len(pairs) > 1 else math.nan,
+                                 P_xy=sel.P_xy.mean(), P_xy_err=float(np.sqrt(np.sum(sel.P_xy_err**2)) / n),
+                                 y_lo=float(h.min()), y_hi=float(h.max()), n_layers=int(near.sum()),
+                                 phase=phase))
     return pd.DataFrame(rows)
 
 
@@ -159,7 +174,7 @@ def local_points(run_dirs: list[Path]) -> pd.DataFrame:
 
     Flowing means above the run's phase boundary. Runs without one (the top wall slides over a
     static packing at small U) and the static crystal, where V_x's noise is no shear rate, give
-    no points; nor do the bins within one d_w of the top wall, whose grains the wall drags."""
+    no points; nor do the grains that touch the top wall (``below_top_wall``)."""
     frames = []
     for d in run_dirs:
         p, s = _load(d)
@@ -167,8 +182,7 @@ def local_points(run_dirs: list[Path]) -> pd.DataFrame:
         if y_b is None:
             continue
         prof = pd.read_csv(Path(d) / "profiles.csv")
-        y_wall = s["h"]["value"] - p["d_w"] / 2 - p["d_w"]
-        prof = prof[inside_packing(prof.nu) & (prof.y > y_b) & (prof.y < y_wall) & (prof.gamma_dot > MIN_SHEAR_RATE)
+        prof = prof[inside_packing(prof.nu) & (prof.y > y_b) & (prof.y < below_top_wall(d, s)) & (prof.gamma_dot > MIN_SHEAR_RATE)
                     & (prof.P_yy > 0)].copy()
         prof["mu_err"] = prof.mu * np.hypot(prof.P_xy_err / prof.P_xy, prof.P_yy_err / prof.P_yy)
         for k in ("e", "P_ext", "U"):
@@ -240,7 +254,7 @@ def write_tables(run_dirs: list[Path], out_dir: Path) -> dict:
     # the lowest shear rate at which each flow curve still flows: its gamma_c, read off the points
     summary["flow_curve_gamma_c"] = []
     for target, c in flow.groupby("P_yy_target"):
-        flowing = c[c.gamma_dot > FLOWING_CURVE_POINT]
+        flowing = c[c.phase == "flowing"]
         if len(flowing):
             low = flowing.loc[flowing.gamma_dot.idxmin()]
             summary["flow_curve_gamma_c"].append(dict(P_yy=float(target), gamma_c=float(low.gamma_dot),

@@ -37,7 +37,7 @@ from .. import atomic, paper
 from ..rundir import RunDir
 from . import chute, couette
 from .profiles import inside_packing
-from .rheology import FLOWING_CURVE_POINT, STATE
+from .rheology import STATE
 
 AGREES, TENSION, DISAGREES, NOT_COMPARABLE, MISSING = "agrees", "tension", "disagrees", "not comparable", "no result"
 VERDICTS = (AGREES, TENSION, DISAGREES, NOT_COMPARABLE, MISSING)
@@ -218,7 +218,7 @@ def _couette(fig4: RunDir, fig1_U: list[float], stress: pd.DataFrame, rheology: 
                                  preconditions=walls(ra) + walls(rb), region="(0, ∞): the paper's sign",
                                  note=f"the change in the paper's direction, {ra.gamma_c:.2f} → {rb.gamma_c:.2f}"))
     for target, c in flow.groupby("P_yy_target"):
-        static, flowing = c[c.gamma_dot < FLOWING_CURVE_POINT], c[c.gamma_dot >= FLOWING_CURVE_POINT]
+        static, flowing = c[c.phase == "static"], c[c.phase == "flowing"]
         ours = (f"{len(static)} static points, |γ̇| ≤ {static.gamma_dot.abs().max():.2f}; {len(flowing)} flowing, "
                 f"γ̇ ≥ {flowing.gamma_dot.min():.2f}" if len(static) and len(flowing) else
                 f"{len(static)} static and {len(flowing)} flowing points")
