@@ -104,6 +104,24 @@ profiles:
           sweep:
             U_sp: [0.45]
             U_pre: [0]
+        # the drive's own part: does where stick-slip ends move with the spring? A stiffer one
+        # (k_sp = 80) reloads four times faster, so 80 of drive after the pre-shear hold many
+        # slips; a softer one (5) four times slower, so 280. A stick-slip oscillator of the
+        # wall's mass alone would end at a U_sp that scales as k_sp^-1/2; one that ends when the
+        # packing has no time to reorder during a stick, as k_sp^-1; the paper's edge of the flat
+        # region does not depend on k_sp at all
+        - fixed: &drive {<<: *walls, e: 0.82, P_ext: 21, t_settle: 20, t_dump: 1, t_pre: 20, t_shear: 100}
+          realisations: 3
+          sweep:
+            k_sp: [80]
+            U_sp: [0.45, 0.6, 0.8, 1]
+            U_pre: [10]
+        - fixed: {<<: *drive, t_shear: 300}
+          realisations: 3
+          sweep:
+            k_sp: [5]
+            U_sp: [0.6, 0.8, 1]
+            U_pre: [10]
       chute:
         # theta_m: the settled crystal on the touching d_w = 1 wall (Fig. 5 caption), theta
         # raised from 26 degrees at 0.2, 0.1 and 0.05 degree per (d/g)^1/2, extrapolated to a

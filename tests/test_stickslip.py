@@ -146,8 +146,8 @@ def test_restart_files_of_another_deck_are_never_resumed(tmp_path):
 
 
 def test_transition_pools_the_slips_of_a_state_points_realisations():
-    def run(name, U_sp, stuck, rises, depth=None):
-        summary = dict(run=name, U_pre=10.0, U_sp=U_sp, stick_slip=len(rises) >= stickslip.MIN_CYCLES,
+    def run(name, U_sp, stuck, rises, depth=None, k_sp=20.0):
+        summary = dict(run=name, U_pre=10.0, U_sp=U_sp, k_sp=k_sp, stick_slip=len(rises) >= stickslip.MIN_CYCLES,
                        n_slips=len(rises), n_slips_after_stick=len(rises), stuck_fraction=stuck,
                        slips_per_time=0.04, f_mean=4.0, f_relative_std=0.2, V_w_mean=U_sp, V_w_std=0.4, h_std=0.02,
                        slip_layers=depth)
@@ -155,8 +155,9 @@ def test_transition_pools_the_slips_of_a_state_points_realisations():
         slips["rise"] = rises
         return summary, slips
     t = stickslip.transition([run("a", 0.45, 0.30, [0.03, 0.05], 1), run("b", 0.45, 0.34, [0.04], 2),
-                              run("c", 0.8, 0.0, [])])
-    assert list(t.U_sp) == [0.45, 0.8] and list(t.realisations) == [2, 1]
+                              run("c", 0.8, 0.0, []), run("d", 0.45, 0.1, [0.02], k_sp=80.0)])
+    # a stiffer spring is another state point, even at the same U_sp
+    assert list(t.k_sp) == [20, 20, 80] and list(t.U_sp) == [0.45, 0.8, 0.45] and list(t.realisations) == [2, 1, 1]
     first = t.iloc[0]
     assert first.runs == "a b" and first.n_slips == 3
     assert first.stuck_fraction == pytest.approx(0.32) and first.stuck_fraction_err == pytest.approx(0.02)

@@ -165,7 +165,7 @@ def write(run: RunDir | Path, t_skip: float | None = None) -> dict:
     return summary
 
 
-#: per state point (U_pre, U_sp), over its realisations: the mean of each of these, with its
+#: per state point (k_sp, U_pre, U_sp), over its realisations: the mean of each of these, with its
 #: standard error where there are two or more
 PER_RUN = ("stuck_fraction", "slips_per_time", "f_mean", "f_relative_std", "V_w_mean", "V_w_std", "h_std",
            "slip_layers")
@@ -174,19 +174,19 @@ PER_SLIP = ("force_drop", "period", "slip_distance", "rise", "collapse")
 
 
 def transition(runs: list[tuple[dict, pd.DataFrame]]) -> pd.DataFrame:
-    """Stick-slip against U_sp, one row a state point (U_pre, U_sp): ``runs`` are the
+    """Stick-slip against U_sp, one row a state point (k_sp, U_pre, U_sp): ``runs`` are the
     (stickslip.json, slips.csv) of its realisations. The numbers that need no threshold (the
     stuck fraction, the spread of f and of the wall's velocity) are averaged over the
     realisations, with the standard error of their spread; the slips are pooled."""
     rows = []
     by_state: dict[tuple, list] = {}
     for summary, slips in runs:
-        by_state.setdefault((summary["U_pre"], summary["U_sp"]), []).append((summary, slips))
-    for (U_pre, U_sp), group in sorted(by_state.items()):
+        by_state.setdefault((summary["k_sp"], summary["U_pre"], summary["U_sp"]), []).append((summary, slips))
+    for (k_sp, U_pre, U_sp), group in sorted(by_state.items()):
         summaries = pd.DataFrame([s for s, _ in group])
         slips = pd.concat([ev for _, ev in group], ignore_index=True)
         n = len(group)
-        row = dict(U_sp=U_sp, U_pre=U_pre, realisations=n, runs=" ".join(summaries.run),
+        row = dict(U_sp=U_sp, U_pre=U_pre, k_sp=k_sp, realisations=n, runs=" ".join(summaries.run),
                    stick_slip_runs=int(summaries.stick_slip.sum()), n_slips=int(summaries.n_slips.sum()),
                    n_slips_after_stick=int(summaries.n_slips_after_stick.sum()))
         for name in PER_RUN:

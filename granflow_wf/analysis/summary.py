@@ -354,6 +354,7 @@ def build(tables: Path, collisions: Path, fig4: Path, fig1: list[Path], fig1c: l
         run = RunDir(fig3[0])
         s, cell = run.json(run.geometry.OUTPUTS[0]), run.params
         t = pd.read_csv(tables / "stickslip_transition.csv")
+        t = t[t.k_sp == s["k_sp"]]  # the Fig. 3 cell's spring; the others probe the drive
         rows += _stickslip(t[(t.U_sp == s["U_sp"]) & (t.U_pre == s["U_pre"])].iloc[0])
         curves = [c for c in json.loads((tables / "rheology.json").read_text())["curves"]
                   if (c["e"], c["P_ext"], c["d_w"]) == (cell.e, cell.P_ext, cell.d_w)]
