@@ -1,7 +1,7 @@
 """Initial configurations, written as LAMMPS data files (atom_style sphere).
 
 Atom types are species of the model: 1 is a free grain, 2 a fixed wall grain (the bottom wall,
-or a wall target), 3 a grain of the top wall, and 4 the stick-slip cell's stage (one atom that
+or a wall target), 3 a grain of the top wall (or a collision's target grain), and 4 the stick-slip cell's stage (one atom that
 touches nothing: the far end of the spring). Masses are not taken from the data file: LAMMPS
 turns its density column into the mass of a *sphere*, also in 2D, so the deck sets the mass of
 each type explicitly from the geometry's ``species()``.
@@ -18,12 +18,14 @@ from . import model
 GRAIN, FIXED_WALL, TOP_WALL, STAGE = 1, 2, 3, 4
 
 
-def species(fixed: tuple[str, float, float], third: tuple[str, float, float, str]) -> dict[int, dict]:
-    """The three atom types: a free grain of diameter d and mass m; the fixed wall grains
-    (name, diameter, mass); the third type (name, diameter, mass, motion: "fixed", or "wall" for
-    a wall that moves as one body)."""
+def species(fixed: tuple[str, float, float], third: tuple[str, float, float, str],
+            grain: float = model.D) -> dict[int, dict]:
+    """The three atom types: a free grain of diameter ``grain`` (d unless given) and the mass
+    its area gives; the fixed wall grains (name, diameter, mass); the third type (name,
+    diameter, mass, motion: "fixed", "wall" for a wall that moves as one body, or "free" for a
+    second kind of grain)."""
     return {
-        GRAIN: dict(name="grain", d=model.D, m=model.M, motion="free"),
+        GRAIN: dict(name="grain", d=grain, m=float(model.grain_mass(grain)), motion="free"),
         FIXED_WALL: dict(name=fixed[0], d=fixed[1], m=fixed[2], motion="fixed"),
         TOP_WALL: dict(name=third[0], d=third[1], m=third[2], motion=third[3]),
     }

@@ -21,6 +21,8 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
+
 #: grain diameter, mass and gravity: the units of the study
 D = 1.0
 M = 1.0
@@ -43,15 +45,44 @@ def reduced_mass(m: float = M) -> float:
     return m / 2.0
 
 
-def normal_collision(gamma_n: float, mu_r: float, k_n: float = K_N, m: float = M) -> tuple[float, float]:
+def grain_mass(d, m: float = M, d_ref: float = D):
+    """A disk's mass scales with its area: m (d/d_ref)^2."""
+    return m * (d / d_ref) ** 2
+
+
+def pair_reduced_mass(m_i, m_j=None):
+    """The reduced mass of a contact: m_i m_j/(m_i + m_j) between two grains, m_i against a
+    wall (``m_j`` None: a rigid wall does not recoil)."""
+    return m_i if m_j is None else m_i * m_j / (m_i + m_j)
+
+
+def contact_mass(m_i, m_j=None, m: float = M):
+    """The mass in Eq. (1)'s damping, generalised to grains of unequal mass so that every
+    contact of a kind keeps the restitution the paper's contact of that kind has.
+
+    The damping is gamma_n (m/2) s_ij with s_ij = (mu_ij / mu_ij^0)^1/2: mu_ij is the contact's
+    reduced mass (``pair_reduced_mass``), mu_ij^0 the same contact's when every grain has mass
+    m (m/2 between grains, m against a wall). A contact's restitution depends on its damping
+    over its reduced mass and on (k_n / mu_ij)^1/2 only through their ratio, so it comes out
+    the same for every pair: e between grains, e_wall against a wall. At equal masses m,
+    s_ij = 1 and this is the paper's m/2 for every contact.
+    """
+    mu = pair_reduced_mass(m_i, m_j)
+    mu_0 = m if m_j is None else reduced_mass(m)
+    return reduced_mass(m) * np.sqrt(mu / mu_0)
+
+
+def normal_collision(gamma_n: float, mu_r: float, k_n: float = K_N, m: float = M,
+                     damping_mass: float | None = None) -> tuple[float, float]:
     """Duration and normal restitution of a head-on contact of reduced mass mu_r under Eq. (1).
 
-    The overlap obeys mu_r delta'' = -k_n delta - gamma_n (m/2) delta': the damping of Eq. (1)
-    is gamma_n m/2 whatever the bodies are. Two grains have mu_r = m/2, which gives the paper's
-    t_col and e_n. A grain against an immovable wall has mu_r = m: it rebounds with a larger e
-    (0.943 for gamma_n = 33.56), because the same damping acts on twice the reduced mass.
+    The overlap obeys mu_r delta'' = -k_n delta - gamma_n m_c delta', with m_c the contact's
+    ``damping_mass`` (``contact_mass``; m/2 when every grain has mass m): the damping of Eq.
+    (1) is gamma_n m/2 whatever the bodies are. Two grains have mu_r = m/2, which gives the
+    paper's t_col and e_n. A grain against an immovable wall has mu_r = m: it rebounds with a
+    larger e (0.943 for gamma_n = 33.56), because the same damping acts on twice the reduced mass.
     """
-    c = gamma_n * reduced_mass(m) / mu_r
+    c = gamma_n * (reduced_mass(m) if damping_mass is None else damping_mass) / mu_r
     arg = k_n / mu_r - c * c / 4.0
     if arg <= 0.0:
         raise ValueError(f"gamma_n = {gamma_n} overdamps a contact of reduced mass {mu_r}")

@@ -93,12 +93,19 @@ def lammps_meff(m_i: float, m_j: float) -> float:
     return m_i * m_j / (m_i + m_j)
 
 
+def _contact_mass(sa: dict, sb: dict) -> float:
+    """Eq. (1)'s damping mass for a pair of species: of two grains, or of a grain and a wall."""
+    grains = [s["m"] for s in (sa, sb) if s["motion"] == "free"]
+    return float(model.contact_mass(*grains))
+
+
 def pair_table(p: Params, species: dict[int, dict]) -> dict:
     """Eq. (1) for every pair of atom types, as LAMMPS gran/hooke sub-styles.
 
-    Eq. (1) damps every contact with m/2. LAMMPS damps with m_i m_j/(m_i + m_j), which is m/2
-    only between two grains of mass m: a wall grain (which LAMMPS integrates or not, but whose
-    mass it uses) gets its damping constants scaled by (m/2) / m_eff. Pairs of wall grains
+    Eq. (1) damps every contact with m/2 (``model.contact_mass`` for grains of unequal mass).
+    LAMMPS damps with m_i m_j/(m_i + m_j), which is m/2 only between two grains of mass m: a
+    pair with a wall grain (which LAMMPS integrates or not, but whose mass it uses) or with a
+    grain of another mass gets its damping constants scaled by contact_mass / m_eff. Pairs of wall grains
     never interact (they belong to rigid walls) and are excluded from the neighbour lists, as is
     every pair with the stick-slip stage.
     """
@@ -116,7 +123,7 @@ def pair_table(p: Params, species: dict[int, dict]) -> dict:
                 why = "the stage touches nothing" if "stage" in (sa["motion"], sb["motion"]) else "rigid walls"
                 coeffs.append(dict(i=a, j=b, sub=Token("none"), why=Token(f"{sa['name']} - {sb['name']}: {why}")))
                 continue
-            scale = model.reduced_mass() / lammps_meff(sa["m"], sb["m"])
+            scale = _contact_mass(sa, sb) / lammps_meff(sa["m"], sb["m"])
             coef = (p.k_n, k_t, p.gamma_n * scale, p.gamma_s * scale, p.mu)
             if coef not in subs:
                 subs.append(coef)
@@ -135,14 +142,18 @@ def pair_table(p: Params, species: dict[int, dict]) -> dict:
 def absolute_damping_table(p: Params, species: dict[int, dict]) -> dict:
     """Eq. (1) for LIGGGHTS: one matrix a property over every pair of atom types. With
     ``absolute_damping on`` the damping force is gamma_abs v_n with no mass factor, so
-    gamma_abs = gamma_n m/2 is Eq. (1) for every pair, walls included: no pair needs the
-    rescaling that LAMMPS's m_eff asks for (measured in docs/liggghts-notes.md). Params allows
-    only tangential = eq1 with LIGGGHTS."""
-    n = len(species)
-    half_m = model.reduced_mass()
-    values = dict(kn=p.k_n, kt=0.0, gamman_abs=p.gamma_n * half_m, gammat_abs=p.gamma_s * half_m,
-                  coefficientFriction=p.mu)
-    return dict(n_types=n, properties=[dict(name=Token(k), matrix=[v] * (n * n)) for k, v in values.items()])
+    gamma_abs = gamma_n m/2 (``model.contact_mass`` for unequal grains) is Eq. (1) for every
+    pair, walls included: no pair needs the rescaling that LAMMPS's m_eff asks for (measured in
+    docs/liggghts-notes.md). Params allows only tangential = eq1 with LIGGGHTS."""
+    types = sorted(species)
+    n = len(types)
+    # row by row over the types; a pair that never touches (walls, the stage) keeps m/2
+    mass = [_contact_mass(species[a], species[b]) if "free" in (species[a]["motion"], species[b]["motion"])
+            and "stage" not in (species[a]["motion"], species[b]["motion"]) else model.reduced_mass()
+            for a in types for b in types]
+    values = dict(kn=[p.k_n] * n * n, kt=[0.0] * n * n, gamman_abs=[p.gamma_n * m for m in mass],
+                  gammat_abs=[p.gamma_s * m for m in mass], coefficientFriction=[p.mu] * n * n)
+    return dict(n_types=n, properties=[dict(name=Token(k), matrix=v) for k, v in values.items()])
 
 
 class Trusted(str):

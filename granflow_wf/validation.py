@@ -175,8 +175,7 @@ def collision_outcome(settings: dict, engine_name: str, out: Path) -> dict:
     p = Collision.parse(settings).replace(engine=deck_engine(engine_name))
     d = render.render(p, out, overwrite=True)
     engine.run(d, screen=False, engine=engine_name)
-    d2 = p.d_w if p.target == "wall" else 1.0
-    return collision.contact(RunDir(d).series(), (1.0 + d2) / 2, g=p.g)
+    return collision.contact(RunDir(d).series(), p.contact_distance, g=p.g)
 
 
 def speed_scale(c: dict) -> float:

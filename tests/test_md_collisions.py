@@ -144,3 +144,41 @@ def test_liggghts_and_lammps_agree_collision_by_collision(run_collision, target,
     d2 = settings.get("d_w", 1.0) if target == "wall" else 1.0
     bound = 1e-12 if case == "head-on" else 1e-3
     assert validation.engine_difference(lmp, lig, d2) <= bound
+
+
+#: grains of unequal size: the engines' own damping would change e with the pair's reduced mass
+UNEQUAL = (0.5, 1.5)
+
+
+@pytest.mark.parametrize("engine_name", MD_ENGINES + ["reference"])
+@pytest.mark.parametrize("e", [0.92, 0.82])
+def test_unequal_grains_collide_with_the_restitution_of_equal_ones(run_collision, engine_name, e):
+    # Eq. (1) generalised with each pair's damping mass (model.contact_mass): a 0.5 d grain hits
+    # a 1.5 d one (masses 0.25 and 2.25 m) head-on and rebounds with e, in the contact time of
+    # its reduced mass. LAMMPS's m_eff damping left as it is would give e = 0.946 / 0.857
+    d1, d2 = UNEQUAL
+    gap = (d1 + d2) / 2 + 0.02
+    p, c = run_collision(engine_name, e=e, d1=d1, d2=d2, x1=-gap / 2, x2=gap / 2)
+    m1, m2 = model.grain_mass(d1), model.grain_mass(d2)
+    mu = model.pair_reduced_mass(m1, m2)
+    duration, e_exact = model.normal_collision(p.gamma_n, mu, damping_mass=model.contact_mass(m1, m2))
+    assert e_exact == pytest.approx(e, rel=1e-12)
+    _, e_meff = model.normal_collision(p.gamma_n, mu, damping_mass=mu)
+    assert abs(e_meff / e - 1) > 2 * E_TOL  # the test tells the two apart
+    assert c["e"] == pytest.approx(e, rel=E_TOL)
+    assert c["duration"] == pytest.approx(duration, rel=T_TOL)
+    np.testing.assert_allclose(m1 * c["v1_out"] + m2 * c["v2_out"], m1 * c["v1_in"] + m2 * c["v2_in"], atol=1e-12)
+
+
+@pytest.mark.parametrize("engine_name", MD_ENGINES + ["reference"])
+@pytest.mark.parametrize("d1", UNEQUAL)
+def test_unequal_grains_rebound_from_a_wall_with_the_wall_restitution(run_collision, engine_name, d1):
+    # a small and a large grain dropped on a fixed d_w = 2 wall grain of mass 2.5 m both rebound
+    # with the e_wall of a unit grain (0.943 at e = 0.92)
+    p, c = run_collision(engine_name, e=0.92, d1=d1, target="wall", d_w=2.0, m_w=2.5, g=1.0, x1=0.0,
+                         y1=(d1 + 2.0) / 2 + 0.5, x2=0.0, y2=0.0, vx1=0.0, t_run=1.1)
+    m1 = model.grain_mass(d1)
+    duration, e_wall = model.normal_collision(p.gamma_n, m1, damping_mass=model.contact_mass(m1))
+    assert e_wall == pytest.approx(model.normal_collision(p.gamma_n, model.M)[1], rel=1e-12)
+    assert c["e"] == pytest.approx(e_wall, rel=E_TOL)
+    assert c["duration"] == pytest.approx(duration, rel=T_TOL)

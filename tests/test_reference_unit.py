@@ -39,7 +39,7 @@ def test_gear_is_second_order_with_velocity_dependent_forces():
 
 def test_neighbour_search_survives_coordinates_on_the_periodic_edge():
     x = np.array([[-1e-17, 1.0], [29.6, 1.0], [15.0, 1.0]])
-    cm = ContactModel(np.ones(3), np.ones(3, bool), 30.0, 2e5, 30.0, 15.0, 0.5)
+    cm = ContactModel(np.ones(3), np.ones(3, bool), 30.0, 2e5, 30.0, 15.0, 0.5, np.ones(3))
     c = cm.forces(x, np.zeros((3, 2)), np.zeros(3))
     # the first two grains overlap by 0.6 across the periodic boundary: equal and opposite forces
     assert c.force[0, 0] == pytest.approx(-c.force[1, 0]) and c.force[0, 0] > 0

@@ -6,7 +6,8 @@ Eq. (1), for grains i and j in contact, r_ij = r_i - r_j, n = r_ij/|r_ij|, s = (
     F_i = {k_n delta - gamma_n (m/2)(rdot_ij . n)} n + {min(-gamma_s (m/2) v_rel, mu |F . n|)} s
     v_rel = rdot_ij . s + (d_i phidot_i + d_j phidot_j)/2
 
-with m/2 for every contact, wall grains included (wall grains have phidot = 0). The tangential
+with m/2 for every contact, wall grains included (wall grains have phidot = 0); for grains of
+unequal mass, m/2 becomes each pair's ``model.contact_mass``. The tangential
 force acts at the contact point on both grains, so each gets the torque (d/2) F_s.
 
 Neighbours come from a Verlet list with a skin, built with scipy's periodic k-d tree and
@@ -76,15 +77,14 @@ class ContactModel:
     """Eq. (1) between every pair of touching atoms in a periodic-in-x slab."""
 
     def __init__(self, diameter: np.ndarray, interacts: np.ndarray, L: float | None,
-                 k_n: float, gamma_n: float, gamma_s: float, mu: float, m: float = model.M,
+                 k_n: float, gamma_n: float, gamma_s: float, mu: float, mass: np.ndarray,
                  skin: float = 0.3):
         self.d = np.asarray(diameter, float)
         self.interacts = interacts  # (n,) bool: free grains; wall-wall pairs never interact
+        self.mass = np.asarray(mass, float)  # (n,) the free grains' masses (a wall's is unused)
         self.L = L
         self.k_n, self.mu = k_n, mu
-        # Eq. (1): m/2 in the damping of every contact
-        self.c_n = gamma_n * model.reduced_mass(m)
-        self.c_s = gamma_s * model.reduced_mass(m)
+        self.gamma_n, self.gamma_s = gamma_n, gamma_s
         self.skin = skin
         self.cutoff = self.d.max()  # largest (d_i + d_j)/2
         self._ref = None
@@ -113,6 +113,12 @@ class ContactModel:
         dx = self._minimum_image(x[pairs[:, 0]] - x[pairs[:, 1]])
         near = np.einsum("ij,ij->i", dx, dx) < (rc + self.skin) ** 2
         self.pi, self.pj, self.rc = pairs[near, 0], pairs[near, 1], rc[near]
+        # Eq. (1)'s damping mass of each pair: m/2 between grains of mass m, and against a wall
+        m_i, m_j = self.mass[self.pi], self.mass[self.pj]
+        both = self.interacts[self.pi] & self.interacts[self.pj]
+        grain = np.where(self.interacts[self.pi], m_i, m_j)
+        m_c = np.where(both, model.contact_mass(m_i, np.where(both, m_j, 1.0)), model.contact_mass(grain))
+        self.c_n, self.c_s = self.gamma_n * m_c, self.gamma_s * m_c
         self._ref = x.copy()
 
     def forces(self, x: np.ndarray, v: np.ndarray, omega: np.ndarray) -> Contacts:
@@ -133,9 +139,9 @@ class ContactModel:
         dv = v[i] - v[j]
         vn = dv[:, 0] * nx + dv[:, 1] * ny
         v_rel = dv[:, 0] * sx + dv[:, 1] * sy + (self.d[i] * omega[i] + self.d[j] * omega[j]) / 2
-        f_n = self.k_n * delta - self.c_n * vn
+        f_n = self.k_n * delta - self.c_n[touch] * vn
         # the viscous shear force, its magnitude capped at mu |F.n|, its sign that of -v_rel
-        f_s = -np.sign(v_rel) * np.minimum(self.c_s * np.abs(v_rel), self.mu * np.abs(f_n))
+        f_s = -np.sign(v_rel) * np.minimum(self.c_s[touch] * np.abs(v_rel), self.mu * np.abs(f_n))
         fx, fy = f_n * nx + f_s * sx, f_n * ny + f_s * sy
         force[:, 0] = np.bincount(i, fx, n) - np.bincount(j, fx, n)
         force[:, 1] = np.bincount(i, fy, n) - np.bincount(j, fy, n)

@@ -66,10 +66,12 @@ class Slab:
         # slice copies a block each step where a mask gathers
         self.grains, self.top_at = _index(self.free), _index(self.top)
         self.x, self.v, self.omega = atoms["x"].copy(), atoms["v"].copy(), atoms["omega"].copy()
-        self.m = model.M
-        self.inertia = model.disk_inertia(model.M, model.D)
+        # each grain's mass and inertia from its species, as the deck's "set type ... mass"
+        self.mass = np.array([species[t]["m"] for t in atoms["type"]], float)
+        self.m = self.mass[self.grains][:, None]
+        self.inertia = model.disk_inertia(self.mass[self.grains], atoms["d"][self.grains])
         self.gravity = gravity
-        self.contacts = ContactModel(atoms["d"], self.free, L, p.k_n, p.gamma_n, p.gamma_s, p.mu)
+        self.contacts = ContactModel(atoms["d"], self.free, L, p.k_n, p.gamma_n, p.gamma_s, p.mu, self.mass)
         self.pos = Gear(self.x[self.grains], self.v[self.grains], p.dt)
         self.phi = Gear(np.zeros(self.free.sum()), self.omega[self.grains], p.dt)
         self.has_top = bool(self.top.any())
@@ -138,7 +140,7 @@ def _collision(p, atoms: dict, run_dir: Path, progress: Progress, layout: dict) 
     rows = []
 
     def sample(step):
-        x, v, w, f = sim.x, sim.v, sim.omega, sim.last.force[0] + sim.m * sim.gravity
+        x, v, w, f = sim.x, sim.v, sim.omega, sim.last.force[0] + sim.mass[0] * sim.gravity
         rows.append([step, step * p.dt, x[0, 0], x[0, 1], v[0, 0], v[0, 1], w[0],
                      x[1, 0], x[1, 1], v[1, 0], v[1, 1], w[1], f[0], f[1]])
 
@@ -167,8 +169,8 @@ def _write_dump(f, step: int, sim: Slab, atoms: dict, box: np.ndarray) -> None:
     n = len(atoms["id"])
     x = sim.x.copy()
     x[:, 0] = box[0, 0] + (x[:, 0] - box[0, 0]) % (box[0, 1] - box[0, 0])
-    mass = np.where(sim.top, sim.M_w / max(sim.top.sum(), 1), sim.m)
-    force = sim.last.force + np.where(sim.free[:, None], sim.m * sim.gravity, 0.0)
+    mass = np.where(sim.top, sim.M_w / max(sim.top.sum(), 1), sim.mass)
+    force = sim.last.force + np.where(sim.free[:, None], sim.mass[:, None] * sim.gravity, 0.0)
     f.write(_header(step, "ATOMS", n, box, "id type x y z vx vy vz omegaz radius mass fx fy"))
     cols = np.column_stack([atoms["id"], atoms["type"], x, np.zeros(n), sim.v, np.zeros(n), sim.omega,
                             atoms["d"] / 2, mass, force])
