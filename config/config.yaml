@@ -120,7 +120,7 @@ profiles:
           realisations: 3
           sweep:
             k_sp: [5]
-            U_sp: [0.6, 0.8, 1]
+            U_sp: [0.3, 0.45, 0.6, 0.8, 1]
             U_pre: [10]
       chute:
         # theta_m: the settled crystal on the touching d_w = 1 wall (Fig. 5 caption), theta

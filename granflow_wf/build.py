@@ -16,19 +16,36 @@ import numpy as np
 from . import model
 
 GRAIN, FIXED_WALL, TOP_WALL, STAGE = 1, 2, 3, 4
+#: the types that are not grains: what an analysis leaves out to select every grain, whatever
+#: its size class
+NOT_GRAINS = (FIXED_WALL, TOP_WALL, STAGE)
+GRAINS = "not type " + " ".join(str(t) for t in NOT_GRAINS)
+
+
+def grain_type(size_class: int) -> int:
+    """The atom type of a size class of grains: the first is GRAIN, the others follow the stage."""
+    return GRAIN if size_class == 0 else STAGE + size_class
 
 
 def species(fixed: tuple[str, float, float], third: tuple[str, float, float, str],
-            grain: float = model.D) -> dict[int, dict]:
-    """The three atom types: a free grain of diameter ``grain`` (d unless given) and the mass
-    its area gives; the fixed wall grains (name, diameter, mass); the third type (name,
-    diameter, mass, motion: "fixed", "wall" for a wall that moves as one body, or "free" for a
-    second kind of grain)."""
-    return {
-        GRAIN: dict(name="grain", d=grain, m=float(model.grain_mass(grain)), motion="free"),
+            grain: float | tuple[float, ...] = model.D) -> dict[int, dict]:
+    """The atom types: a free grain of diameter ``grain`` (d unless given; a tuple gives one
+    type a size class, ``grain_type``) and the mass its area gives; the fixed wall grains
+    (name, diameter, mass); the third type (name, diameter, mass, motion: "fixed", "wall" for a
+    wall that moves as one body, or "free" for a second kind of grain). With more than one size
+    class the stage's type, which they follow, holds no atom unless a stage is added."""
+    sizes = grain if isinstance(grain, tuple) else (grain,)
+    out = {
+        GRAIN: dict(name="grain" if len(sizes) == 1 else f"grain {sizes[0]:g} d", d=sizes[0],
+                    m=float(model.grain_mass(sizes[0])), motion="free"),
         FIXED_WALL: dict(name=fixed[0], d=fixed[1], m=fixed[2], motion="fixed"),
         TOP_WALL: dict(name=third[0], d=third[1], m=third[2], motion=third[3]),
     }
+    if len(sizes) > 1:
+        out[STAGE] = dict(name="unused stage type", d=model.D, m=model.M, motion="stage")
+    for k, d in enumerate(sizes[1:], start=1):
+        out[grain_type(k)] = dict(name=f"grain {d:g} d", d=d, m=float(model.grain_mass(d)), motion="free")
+    return out
 
 
 @dataclass
@@ -52,7 +69,7 @@ class Configuration:
         return Configuration(box=self.box, type=more(self.type, STAGE), diameter=more(self.diameter, model.D),
                              x=np.vstack([self.x, [self.info["x_top0"], self.info["y_top0"]]]),
                              v=np.vstack([self.v, [0.0, 0.0]]), omega=more(self.omega, 0.0), info=self.info,
-                             n_types=STAGE)
+                             n_types=max(STAGE, self.n_types))
 
     def write(self, path: Path, title: str) -> None:
         def f(value) -> str:  # shortest text that reads back as the same double
@@ -121,11 +138,17 @@ def cell(p, top: bool) -> Configuration:
     rng = np.random.default_rng(p.seed)
     bottom, bottom_d = wall_row(p, 0)
     n_w = len(bottom)
+    # each grain's size class, from its own stream: the monodisperse start is the same as ever
+    sizes = np.asarray(p.grain_sizes)
+    size_class = (np.random.default_rng([p.seed, 2]).choice(len(sizes), p.N, p=p.size_weights)
+                  if len(sizes) > 1 else np.zeros(p.N, int))
+    d_max = sizes.max()
 
-    per_row = int(np.floor(p.L / model.D))
+    # lattice sites a largest grain apart, so that no two grains overlap at the start
+    per_row = int(np.floor(p.L / d_max))
     dx = p.L / per_row
     row_gap = np.sqrt(3.0) / 2 * dx * 1.002  # just apart: the load closes the gaps while it settles
-    y0 = bottom[:, 1].max() + bottom_d.max() / 2 + model.D / 2 + 0.1
+    y0 = bottom[:, 1].max() + bottom_d.max() / 2 + d_max / 2 + 0.1
     k = np.arange(p.N)
     row = k // per_row
     gx = ((k % per_row) + 0.5 * (row % 2) + 0.25) * dx
@@ -133,15 +156,16 @@ def cell(p, top: bool) -> Configuration:
     top_row, top_d = wall_row(p, 1)
     # the wall's lowest grain clears the highest grain by 0.1 d
     low = np.argmin(top_row[:, 1] - top_d / 2)
-    y_top = gy.max() + model.D / 2 + top_d[low] / 2 + 0.1 - top_row[low, 1]
+    y_top = gy.max() + d_max / 2 + top_d[low] / 2 + 0.1 - top_row[low, 1]
     top_row += [0.0, y_top]
     n_top = len(top_row) if top else 0
 
     parts = [bottom, np.column_stack([gx, gy])]
     if top:
         parts.append(top_row)
-    typ = np.concatenate([np.full(n_w, FIXED_WALL), np.full(p.N, GRAIN), np.full(n_top, TOP_WALL)])
-    diam = np.concatenate([bottom_d, np.full(p.N, model.D), top_d[:n_top]])
+    grain_types = np.array([grain_type(k) for k in range(len(sizes))])[size_class]
+    typ = np.concatenate([np.full(n_w, FIXED_WALL), grain_types, np.full(n_top, TOP_WALL)])
+    diam = np.concatenate([bottom_d, sizes[size_class], top_d[:n_top]])
     v = np.zeros((len(typ), 2))
     v[n_w:n_w + p.N] = rng.normal(0.0, 0.1, (p.N, 2))
     info = dict(y_bottom=float(bottom[:, 1].mean()), xlo=0.0, ylo=-p.d_w, y_max=float(2.0 * y_top + p.d_w))
@@ -152,4 +176,5 @@ def cell(p, top: bool) -> Configuration:
     return Configuration(
         box=(0.0, p.L, -p.d_w, info["y_max"]),
         type=typ, diameter=diam, x=np.concatenate(parts), v=v, omega=np.zeros(len(typ)), info=info,
+        n_types=int(max(3, typ.max())),
     )

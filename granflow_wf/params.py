@@ -282,6 +282,11 @@ class Params:
     def as_dict(self) -> dict[str, Any]:
         return dataclasses.asdict(self)
 
+    def identity(self) -> dict[str, Any]:
+        """The fields that make a packing what it is: every field, unless a geometry leaves out
+        ones that change nothing."""
+        return self.as_dict()
+
     def packing(self) -> "Params":
         """The settle-only run whose final state this run starts from: the same fields, with
         the drive switched off."""
@@ -290,7 +295,7 @@ class Params:
     def packing_name(self) -> str:
         """A readable name, plus a hash of every field, so that two packings never share one."""
         p = self.packing()
-        digest = hashlib.sha256(json.dumps(p.as_dict(), sort_keys=True).encode()).hexdigest()[:8]
+        digest = hashlib.sha256(json.dumps(p.identity(), sort_keys=True).encode()).hexdigest()[:8]
         return f"{_label(p, [k for k in self.name_keys if k not in self.PROTOCOL] + list(self.packing_keys))}_{digest}"
 
 
@@ -354,6 +359,17 @@ class Walls(Params):
                             lo=0.0, unit="d")
     wall_offset: float = _f(0.0, "each wall grain shifted along y by a seeded uniform draw in ±wall_offset (a "
                                  "bumpy wall)", lo=0.0, hi=0.5, unit="d")
+    # beyond the paper: grains of unequal size, whose mass scales with their area, with Eq. (1)
+    # generalised so that every pair keeps e (model.contact_mass)
+    polydispersity: float = _f(0.0, "half-width delta of the grains' diameters, which lie in [1 - delta, 1 + delta] "
+                                    "d (0: monodisperse, the paper's)", lo=0.0, hi=0.5, unit="d")
+    size_distribution: str = _f("uniform", "how the diameters are drawn (seeded): uniform over size_classes evenly "
+                                           "spaced diameters, or bidisperse (1 - delta and 1 + delta, a fraction "
+                                           "small_fraction of small ones)", choices=("uniform", "bidisperse"))
+    size_classes: int = _f(5, "diameters of a uniform size distribution (each an atom type: LAMMPS damps by type "
+                              "pair)", lo=2, hi=20)
+    small_fraction: float = _f(0.5, "the fraction of small grains in a bidisperse mixture", lo=0.0, hi=1.0,
+                               lo_open=True, hi_open=True)
     t_settle: float = _f(20.0, "settling time under vertical gravity (and the load, if any) before the drive",
                          lo=0.0, unit="(d/g)^1/2")
     t_sample: float = _f(0.1, "averaging window of each line of the wall time series", lo=0.0, lo_open=True,
@@ -372,7 +388,7 @@ class Walls(Params):
         super().__post_init__()
         if self.wall_gap != -1.0 and self.wall_gap < 0:
             raise ParamError(f"wall_gap = {self.wall_gap!r} is not allowed: wall_gap must be ≥ 0, or -1 for the default")
-        per_row = math.floor(self.L / model.D)
+        per_row = math.floor(self.L / max(self.grain_sizes))
         if self.N < per_row:
             raise ParamError(f"N = {self.N} is too small for a cell of L = {self.L:g}: N must be ≥ {per_row} "
                              f"(one full layer)")
@@ -396,6 +412,35 @@ class Walls(Params):
             raise ParamError(f"wall_jitter = {self.wall_jitter:g}, wall_offset = {self.wall_offset:g}: two neighbouring "
                              f"wall grains could open a gap of {widest:.3g} d, and a grain of {model.D:g} d falls "
                              "through it; make them smaller")
+
+    #: the fields of the size distribution, which change nothing at polydispersity = 0
+    SIZE_KEYS: ClassVar[tuple[str, ...]] = ("polydispersity", "size_distribution", "size_classes", "small_fraction")
+
+    def identity(self) -> dict[str, Any]:
+        # a monodisperse packing's name does not depend on how sizes would have been drawn
+        out = super().identity()
+        if self.polydispersity == 0.0:
+            for k in self.SIZE_KEYS:
+                out.pop(k)
+        return out
+
+    @property
+    def grain_sizes(self) -> tuple[float, ...]:
+        """The grains' diameters, one a size class: (d,) when monodisperse."""
+        lo, hi = model.D - self.polydispersity, model.D + self.polydispersity
+        if self.polydispersity == 0.0:
+            return (model.D,)
+        if self.size_distribution == "bidisperse":
+            return (lo, hi)
+        n = self.size_classes
+        return tuple(lo + (hi - lo) * k / (n - 1) for k in range(n))
+
+    @property
+    def size_weights(self) -> tuple[float, ...]:
+        """The probability of each size class."""
+        if self.size_distribution == "bidisperse" and self.polydispersity > 0:
+            return (self.small_fraction, 1.0 - self.small_fraction)
+        return (1.0 / len(self.grain_sizes),) * len(self.grain_sizes)
 
     @property
     def gap(self) -> float:
@@ -514,7 +559,8 @@ class Cell(Walls):
 
     def species(self) -> dict[int, dict]:
         # a fixed wall grain never moves, so its mass only enters LAMMPS's m_eff (compensated)
-        return build.species(("bottom wall", self.d_w, model.M), ("top wall", self.top_diameter, self.m_wall_grain, "wall"))
+        return build.species(("bottom wall", self.d_w, model.M), ("top wall", self.top_diameter, self.m_wall_grain, "wall"),
+                             grain=self.grain_sizes)
 
     def derived(self) -> dict[str, Any]:
         out = super().derived()

@@ -191,7 +191,7 @@ def analyze(run: RunDir | Path, bin_width: float = 0.25) -> tuple[pd.DataFrame, 
         summary[key] = {"value": float(ref - np.average(prof.V_x[idx], weights=prof.nu[idx])) * (1 if ref else -1),
                         "error": float(np.sqrt(np.sum((prof.V_x_err[idx] * prof.nu[idx]) ** 2)) / prof.nu[idx].sum())}
     if math.isfinite(whole["y_b"]):
-        grains = u.select_atoms(f"type {build.GRAIN}")
+        grains = u.select_atoms(build.GRAINS)
         centres = np.concatenate([grains.positions[:, 1] + u.granflow["layout"]["ylo"]
                                   for _ in u.trajectory[first:]])
         # the boundary's error carries over: the count at y_b -/+ its error
@@ -296,7 +296,7 @@ def snapshot(run: RunDir | Path) -> dict:
     vx = u.atoms.velocities[:, 0].astype(float)
     bottom = xy[types == build.FIXED_WALL, 1].mean()
     if "U" not in p:  # a chute: no top wall
-        grains = types == build.GRAIN
+        grains = ~np.isin(types, build.NOT_GRAINS)
         scale = float(np.abs(vx[grains]).max())
         title = (f"chute, theta = {p['theta_end']:g} deg, surface at y = "
                  f"{xy[grains, 1].max() - bottom:.1f} d, v_max = {scale:.2g} $(gd)^{{1/2}}$")

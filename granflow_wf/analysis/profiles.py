@@ -65,7 +65,7 @@ def grain_momentum(u) -> tuple[np.ndarray, np.ndarray]:
     """(t, P_x): the grains' total momentum along x in every frame of a run's universe. The
     slowest observable of a sheared cell (the flowing layers speed up long after h and the wall
     stress have settled), read in a quick pass before the profiles choose their frames."""
-    grains = u.select_atoms(f"type {build.GRAIN}")
+    grains = u.select_atoms(build.GRAINS)
     t, p = [], []
     for ts in u.trajectory:
         t.append(ts.time)
@@ -97,7 +97,7 @@ class PlanarProfiles(AnalysisBase):
         self.L = float(u.dimensions[self.along])
         self.y0 = self.origin[dim]
         self.top = run.layout["y_max"] if dim == 1 else self.y0 + float(u.dimensions[dim])
-        self.grains = u.select_atoms(f"type {build.GRAIN}")
+        self.grains = u.select_atoms(build.GRAINS)
         self.id_index = np.full(u.atoms.ids.max() + 1, -1)
         self.id_index[u.atoms.ids] = np.arange(u.atoms.n_atoms)
         self.contacts = run.contacts() if stress else None

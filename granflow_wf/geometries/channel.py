@@ -58,7 +58,8 @@ class Channel(Walls):
         return c
 
     def species(self) -> dict[int, dict]:
-        return build.species(("bottom wall", self.d_w, model.M), ("top wall", self.d_w, model.M, "fixed"))
+        return build.species(("bottom wall", self.d_w, model.M), ("top wall", self.d_w, model.M, "fixed"),
+                             grain=self.grain_sizes)
 
     def derived(self) -> dict[str, Any]:
         out = super().derived()

@@ -68,7 +68,8 @@ class Chute(Walls):
         return build.cell(self, top=False)
 
     def species(self) -> dict[int, dict]:
-        return build.species(("bottom wall", self.d_w, model.M), ("unused", self.d_w, model.M, "fixed"))
+        return build.species(("bottom wall", self.d_w, model.M), ("unused", self.d_w, model.M, "fixed"),
+                             grain=self.grain_sizes)
 
     def context(self) -> dict[str, Any]:
         return dict(surface=SURFACE_LAYER)
