@@ -22,6 +22,10 @@ reported as ratios. Run it on an idle machine; the table records the machine.
 6. The stick-slip drive: the bare stick-slip deck against the bare Couette deck of the same cell,
    with LAMMPS's own timing breakdown, so that the cost of the drive (Modify) stands apart from
    the contacts (Pair).
+7. Polydisperse cells: the bare Couette deck with grains of 5 sizes (uniform, delta = 0.2) and of 2
+   (bidisperse), each size an atom type so that Eq. (1)'s damping is exact per pair of types
+   (pair_style hybrid of one gran/hooke a pair of types), against the monodisperse deck, with
+   LAMMPS's Pair and Neigh times.
 """
 from __future__ import annotations
 
@@ -115,6 +119,31 @@ def stickslip_drive(repeats: int, t_run: float) -> list[tuple]:
         rate, modify, pair = (statistics.median(x) for x in zip(*r))
         rows.append((f"{label} (bare), e = 0.82, P_ext = 21", f"{rate:,.0f} steps/s", "",
                      f"{rate / base:.3f} of the Couette deck; Modify {modify:.1f} µs a step, Pair {pair:.1f}"))
+    return rows
+
+
+def polydisperse_decks(repeats: int, t_run: float) -> list[tuple]:
+    """The monodisperse Couette deck against polydisperse ones of the same cell (bare decks),
+    alternately: steps/s, and the seconds per step under Pair and Neigh."""
+    cell = {"U": 10, "t_settle": 2, "t_shear": t_run}
+    cells = {"monodisperse": {}, "5 sizes, uniform, delta = 0.2": {"polydispersity": 0.2},
+             "2 sizes, bidisperse, delta = 0.2": {"polydispersity": 0.2, "size_distribution": "bidisperse"}}
+    work = Path(tempfile.mkdtemp())
+    decks = {label: render.render(geometries.Couette.parse({**cell, **extra}), work / str(i))
+             for i, (label, extra) in enumerate(cells.items())}
+    p = geometries.Couette.parse(cell)
+    runs = {label: [] for label in decks}
+    for _ in range(repeats):
+        for label, d in decks.items():
+            rate, seconds = timing_breakdown(d, bare((d / "in.lammps").read_text()), p.derived()["settle_steps"])
+            steps = p.derived()["shear_steps"]
+            runs[label].append((rate, seconds["Pair"] / steps * 1e6, seconds["Neigh"] / steps * 1e6))
+    base = statistics.median(r[0] for r in runs["monodisperse"])
+    rows = []
+    for label, r in runs.items():
+        rate, pair, neigh = (statistics.median(x) for x in zip(*r))
+        rows.append((f"Couette deck (bare), {label}", f"{rate:,.0f} steps/s", "",
+                     f"{rate / base:.3f} of the monodisperse deck; Pair {pair:.1f} µs a step, Neigh {neigh:.1f}"))
     return rows
 
 
@@ -232,6 +261,7 @@ def main() -> int:
     start = time.perf_counter()
     rows = deck_overhead(repeats=1 if fast else 3, t_run=0.5 if fast else 10)
     rows += stickslip_drive(repeats=1 if fast else 3, t_run=0.5 if fast else 10)
+    rows += polydisperse_decks(repeats=1 if fast else 3, t_run=0.5 if fast else 10)
     rows += analysis_cost(t_shear=4 if fast else 60, t_dump=0.1 if fast else 0.5)
     rows += engine_speeds(steps=20 if fast else 2000)
     rows += scaling([1000, 2000] if fast else [1000, 10_000, 100_000], mpi_n=2000 if fast else 50_000)
