@@ -98,13 +98,10 @@ def timing_breakdown(run_dir: Path, deck: str, settle_steps: int) -> tuple[float
     return rate, seconds
 
 
-def stickslip_drive(repeats: int, t_run: float) -> list[tuple]:
-    """The stick-slip deck against the Couette deck of the same cell (bare decks, the wall at
-    U = U_sp), alternately: steps/s, and the seconds per step LAMMPS books under Modify (the
-    fixes; the stick-slip drive is fix spring couple to a one-atom stage) and under Pair."""
-    cell = {"e": 0.82, "P_ext": 21, "t_settle": 2, "t_shear": t_run}
-    cells = {"Couette deck at U = U_sp": geometries.Couette.parse({**cell, "U": 0.45}),
-             "stick-slip deck": geometries.StickSlip.parse({**cell, "U_sp": 0.45})}
+def side_by_side(cells: dict[str, params.Params], repeats: int, sections: tuple[str, str]) -> dict[str, tuple]:
+    """Bare decks of ``cells`` run alternately, ``repeats`` times: for each, the median steps/s
+    of what follows the settling and the median µs a step LAMMPS books under each of
+    ``sections`` (its timing breakdown)."""
     work = Path(tempfile.mkdtemp())
     decks = {label: (render.render(p, work / str(i)), p) for i, (label, p) in enumerate(cells.items())}
     runs = {label: [] for label in decks}
@@ -112,39 +109,36 @@ def stickslip_drive(repeats: int, t_run: float) -> list[tuple]:
         for label, (d, p) in decks.items():
             rate, seconds = timing_breakdown(d, bare((d / "in.lammps").read_text()), p.derived()["settle_steps"])
             steps = p.derived()["shear_steps"]
-            runs[label].append((rate, seconds["Modify"] / steps * 1e6, seconds["Pair"] / steps * 1e6))
-    base = statistics.median(r[0] for r in runs["Couette deck at U = U_sp"])
-    rows = []
-    for label, r in runs.items():
-        rate, modify, pair = (statistics.median(x) for x in zip(*r))
-        rows.append((f"{label} (bare), e = 0.82, P_ext = 21", f"{rate:,.0f} steps/s", "",
-                     f"{rate / base:.3f} of the Couette deck; Modify {modify:.1f} µs a step, Pair {pair:.1f}"))
-    return rows
+            runs[label].append((rate, *(seconds[k] / steps * 1e6 for k in sections)))
+    return {label: tuple(statistics.median(x) for x in zip(*r)) for label, r in runs.items()}
+
+
+def stickslip_drive(repeats: int, t_run: float) -> list[tuple]:
+    """The stick-slip deck against the Couette deck of the same cell (bare decks, the wall at
+    U = U_sp), alternately: steps/s, and the seconds per step LAMMPS books under Modify (the
+    fixes; the stick-slip drive is fix spring couple to a one-atom stage) and under Pair."""
+    cell = {"e": 0.82, "P_ext": 21, "t_settle": 2, "t_shear": t_run}
+    cells = {"Couette deck at U = U_sp": geometries.Couette.parse({**cell, "U": 0.45}),
+             "stick-slip deck": geometries.StickSlip.parse({**cell, "U_sp": 0.45})}
+    medians = side_by_side(cells, repeats, ("Modify", "Pair"))
+    base = medians["Couette deck at U = U_sp"][0]
+    return [(f"{label} (bare), e = 0.82, P_ext = 21", f"{rate:,.0f} steps/s", "",
+             f"{rate / base:.3f} of the Couette deck; Modify {modify:.1f} µs a step, Pair {pair:.1f}")
+            for label, (rate, modify, pair) in medians.items()]
 
 
 def polydisperse_decks(repeats: int, t_run: float) -> list[tuple]:
     """The monodisperse Couette deck against polydisperse ones of the same cell (bare decks),
     alternately: steps/s, and the seconds per step under Pair and Neigh."""
     cell = {"U": 10, "t_settle": 2, "t_shear": t_run}
-    cells = {"monodisperse": {}, "5 sizes, uniform, delta = 0.2": {"polydispersity": 0.2},
+    sizes = {"monodisperse": {}, "5 sizes, uniform, delta = 0.2": {"polydispersity": 0.2},
              "2 sizes, bidisperse, delta = 0.2": {"polydispersity": 0.2, "size_distribution": "bidisperse"}}
-    work = Path(tempfile.mkdtemp())
-    decks = {label: render.render(geometries.Couette.parse({**cell, **extra}), work / str(i))
-             for i, (label, extra) in enumerate(cells.items())}
-    p = geometries.Couette.parse(cell)
-    runs = {label: [] for label in decks}
-    for _ in range(repeats):
-        for label, d in decks.items():
-            rate, seconds = timing_breakdown(d, bare((d / "in.lammps").read_text()), p.derived()["settle_steps"])
-            steps = p.derived()["shear_steps"]
-            runs[label].append((rate, seconds["Pair"] / steps * 1e6, seconds["Neigh"] / steps * 1e6))
-    base = statistics.median(r[0] for r in runs["monodisperse"])
-    rows = []
-    for label, r in runs.items():
-        rate, pair, neigh = (statistics.median(x) for x in zip(*r))
-        rows.append((f"Couette deck (bare), {label}", f"{rate:,.0f} steps/s", "",
-                     f"{rate / base:.3f} of the monodisperse deck; Pair {pair:.1f} µs a step, Neigh {neigh:.1f}"))
-    return rows
+    medians = side_by_side({label: geometries.Couette.parse({**cell, **extra}) for label, extra in sizes.items()},
+                           repeats, ("Pair", "Neigh"))
+    base = medians["monodisperse"][0]
+    return [(f"Couette deck (bare), {label}", f"{rate:,.0f} steps/s", "",
+             f"{rate / base:.3f} of the monodisperse deck; Pair {pair:.1f} µs a step, Neigh {neigh:.1f}")
+            for label, (rate, pair, neigh) in medians.items()]
 
 
 def analysis_cost(t_shear: float, t_dump: float) -> list[tuple]:
