@@ -1,8 +1,9 @@
 """Initial configurations, written as LAMMPS data files (atom_style sphere).
 
 Atom types are species of the model: 1 is a free grain, 2 a fixed wall grain (the bottom wall,
-or a wall target), 3 a grain of the top wall (or a collision's target grain), and 4 the stick-slip cell's stage (one atom that
-touches nothing: the far end of the spring). Masses are not taken from the data file: LAMMPS
+or a wall target), 3 a grain of the top wall (or a collision's target grain), 4 the stick-slip
+cell's stage (one atom that touches nothing: the far end of the spring), and 5 on the other size
+classes of a polydisperse assembly (``grain_type``). Masses are not taken from the data file: LAMMPS
 turns its density column into the mass of a *sphere*, also in 2D, so the deck sets the mass of
 each type explicitly from the geometry's ``species()``.
 """

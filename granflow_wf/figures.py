@@ -338,10 +338,11 @@ def _protocol(run_dir: Path) -> str:
 
 @_one_at_a_time
 def stickslip_transition(table: pd.DataFrame, path: Path) -> None:
-    """Stick-slip against the stage velocity, a curve a spring stiffness and start: (a) the fraction of the time the wall stands
-    still, (b) the mean force drop of f's falls (filled: falls that follow a stick), (c) the
-    spread of f relative to its mean, which needs no threshold. (a) and (c) are means over the
-    realisations, with their standard errors; (b) pools their falls."""
+    """Stick-slip against the stage velocity, a curve a spring stiffness and start: (a) the
+    fraction of the time the wall stands still, (b) the mean force drop of f's falls (filled:
+    falls that follow a stick), (c) the spread of f relative to its mean, which needs no
+    threshold. (a) and (c) are means over the realisations, with their standard errors; (b)
+    pools their falls."""
     fig, (ax_s, ax_a, ax_b) = plt.subplots(3, 1, figsize=(6.5, 8), sharex=True)
     for k, ((k_sp, pre), t) in enumerate(table.groupby(["k_sp", "U_pre"])):
         label = ("from the settled crystal" if pre == 0 else f"pre-sheared at U = {pre:g}") + rf", $k_{{sp}}$ = {k_sp:g}"
