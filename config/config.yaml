@@ -106,7 +106,8 @@ profiles:
             U_pre: [0]
         # the drive's own part: does where stick-slip ends move with the spring? A stiffer one
         # (k_sp = 80) reloads four times faster, so 80 of drive after the pre-shear hold many
-        # slips; a softer one (5) four times slower, so 280. A stick-slip oscillator of the
+        # slips; a softer one (5) four times slower, so 280 (its period of 73-96 at 0.3-0.45
+        # still leaves fewer than the five slips the stick-slip rule counts). An oscillator of the
         # wall's mass alone would end at a U_sp that scales as k_sp^-1/2; one that ends when the
         # packing has no time to reorder during a stick, as k_sp^-1; the paper's edge of the flat
         # region does not depend on k_sp at all
