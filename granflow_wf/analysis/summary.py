@@ -272,13 +272,15 @@ def _stickslip(s: pd.Series) -> list[Row]:
                       error_kind="realisations" if n > 1 else "slips of one run", realisations=n)]
 
 
-def _stickslip_edge(transition: pd.DataFrame, U_pre: float, curve: dict | None, stress: pd.DataFrame) -> list[Row]:
+def _stickslip_edge(transition: pd.DataFrame, U_pre: float, k_sp: float, curve: dict | None,
+                    stress: pd.DataFrame) -> list[Row]:
     """Where stick-slip ends against where the constant-U curve of the same cell turns flat: the
     paper has stick-slip for U_sp in the decreasing region and uniform sliding in the flat one.
-    Both are brackets between two tried speeds; the claim holds when they overlap."""
+    Both are brackets between two tried speeds; the claim holds when they overlap. Only the runs
+    of the Fig. 3 cell's start (U_pre) and spring (k_sp) count: the others probe the drive."""
     what = "Fig. 3 cell: stick-slip where P_xy(U) decreases, uniform sliding where it is flat"
     words = "stick-slip below the flat region, uniform sliding in it"
-    t = transition[transition.U_pre == U_pre].sort_values("U_sp")
+    t = transition[(transition.U_pre == U_pre) & (transition.k_sp == k_sp)].sort_values("U_sp")
     sticks = (t.stick_slip_runs / t.realisations >= 0.5).to_numpy()
     if curve is None or not sticks.any() or sticks.all() or not _finite(curve["edge"]):
         return [statement(what, words, "no constant-U curve of the cell, or no end of stick-slip in the speeds tried",
@@ -354,11 +356,10 @@ def build(tables: Path, collisions: Path, fig4: Path, fig1: list[Path], fig1c: l
         run = RunDir(fig3[0])
         s, cell = run.json(run.geometry.OUTPUTS[0]), run.params
         t = pd.read_csv(tables / "stickslip_transition.csv")
-        t = t[t.k_sp == s["k_sp"]]  # the Fig. 3 cell's spring; the others probe the drive
-        rows += _stickslip(t[(t.U_sp == s["U_sp"]) & (t.U_pre == s["U_pre"])].iloc[0])
+        rows += _stickslip(t[(t.U_sp == s["U_sp"]) & (t.U_pre == s["U_pre"]) & (t.k_sp == s["k_sp"])].iloc[0])
         curves = [c for c in json.loads((tables / "rheology.json").read_text())["curves"]
                   if (c["e"], c["P_ext"], c["d_w"]) == (cell.e, cell.P_ext, cell.d_w)]
-        rows += _stickslip_edge(t, s["U_pre"], curves[0] if curves else None, stress)
+        rows += _stickslip_edge(t, s["U_pre"], s["k_sp"], curves[0] if curves else None, stress)
     if (tables / "angles.csv").exists():
         rows += _angles(pd.read_csv(tables / "angles.csv"), fig4, RunDir(fig1c[0]) if fig1c else None, stress)
     return rows
