@@ -23,6 +23,11 @@ NOT_GRAINS = (FIXED_WALL, TOP_WALL, STAGE)
 GRAINS = "not type " + " ".join(str(t) for t in NOT_GRAINS)
 
 
+def is_grain(types: np.ndarray) -> np.ndarray:
+    """Which of these atom types are grains, whatever their size class."""
+    return ~np.isin(types, NOT_GRAINS)
+
+
 def grain_type(size_class: int) -> int:
     """The atom type of a size class of grains: the first is GRAIN, the others follow the stage."""
     return GRAIN if size_class == 0 else STAGE + size_class

@@ -154,7 +154,7 @@ def snapshots(frames: list[dict], path: Path) -> None:
                              squeeze=False)
     axes = axes[0]
     for ax, f, letter in zip(axes, frames, "abcdefgh"):
-        grain = ~np.isin(f["type"], build.NOT_GRAINS)
+        grain = build.is_grain(f["type"])
         for mask, colors in ((~grain, np.where(f["type"][~grain] == build.FIXED_WALL, "0.55", "0.25")),):
             ax.add_collection(EllipseCollection(f["d"][mask], f["d"][mask], 0, units="xy", offsets=f["xy"][mask],
                                                 transOffset=ax.transData, facecolors=colors, edgecolors="none"))

@@ -77,10 +77,10 @@ def normal_collision(gamma_n: float, mu_r: float, k_n: float = K_N, m: float = M
     """Duration and normal restitution of a head-on contact of reduced mass mu_r under Eq. (1).
 
     The overlap obeys mu_r delta'' = -k_n delta - gamma_n m_c delta', with m_c the contact's
-    ``damping_mass`` (``contact_mass``; m/2 when every grain has mass m): the damping of Eq.
-    (1) is gamma_n m/2 whatever the bodies are. Two grains have mu_r = m/2, which gives the
-    paper's t_col and e_n. A grain against an immovable wall has mu_r = m: it rebounds with a
-    larger e (0.943 for gamma_n = 33.56), because the same damping acts on twice the reduced mass.
+    ``damping_mass`` (``contact_mass``; the paper's m/2 when every grain has mass m, by
+    default). Two grains of mass m have mu_r = m/2, which gives the paper's t_col and e_n. A
+    grain against an immovable wall has mu_r = m: it rebounds with a larger e (0.943 for
+    gamma_n = 33.56), because the same damping acts on twice the reduced mass.
     """
     c = gamma_n * (reduced_mass(m) if damping_mass is None else damping_mass) / mu_r
     arg = k_n / mu_r - c * c / 4.0

@@ -89,8 +89,16 @@ def environment() -> jinja2.Environment:
 
 
 def lammps_meff(m_i: float, m_j: float) -> float:
-    """The effective mass with which LAMMPS's gran/hooke damps a contact of masses m_i, m_j."""
-    return m_i * m_j / (m_i + m_j)
+    """The effective mass with which LAMMPS's gran/hooke damps a contact of masses m_i, m_j: the
+    reduced mass of two grains, also when one is a wall grain that never moves."""
+    return model.pair_reduced_mass(m_i, m_j)
+
+
+def _touches(sa: dict, sb: dict) -> bool:
+    """Whether two species meet: a grain and anything but the stage (wall grains belong to
+    rigid walls, and the stage touches nothing)."""
+    motions = (sa["motion"], sb["motion"])
+    return "free" in motions and "stage" not in motions
 
 
 def _contact_mass(sa: dict, sb: dict) -> float:
@@ -105,8 +113,8 @@ def pair_table(p: Params, species: dict[int, dict]) -> dict:
     Eq. (1) damps every contact with m/2 (``model.contact_mass`` for grains of unequal mass).
     LAMMPS damps with m_i m_j/(m_i + m_j), which is m/2 only between two grains of mass m: a
     pair with a wall grain (which LAMMPS integrates or not, but whose mass it uses) or with a
-    grain of another mass gets its damping constants scaled by contact_mass / m_eff. Pairs of wall grains
-    never interact (they belong to rigid walls) and are excluded from the neighbour lists, as is
+    grain of another mass gets its damping constants scaled by contact_mass / m_eff. Pairs of
+    wall grains never interact (they belong to rigid walls) and are excluded from the neighbour lists, as is
     every pair with the stick-slip stage.
     """
     style = "gran/hooke" if p.tangential == "eq1" else "gran/hooke/history"
@@ -118,7 +126,7 @@ def pair_table(p: Params, species: dict[int, dict]) -> dict:
             if b < a:
                 continue
             sa, sb = species[a], species[b]
-            if "stage" in (sa["motion"], sb["motion"]) or (sa["motion"] != "free" and sb["motion"] != "free"):
+            if not _touches(sa, sb):
                 excluded.append((a, b))
                 why = "the stage touches nothing" if "stage" in (sa["motion"], sb["motion"]) else "rigid walls"
                 coeffs.append(dict(i=a, j=b, sub=Token("none"), why=Token(f"{sa['name']} - {sb['name']}: {why}")))
@@ -148,8 +156,7 @@ def absolute_damping_table(p: Params, species: dict[int, dict]) -> dict:
     types = sorted(species)
     n = len(types)
     # row by row over the types; a pair that never touches (walls, the stage) keeps m/2
-    mass = [_contact_mass(species[a], species[b]) if "free" in (species[a]["motion"], species[b]["motion"])
-            and "stage" not in (species[a]["motion"], species[b]["motion"]) else model.reduced_mass()
+    mass = [_contact_mass(species[a], species[b]) if _touches(species[a], species[b]) else model.reduced_mass()
             for a in types for b in types]
     values = dict(kn=[p.k_n] * n * n, kt=[0.0] * n * n, gamman_abs=[p.gamma_n * m for m in mass],
                   gammat_abs=[p.gamma_s * m for m in mass], coefficientFriction=[p.mu] * n * n)

@@ -11,10 +11,6 @@ from granflow_wf.analysis.profiles import PlanarProfiles
 from granflow_wf.rundir import RunDir
 
 
-def _grains(c):
-    return ~np.isin(c.type, build.NOT_GRAINS)
-
-
 def _overlap(x, d, L):
     """The largest overlap of two disks, periodic along x (negative: the closest gap)."""
     tree = cKDTree(np.column_stack([x[:, 0] % L, x[:, 1] - x[:, 1].min()]), boxsize=[L, 1e9])
@@ -28,7 +24,7 @@ def _overlap(x, d, L):
 def test_sizes_are_drawn_from_the_distribution_and_start_apart(dist, weights):
     p = geometries.Couette.parse(dict(N=4000, L=100, polydispersity=0.2, size_distribution=dist, small_fraction=0.3))
     c = p.configuration()
-    g = _grains(c)
+    g = build.is_grain(c.type)
     species = p.species()
     sizes = np.array(p.grain_sizes)
     counts = np.array([np.sum(c.diameter[g] == s) for s in sizes])
@@ -53,8 +49,8 @@ def test_monodisperse_grains_are_the_papers_whatever_the_size_settings():
 
 @pytest.mark.parametrize("engine_name", MD_ENGINES + ["reference"])
 def test_a_bidisperse_cell_settles_with_its_areas_on_every_engine(tmp_path, engine_name):
-    # nine small grains (0.7 d) in ten: the grains' area is 0.61 of as many unit disks, so a
-    # packing fraction from unit disks would be 1.6 times too large
+    # nine small grains (0.7 d) in ten: the grains' area is 0.61 of as many unit disks on
+    # average, so a packing fraction from unit disks would be 1.6 times too large
     settings = dict(N=60, L=10, d_w=1, wall_gap=0, t_settle=3, t_shear=5, t_dump=0.5, U=1,
                     polydispersity=0.3, size_distribution="bidisperse", small_fraction=0.9)
     p = geometries.Couette.parse({**settings, "engine": "liggghts" if engine_name == "liggghts" else "lammps"})
@@ -63,9 +59,12 @@ def test_a_bidisperse_cell_settles_with_its_areas_on_every_engine(tmp_path, engi
     run = RunDir(out)
     u = run.universe()
     start = p.configuration()
-    g = _grains(start)
+    g = build.is_grain(start.type)
     area = float(np.sum(np.pi * start.diameter[g] ** 2 / 4))
-    assert area == pytest.approx(0.61 * p.N * np.pi / 4, rel=0.05)
+    # the drawn area against its mean, within 4 binomial standard deviations of the small count
+    small, large = (np.pi * d**2 / 4 for d in p.grain_sizes)
+    mean = p.N * (0.9 * small + 0.1 * large)
+    assert abs(area - mean) < 4 * np.sqrt(p.N * 0.9 * 0.1) * (large - small) < p.N * np.pi / 4 - mean
     prof = PlanarProfiles(u, bin_width=0.25).run().results
     assert float(np.sum(prof.nu) * 0.25 * p.L) == pytest.approx(area, rel=1e-6)
     # the last frame: every grain kept its size and type, and the settled grains barely overlap

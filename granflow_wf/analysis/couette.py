@@ -296,7 +296,7 @@ def snapshot(run: RunDir | Path) -> dict:
     vx = u.atoms.velocities[:, 0].astype(float)
     bottom = xy[types == build.FIXED_WALL, 1].mean()
     if "U" not in p:  # a chute: no top wall
-        grains = ~np.isin(types, build.NOT_GRAINS)
+        grains = build.is_grain(types)
         scale = float(np.abs(vx[grains]).max())
         title = (f"chute, theta = {p['theta_end']:g} deg, surface at y = "
                  f"{xy[grains, 1].max() - bottom:.1f} d, v_max = {scale:.2g} $(gd)^{{1/2}}$")

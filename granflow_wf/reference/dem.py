@@ -117,7 +117,7 @@ class ContactModel:
         m_i, m_j = self.mass[self.pi], self.mass[self.pj]
         both = self.interacts[self.pi] & self.interacts[self.pj]
         grain = np.where(self.interacts[self.pi], m_i, m_j)
-        m_c = np.where(both, model.contact_mass(m_i, np.where(both, m_j, 1.0)), model.contact_mass(grain))
+        m_c = np.where(both, model.contact_mass(m_i, m_j), model.contact_mass(grain))
         self.c_n, self.c_s = self.gamma_n * m_c, self.gamma_s * m_c
         self._ref = x.copy()
 
