@@ -8,8 +8,9 @@ include: "workflow/rules/analyze.smk"
 include: "workflow/rules/stickslip.smk"
 include: "workflow/rules/chute.smk"
 include: "workflow/rules/validation.smk"
-include: "workflow/rules/summary.smk"
 include: "workflow/rules/walls.smk"
+include: "workflow/rules/polydisperse.smk"
+include: "workflow/rules/summary.smk"
 
 
 report: "workflow/report/workflow.rst"
@@ -35,6 +36,7 @@ localrules:
     stickslip_transition,
     summary,
     walls,
+    polydisperse,
 
 
 rule all:
@@ -42,7 +44,7 @@ rule all:
         all_analyses(),
         all_figures(),
         all_tables(),
-        all_walls(),
+        all_side_studies(),
         all_validation(),
         rules.summary.output if "fig4" in FIGURES else [],
     default_target: True

@@ -179,6 +179,43 @@ profiles:
           realisations: 3
           sweep: {e: [0.82], theta_end: [12, 15, 18]}
         - {<<: *wall_chute, fixed: {<<: *chute_cell, d_w: 1, wall_gap: 0}}
+    # beyond the paper: grains of unequal size (docs/results.md, "Polydisperse assemblies"),
+    # diameters uniform over 5 classes in [1 - delta, 1 + delta], against the paper's claims that
+    # the sharp phase boundary, the enhanced P_xx there and theta_m - theta_r come from the
+    # monodisperse disks' triangular arrays. delta = 0 is the paper's own runs above, reused
+    polydisperse:
+      couette:
+        # the Fig. 4 point: without a crystal the momentum levels off sooner (after 170 of shear
+        # at delta = 0.2 the wall stress matched the crystal's, measured), so 300 after the pre-shear
+        - fixed: {<<: *fig1, t_shear: 520}
+          realisations: 4
+          sweep: {e: [0.92], P_ext: [24], U: [33.5]}
+        - fixed: {<<: *fig1, t_shear: 320}
+          realisations: 3
+          sweep: {e: [0.92], P_ext: [24], U: [33.5], polydispersity: [0.05, 0.1, 0.2]}
+        # the flatness of P_xy(U) along the Fig. 4 point's curve, the same U at every delta
+        - fixed: {<<: *fig2, t_shear: 80}
+          sweep: {e: [0.92], P_ext: [24], U: [0.5, 2, 5, 10], polydispersity: [0, 0.1, 0.2]}
+      chute:
+        # theta_m as the study measures it, from a lower start: the pile may flow below 26
+        # degrees without its crystal. delta = 0 is the study's own ramps from 26
+        - fixed: &poly_ramp {N: 750, L: 30, d_w: 1, t_settle: 10, e: 0.92, theta: 26, theta_end: 34, t_ramp: 40, t_run: 40}
+          sweep: {polydispersity: [0]}
+        - fixed: {<<: *poly_ramp, t_ramp: 80, t_run: 80}
+          sweep: {polydispersity: [0]}
+        - fixed: {<<: *poly_ramp, t_ramp: 160, t_run: 160}
+          sweep: {polydispersity: [0]}
+        - fixed: &poly_low_ramp {<<: *poly_ramp, theta: 14, t_ramp: 100, t_run: 100}
+          sweep: {polydispersity: [0.1, 0.2]}
+        - fixed: {<<: *poly_low_ramp, t_ramp: 200, t_run: 200}
+          sweep: {polydispersity: [0.1, 0.2]}
+        - fixed: {<<: *poly_low_ramp, t_ramp: 400, t_run: 400}
+          sweep: {polydispersity: [0.1, 0.2]}
+        # theta_r by fixed angles, as the study measures it
+        - fixed: {N: 750, L: 30, d_w: 1, t_settle: 10, e: 0.92, theta: 35, t_hold: 3, t_ramp: 2, t_run: 80, t_dump: 1}
+          sweep:
+            theta_end: [12, 13, 14, 15, 16, 17, 18, 19, 20, 21, 24]
+            polydispersity: [0, 0.1, 0.2]
     # the MPI check: a cell ten times wider (7,500 grains) on 1 and on 2 ranks, the same rule.
     # h decorrelates in 3-4 (d/g)^1/2 here (measured), so 85 of steady shear give blocks of two
     # correlation times; with 25, h differed by 5.2 block errors between the ranks, with 85 by 2.9
@@ -218,7 +255,7 @@ profiles:
   smoke:
     runs:
       couette:
-        fixed: {N: 150, L: 15, d_w: 2, t_settle: 2, t_shear: 3, t_dump: 0.05, t_restart: 1}
+        fixed: &smoke_couette {N: 150, L: 15, d_w: 2, t_settle: 2, t_shear: 3, t_dump: 0.05, t_restart: 1}
         realisations: 2
         sweep:
           e: [0.92]
@@ -230,10 +267,10 @@ profiles:
           U_sp: [0.45, 2]
           U_pre: [5]
       chute:
-        - fixed: {N: 60, L: 10, d_w: 1, t_settle: 1, theta: 26, theta_end: 45, t_ramp: 4, t_run: 4, t_dump: 0.5}
+        - fixed: &smoke_ramp {N: 60, L: 10, d_w: 1, t_settle: 1, theta: 26, theta_end: 45, t_ramp: 4, t_run: 4, t_dump: 0.5}
           sweep:
             e: [0.92]
-        - fixed: {N: 60, L: 10, d_w: 2, t_settle: 1, theta: 40, t_hold: 1, t_ramp: 0.5, t_run: 4, t_dump: 0.2}
+        - fixed: &smoke_angles {N: 60, L: 10, d_w: 2, t_settle: 1, theta: 40, t_hold: 1, t_ramp: 0.5, t_run: 4, t_dump: 0.2}
           sweep:
             e: [0.92]
             theta_end: [5, 20]
@@ -253,6 +290,17 @@ profiles:
       chute:
         fixed: {N: 60, L: 10, d_w: 2, t_settle: 1, theta: 40, t_hold: 1, t_ramp: 0.5, t_run: 4, t_dump: 0.2}
         sweep: {theta_end: [20], wall_offset: [0, 0.3]}
+    # delta = 0 is the smoke study's own runs
+    polydisperse:
+      couette:
+        fixed: *smoke_couette
+        realisations: 2
+        sweep: {e: [0.92], P_ext: [24], U: [5, 10], polydispersity: [0, 0.2]}
+      chute:
+        - fixed: *smoke_ramp
+          sweep: {e: [0.92], polydispersity: [0, 0.2]}
+        - fixed: *smoke_angles
+          sweep: {e: [0.92], theta_end: [5, 20], polydispersity: [0, 0.2]}
     mpi_check:
       fixed: {N: 150, L: 15, d_w: 2, t_settle: 2, t_shear: 3, t_dump: 0.05, t_restart: 1}
       ranks: [1, 2]

@@ -453,3 +453,56 @@ def walls(points: pd.DataFrame, path: Path) -> None:
     fig.suptitle("Wall designs against the slip criteria (means over realisations, standard errors)", fontsize=10)
     fig.tight_layout()
     _save(fig, path, points, dpi=130)
+
+
+@_one_at_a_time
+def polydisperse(runs: pd.DataFrame, table: pd.DataFrame, profiles: dict, path: Path) -> None:
+    """The polydispersity study: at the Fig. 4 point, one realisation's V_x/U, nu and
+    P_xx/P_yy against y for each δ (``profiles``: δ -> (profiles.csv, profiles_paper.csv)); the
+    wall's P_xy against U; the shear zone's sharpness and the P_xx peak against δ; theta_m and
+    theta_r against δ. Means over realisations with their standard errors."""
+    fig, axes = plt.subplots(2, 3, figsize=(13, 7.5))
+    colours = {d: plt.cm.viridis(k / max(1, len(profiles) - 1) * 0.85) for k, d in enumerate(sorted(profiles))}
+    for delta, (profile, smoothed) in sorted(profiles.items()):
+        style = dict(color=colours[delta], lw=1, label=rf"$\delta$ = {delta:g}")
+        inside, filled = profile[inside_packing(profile.nu)], smoothed[inside_packing(smoothed.nu)]
+        U = runs[runs.delta == delta].U.max()
+        # a log scale shows the creep; the static crystal's noise (and its sign) sits at the floor
+        axes[0, 0].plot(np.clip(inside.V_x / U, 1e-4, None), inside.y, **style)
+        axes[0, 1].plot(filled.nu, filled.y, **style)
+        axes[0, 2].plot(filled.P_xx / filled.P_yy, filled.y, **style)
+    axes[0, 0].set(xscale="log", xlim=(1e-4, 1.5), xlabel=r"$V_x/U$ (floor at $10^{-4}$)", ylabel=r"$y$ [$d$]",
+                   title="velocity (one realisation each, Fig. 4 point)")
+    axes[0, 1].set(xlabel=r"$\nu$ (smoothed, 0.5 d)", title="area fraction")
+    axes[0, 2].set(xlabel=r"$P_{xx}/P_{yy}$ (smoothed, 0.5 d)", title="Fig. 4c: the P_xx peak")
+    axes[0, 0].legend(fontsize=8)
+    for delta, g in runs.groupby("delta"):
+        curve = g.groupby("U").Pxy_top.agg(["mean", "std", "count"]).reset_index()
+        err = (curve["std"] / np.sqrt(curve["count"])).fillna(0)
+        axes[1, 0].errorbar(curve.U, curve["mean"], yerr=err, color=colours.get(delta, "0.5"), marker="o", ms=4,
+                            capsize=2, lw=0.8, label=rf"$\delta$ = {delta:g}")
+    axes[1, 0].set(xscale="log", xlabel=r"$U$ [$(gd)^{1/2}$]", ylabel=r"$P_{xy}$ on the top wall [$mg/d$]",
+                   title="Fig. 2: the wall's shear stress")
+    t = table.sort_values("delta")
+    for key, label, marker in (("decay_length", r"$V_x$ decay length [$d$]", "o"),
+                               ("nu_width", r"$\nu$ width [$d$]", "s"),
+                               ("pxx_enhancement", r"$P_{xx}/P_{yy}$ peak over median $- 1$", "D")):
+        if key in t:
+            axes[1, 1].errorbar(t.delta, t[key], yerr=t[f"{key}_err"].fillna(0), marker=marker, ms=5, capsize=2,
+                                lw=0.8, label=label)
+    axes[1, 1].set(xlabel=r"polydispersity $\delta$", title="sharpness of the boundary, and the P_xx peak")
+    axes[1, 1].legend(fontsize=8)
+    for key, label, marker in (("theta_m", r"$\theta_m$ (raised, rate $\to$ 0)", "^"),
+                               ("theta_r", r"$\theta_r$ (fixed angles)", "v")):
+        if key in t:
+            axes[1, 2].errorbar(t.delta, t[key], yerr=t[f"{key}_err"].fillna(0), marker=marker, ms=6, capsize=3,
+                                lw=0.8, label=label)
+    axes[1, 2].axhline(paper.THETA_M, color="0.6", ls=":", lw=0.8)
+    axes[1, 2].set(xlabel=r"polydispersity $\delta$", ylabel=r"angle [degrees]", title="chute: the two angles")
+    axes[1, 2].legend(fontsize=8)
+    for ax in axes.flat:
+        ax.title.set_fontsize(9)
+    fig.suptitle("Grains of unequal size (diameters uniform in [1 - δ, 1 + δ]): e = 0.92; Couette at the Fig. 4 "
+                 "point, chute on the touching d_w = 1 wall", fontsize=10)
+    fig.tight_layout()
+    _save(fig, path, table, dpi=130)

@@ -130,8 +130,8 @@ def root(config: dict) -> str:
 
 
 def _expand(config: dict, section: str = "runs"):
-    """Every run of the profile's ``section`` (``runs``, or the wall study's ``walls``) as (key,
-    params, block), in the config's order."""
+    """Every run of the profile's ``section`` (``runs``, or a side study's) as (key, params,
+    block), in the config's order."""
     profile, spec = _profile(config)
     study_engine = {} if engine(config) == "lammps" else {"engine": engine(config)}
     seen: set[str] = set()
@@ -156,8 +156,8 @@ def _expand(config: dict, section: str = "runs"):
                 for p in realisations_of(base, realisations):
                     # the first realisation keeps the block's seed and its name; the others add theirs
                     extra = keys + (("seed",) if p.seed != base.seed else ())
-                    # the wall study's designs share their state points, and often a study run's
-                    # name: its names carry a hash of every field that is not a default
+                    # a side study's runs share their state points, and often a study run's name:
+                    # its names carry a hash of every field that is not a default
                     name = p.name(extra=extra) if section == "runs" else f"{section}_{p.unique_name()}"
                     key = f"{geometry}/{name}"
                     if key in seen:
@@ -178,16 +178,24 @@ def runs(config: dict) -> dict[str, Params]:
     return {key: p for key, p, _ in _expand(config)}
 
 
-def wall_study(config: dict) -> dict[str, Params]:
-    """The wall study's runs, from the profile's ``walls`` (shaped like ``runs``): each wall design
-    at the state points where the walls are judged. They are analysed like any run, and only
-    the wall study's table and figure read them."""
-    return {key: p for key, p, _ in _expand(config, "walls")}
+#: the side studies, each a section of a profile shaped like ``runs`` whose runs only its own
+#: table and figure read: the wall study (``walls``: each wall design at the state points where
+#: the walls are judged) and the polydispersity study (``polydisperse``: grains of unequal size)
+SIDE_STUDIES = ("walls", "polydisperse")
+
+
+def side_study(config: dict, section: str) -> dict[str, Params]:
+    """A side study's runs. A run with the same settings as one of the study's keeps the study's
+    name, so that it is simulated once and read by both (the polydispersity study's δ = 0 runs
+    are the paper's)."""
+    own = {p: key for key, p in runs(config).items()}
+    return {own.get(p, key): p for key, p, _ in _expand(config, section)}
 
 
 def ranks(config: dict) -> dict[str, int]:
     """The MPI ranks of each run: its block's ``ranks``, 1 by default."""
-    return {key: int(block.get("ranks", 1)) for section in ("walls", "runs") for key, _, block in _expand(config, section)}
+    return {key: int(block.get("ranks", 1)) for section in (*SIDE_STUDIES, "runs")
+            for key, _, block in _expand(config, section)}
 
 
 def packing_key(p: Params) -> str:

@@ -30,8 +30,10 @@ def test_dry_run_shows_render_simulate_chains(profile):
                          capture_output=True, text=True)
     assert out.returncode == 0, out.stderr
     config = dict(_config(), profile=profile)
-    runs = {**study.wall_study(config), **study.runs(config), **study.mpi_check(config)["runs"]}
-    for rule in ("render", "simulate", "simulate_validation", "validation_report", "mpi_check", "summary", "walls"):
+    runs = {k: p for side in study.SIDE_STUDIES for k, p in study.side_study(config, side).items()}
+    runs.update({**study.runs(config), **study.mpi_check(config)["runs"]})
+    for rule in ("render", "simulate", "simulate_validation", "validation_report", "mpi_check", "summary", "walls",
+                 "polydisperse"):
         assert f"rule {rule}:" in out.stdout
     # every run, and once each settled packing that the runs share
     packings = study.packings(runs)
@@ -198,7 +200,8 @@ def test_every_run_reads_back_from_the_settings_its_render_job_passes(profile):
     # the render rule passes `granflow render --set KEY=VALUE` for the fields that differ from
     # their defaults: each must parse back to the very same parameters, or the deck would differ
     config = dict(_config(), profile=profile)
-    runs = {**study.runs(config), **study.wall_study(config)}
+    runs = {k: p for side in study.SIDE_STUDIES for k, p in study.side_study(config, side).items()}
+    runs.update(study.runs(config))
     runs.update({f"validation/{k}": p for g in study.validation(config).values() for k, p in g["runs"].items()})
     assert runs
     for key, p in runs.items():

@@ -362,6 +362,48 @@ def build(tables: Path, collisions: Path, fig4: Path, fig1: list[Path], fig1c: l
         rows += _stickslip_edge(t, s["U_pre"], s["k_sp"], curves[0] if curves else None, stress)
     if (tables / "angles.csv").exists():
         rows += _angles(pd.read_csv(tables / "angles.csv"), fig4, RunDir(fig1c[0]) if fig1c else None, stress)
+    if (tables / "polydisperse.csv").exists():
+        rows += _polydisperse(pd.read_csv(tables / "polydisperse.csv"))
+    return rows
+
+
+def _polydisperse(table: pd.DataFrame) -> list[Row]:
+    """Beyond the paper: its two claims about crystals, at the widest size spread δ_max against
+    δ = 0 (the polydispersity study). Without a crystal there is no static assembly for the
+    bottom wall to hold, so the Couette row's preconditions are the top wall's grip and
+    steadiness; the chute's, that its base locks under the slowest flow."""
+    from .polydisperse import PEAK_Z
+
+    mono, wide = table[table.delta == 0], table[table.delta == table.delta.max()]
+    if mono.empty or wide.empty or wide.delta.iloc[0] == 0:
+        return []
+    m, w = mono.iloc[0], wide.iloc[0]
+    rows = []
+    if _finite(m.get("pxx_enhancement")) and _finite(w.get("pxx_enhancement")):
+        pre = [(f"δ = {r.delta:g}: top wall grips (top slip {r.top_slip / r.U:.2f} U)", couette.top_grips(r.top_slip, r.U))
+               for r in (m, w)]
+        pre += [(f"δ = {r.delta:g}: steady {r.steady}", r.steady.split("/")[0] == r.steady.split("/")[1]) for r in (m, w)]
+        ours = (f"P_xx/P_yy peak over its median − 1: {_pm(w.pxx_enhancement, w.pxx_enhancement_err)} at "
+                f"δ = {w.delta:g}, against {_pm(m.pxx_enhancement, m.pxx_enhancement_err)} at δ = 0; the peak stands "
+                f"{w.pxx_peak_z_min:.1f}–{w.pxx_peak_z_max:.1f} block errors above the median at δ = {w.delta:g}, "
+                f"{m.pxx_peak_z_min:.0f}–{m.pxx_peak_z_max:.0f} at δ = 0")
+        rows.append(statement("beyond the paper: the P_xx enhancement disappears with polydispersity (Fig. 4 point)",
+                              "not observed in polydisperse assemblies", ours,
+                              bool(w.pxx_peak_z_max < PEAK_Z <= m.pxx_peak_z_min),
+                              f"no realisation at δ = {w.delta:g} has a peak {PEAK_Z:g} block errors above the bulk's "
+                              "median, and every one at δ = 0 has", pre, "realisations", int(w.realisations)))
+    if _finite(m.get("theta_gap")) and _finite(w.get("theta_gap")):
+        shrink, err = m.theta_gap - w.theta_gap, math.hypot(m.theta_gap_err, w.theta_gap_err)
+        pre = [(f"δ = {r.delta:g}: the chute base locks under the slowest flow", r.theta_r_base_locks in (True, "True"))
+               for r in (m, w)]
+        rows.append(interval("beyond the paper: θ_m − θ_r shrinks with polydispersity (degrees)",
+                             "crystals' static yield well above their dynamic yield", shrink, err, 0.0, math.inf,
+                             error_kind="ramps extrapolated to rate 0, brackets of fixed angles", preconditions=pre,
+                             region="(0, ∞): smaller at the widest spread",
+                             note=f"θ_m − θ_r = {_pm(w.theta_gap, w.theta_gap_err, 1)} at δ = {w.delta:g} "
+                                  f"(θ_m {_pm(w.theta_m, w.theta_m_err, 1)}, θ_r {_pm(w.theta_r, w.theta_r_err, 1)}), "
+                                  f"{_pm(m.theta_gap, m.theta_gap_err, 1)} at δ = 0 (θ_m {_pm(m.theta_m, m.theta_m_err, 1)}, "
+                                  f"θ_r {_pm(m.theta_r, m.theta_r_err, 1)})"))
     return rows
 
 

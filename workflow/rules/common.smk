@@ -15,9 +15,10 @@ cluster.check_environment(getattr(workflow.resource_settings.default_resources, 
 # the runs of the study, plus the MPI check: one state point run on 1 and on 2 ranks
 MPI_CHECK = study.mpi_check(config)
 STUDY_RUNS = study.runs(config)
-# the wall study's runs: simulated and analysed like the others, read only by its table
-WALL_STUDY = study.wall_study(config)
-RUNS = {**WALL_STUDY, **STUDY_RUNS, **MPI_CHECK["runs"]}
+# the side studies' runs (the walls, grains of unequal size): simulated and analysed like the
+# others, read only by their own tables
+SIDE_STUDIES = {section: study.side_study(config, section) for section in study.SIDE_STUDIES}
+RUNS = {**{k: p for runs in SIDE_STUDIES.values() for k, p in runs.items()}, **STUDY_RUNS, **MPI_CHECK["runs"]}
 RANKS = {**study.ranks(config), **MPI_CHECK["ranks"]}
 # one settled packing per set of fields that runs share before their drive starts
 PACKINGS = study.packings(RUNS)
@@ -92,9 +93,9 @@ def study_runs(geometry):
     return [key for key, p in STUDY_RUNS.items() if p.geometry == geometry]
 
 
-def wall_summaries(wildcards=None):
-    """The wall study's runs, by their analysis (a Couette run's summary.json, a chute's chute.json)."""
-    return [analysis_outputs(key)[-1 if p.geometry == "couette" else 0] for key, p in WALL_STUDY.items()]
+def side_summaries(section):
+    """A side study's runs, by their analysis (a Couette run's summary.json, a chute's chute.json)."""
+    return [analysis_outputs(key)[-1 if p.geometry == "couette" else 0] for key, p in SIDE_STUDIES[section].items()]
 
 
 def couette_summaries(wildcards=None):
@@ -126,8 +127,10 @@ def all_tables():
     return [f"{ROOT}/tables/angles.csv"] if chute_summaries() else []
 
 
-def all_walls():
-    return [f"{ROOT}/tables/walls.csv", f"{ROOT}/figures/walls.png"] if WALL_STUDY else []
+def all_side_studies():
+    """Each side study's table and figure, named after its section."""
+    return [f"{ROOT}/{kind}/{section}.{ext}" for section, runs in SIDE_STUDIES.items() if runs
+            for kind, ext in (("tables", "csv"), ("figures", "png"))]
 
 
 def all_figures():

@@ -5,6 +5,8 @@ rule summary:
     input:
         tables=rules.stress_curves.output,
         angles=all_tables(),
+        # the beyond-the-paper rows of the polydispersity study
+        polydisperse=rules.polydisperse.output.table if SIDE_STUDIES["polydisperse"] else [],
         collisions=rules.validation_collisions.output.csv,
         # the runs of the figures, whose state points and walls select the rows compared
         fig4=[analysis_outputs(FIGURES["fig4"])] if "fig4" in FIGURES else [],

@@ -3,7 +3,7 @@
 
 rule walls:
     input:
-        wall_summaries,
+        side_summaries("walls"),
     output:
         table=report(f"{ROOT}/tables/walls.csv", caption="../report/walls.rst", category="5. Tables"),
         figure=report(f"{ROOT}/figures/walls.png", caption="../report/walls.rst", category="6. Walls"),

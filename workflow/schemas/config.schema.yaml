@@ -84,6 +84,11 @@ properties:
             the wall study: runs like `runs`, each wall design at the state points where the
             walls are judged; its table and figure read them, nothing else does
           $ref: "#/$defs/runs"
+        polydisperse:
+          description: >
+            the polydispersity study: runs like `runs` with grains of unequal size, at the Fig. 4
+            point, along its P_xy(U) curve and in the chute; its table and figure read them
+          $ref: "#/$defs/runs"
         figures:
           type: object
           additionalProperties: false
