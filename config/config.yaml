@@ -197,25 +197,31 @@ profiles:
         - fixed: {<<: *fig2, t_shear: 80}
           sweep: {e: [0.92], P_ext: [24], U: [0.5, 2, 5, 10], polydispersity: [0, 0.1, 0.2]}
       chute:
-        # theta_m as the study measures it, from a lower start: the pile may flow below 26
-        # degrees without its crystal. delta = 0 is the study's own ramps from 26
+        # theta_m as the study measures it (delta = 0: the study's own ramps from 26 degrees). A
+        # disordered pile flows at 12-14 degrees, where the crystal stops (measured at delta = 0.1
+        # and 0.2: raised from 14, its surface moved at once; lowered to 12, it kept flowing), so
+        # its ramps start at 2 degrees and end at 20
         - fixed: &poly_ramp {N: 750, L: 30, d_w: 1, t_settle: 10, e: 0.92, theta: 26, theta_end: 34, t_ramp: 40, t_run: 40}
           sweep: {polydispersity: [0]}
         - fixed: {<<: *poly_ramp, t_ramp: 80, t_run: 80}
           sweep: {polydispersity: [0]}
         - fixed: {<<: *poly_ramp, t_ramp: 160, t_run: 160}
           sweep: {polydispersity: [0]}
-        - fixed: &poly_low_ramp {<<: *poly_ramp, theta: 14, t_ramp: 100, t_run: 100}
+        - fixed: &poly_low_ramp {<<: *poly_ramp, theta: 2, theta_end: 20, t_ramp: 90, t_run: 90}
           sweep: {polydispersity: [0.1, 0.2]}
-        - fixed: {<<: *poly_low_ramp, t_ramp: 200, t_run: 200}
+        - fixed: {<<: *poly_low_ramp, t_ramp: 180, t_run: 180}
           sweep: {polydispersity: [0.1, 0.2]}
-        - fixed: {<<: *poly_low_ramp, t_ramp: 400, t_run: 400}
+        - fixed: {<<: *poly_low_ramp, t_ramp: 360, t_run: 360}
           sweep: {polydispersity: [0.1, 0.2]}
-        # theta_r by fixed angles, as the study measures it
-        - fixed: {N: 750, L: 30, d_w: 1, t_settle: 10, e: 0.92, theta: 35, t_hold: 3, t_ramp: 2, t_run: 80, t_dump: 1}
+        # theta_r by fixed angles, as the study measures it; the disordered piles' lower
+        - fixed: &poly_angles {N: 750, L: 30, d_w: 1, t_settle: 10, e: 0.92, theta: 35, t_hold: 3, t_ramp: 2, t_run: 80, t_dump: 1}
           sweep:
             theta_end: [12, 13, 14, 15, 16, 17, 18, 19, 20, 21, 24]
-            polydispersity: [0, 0.1, 0.2]
+            polydispersity: [0]
+        - fixed: *poly_angles
+          sweep:
+            theta_end: [3, 4, 5, 6, 7, 8, 9, 10, 12, 15]
+            polydispersity: [0.1, 0.2]
     # the MPI check: a cell ten times wider (7,500 grains) on 1 and on 2 ranks, the same rule.
     # h decorrelates in 3-4 (d/g)^1/2 here (measured), so 85 of steady shear give blocks of two
     # correlation times; with 25, h differed by 5.2 block errors between the ranks, with 85 by 2.9

@@ -497,7 +497,7 @@ def polydisperse(runs: pd.DataFrame, table: pd.DataFrame, profiles: dict, path: 
         if key in t:
             axes[1, 2].errorbar(t.delta, t[key], yerr=t[f"{key}_err"].fillna(0), marker=marker, ms=6, capsize=3,
                                 lw=0.8, label=label)
-    axes[1, 2].axhline(paper.THETA_M, color="0.6", ls=":", lw=0.8)
+    axes[1, 2].axhline(paper.THETA_M, color="0.6", ls=":", lw=0.8, label=r"the paper's $\theta_m$ (monodisperse)")
     axes[1, 2].set(xlabel=r"polydispersity $\delta$", ylabel=r"angle [degrees]", title="chute: the two angles")
     axes[1, 2].legend(fontsize=8)
     for ax in axes.flat:
