@@ -2,7 +2,9 @@
 # runs the same DAG on tiny cells. A profile has `runs` (for each geometry, `fixed` settings and
 # a `sweep` whose product gives the runs) and `validation` (state points run on each of its
 # `engines`, LAMMPS, LIGGGHTS and the reference DEM, once a seed). `granflow keys GEOMETRY` lists
-# every key with what it allows. `engine: liggghts` here would run the whole study on LIGGGHTS,
+# every key with what it allows. `walls` and `polydisperse` are side studies, shaped like `runs`,
+# each read only by its own table and figure; a side study's run with the settings of one of
+# `runs` is that run, simulated once. `engine: liggghts` here would run the whole study on LIGGGHTS,
 # into results/PROFILE-liggghts; `engine` in a block's `fixed` or `sweep` chooses it for its runs.
 profile: paper
 
@@ -213,7 +215,7 @@ profiles:
           sweep: {polydispersity: [0.1, 0.2]}
         - fixed: {<<: *poly_low_ramp, t_ramp: 360, t_run: 360}
           sweep: {polydispersity: [0.1, 0.2]}
-        # theta_r by fixed angles, as the study measures it; the disordered piles' lower
+        # theta_r by fixed angles, as the study measures it; the disordered piles' from 3 degrees
         - fixed: &poly_angles {N: 750, L: 30, d_w: 1, t_settle: 10, e: 0.92, theta: 35, t_hold: 3, t_ramp: 2, t_run: 80, t_dump: 1}
           sweep:
             theta_end: [12, 13, 14, 15, 16, 17, 18, 19, 20, 21, 24]
