@@ -145,15 +145,16 @@ def tables(run_dirs: list[Path]) -> tuple[pd.DataFrame, pd.DataFrame]:
     runs = [RunDir(d) for d in run_dirs]
     couette_runs = [r for r in runs if r.geometry.geometry == "couette"]
     chute_runs = [r for r in runs if r.geometry.geometry == "chute"]
-    rows = pd.DataFrame([couette_row(r.dir) for r in couette_runs])
-    angles = pd.DataFrame([dict(r.json(r.geometry.OUTPUTS[0]), delta=_delta(r)) for r in chute_runs])
+    rows = pd.DataFrame([couette_row(r.dir) for r in couette_runs], columns=None if couette_runs else ["delta"])
+    angles = pd.DataFrame([dict(r.json(r.geometry.OUTPUTS[0]), delta=_delta(r)) for r in chute_runs],
+                          columns=None if chute_runs else ["delta"])
     for column in ("kind", "moving"):  # a ramp's summary has a kind, a fixed angle's a moving
         if column not in angles:
             angles[column] = None
     table = []
-    for delta in sorted(set(rows.delta) | set(angles.delta) if len(angles) else set(rows.delta)):
+    for delta in sorted(set(rows.delta) | set(angles.delta)):
         out = dict(delta=delta)
-        g = rows[rows.delta == delta] if len(rows) else rows
+        g = rows[rows.delta == delta]
         if len(g):
             point = g[g.U == g.U.max()]
             out.update(U=point.U.iloc[0], realisations=len(point), boundaries=f"{int(point.boundary.sum())}/{len(point)}",
@@ -168,7 +169,7 @@ def tables(run_dirs: list[Path]) -> tuple[pd.DataFrame, pd.DataFrame]:
                 out.update(flat_change=flat["relative_change"], flat_change_err=flat["relative_change_err"],
                            flat_U=f"{flat['U_lo']:g}-{flat['U_hi']:g}", drop_ratio=flat["drop_ratio"],
                            drop_ratio_err=flat["drop_ratio_err"], drop_U=flat["U_min"])
-        a = angles[angles.delta == delta] if len(angles) else angles
+        a = angles[angles.delta == delta]
         if len(a):
             out.update(_angles(a))
         table.append(out)
@@ -184,9 +185,10 @@ def write(run_dirs: list[Path], table: Path, figure: Path) -> pd.DataFrame:
     atomic.to_csv(t, table)
     atomic.to_csv(runs, table.with_name(table.stem + "_runs.csv"))
     # the profiles drawn: each δ's first realisation at its highest U
-    by_name = {Path(d).name: RunDir(d) for d in run_dirs}
-    shown = runs.sort_values("seed").groupby("delta").apply(lambda g: g[g.U == g.U.max()].run.iloc[0])
-    profiles = {delta: tuple(pd.read_csv(by_name[name].dir / f) for f in by_name[name].geometry.OUTPUTS[:2])
-                for delta, name in shown.items()}
+    couette_dirs = {d.name: d for d in map(Path, run_dirs) if RunDir(d).geometry.geometry == "couette"}
+    profiles = {}
+    for delta, g in runs.sort_values("seed").groupby("delta"):
+        shown = RunDir(couette_dirs[g[g.U == g.U.max()].run.iloc[0]])
+        profiles[delta] = tuple(pd.read_csv(shown.dir / f) for f in shown.geometry.OUTPUTS[:2])
     figures.polydisperse(runs, t, profiles, figure)
     return t
