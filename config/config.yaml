@@ -209,11 +209,15 @@ profiles:
           sweep: {polydispersity: [0]}
         - fixed: {<<: *poly_ramp, t_ramp: 160, t_run: 160}
           sweep: {polydispersity: [0]}
+        # Two realisations: a disordered packing depends on its seed, where a crystal hardly does
         - fixed: &poly_low_ramp {<<: *poly_ramp, theta: 2, theta_end: 20, t_ramp: 90, t_run: 90}
+          realisations: 2
           sweep: {polydispersity: [0.1, 0.2]}
         - fixed: {<<: *poly_low_ramp, t_ramp: 180, t_run: 180}
+          realisations: 2
           sweep: {polydispersity: [0.1, 0.2]}
         - fixed: {<<: *poly_low_ramp, t_ramp: 360, t_run: 360}
+          realisations: 2
           sweep: {polydispersity: [0.1, 0.2]}
         # theta_r by fixed angles, as the study measures it; the disordered piles' from 3 degrees
         - fixed: &poly_angles {N: 750, L: 30, d_w: 1, t_settle: 10, e: 0.92, theta: 35, t_hold: 3, t_ramp: 2, t_run: 80, t_dump: 1}
@@ -222,7 +226,13 @@ profiles:
             polydispersity: [0]
         - fixed: *poly_angles
           sweep:
-            theta_end: [3, 4, 5, 6, 7, 8, 9, 10, 12, 15]
+            theta_end: [3, 4, 5, 12, 15]
+            polydispersity: [0.1, 0.2]
+        # two realisations around the brackets (one stopped at 9 and 7 and went on at 10 and 8)
+        - fixed: *poly_angles
+          realisations: 2
+          sweep:
+            theta_end: [6, 7, 8, 9, 10]
             polydispersity: [0.1, 0.2]
     # the MPI check: a cell ten times wider (7,500 grains) on 1 and on 2 ranks, the same rule.
     # h decorrelates in 3-4 (d/g)^1/2 here (measured), so 85 of steady shear give blocks of two
