@@ -228,8 +228,10 @@ profiles:
           sweep:
             theta_end: [3, 4, 5, 12, 15]
             polydispersity: [0.1, 0.2]
-        # two realisations around the brackets (one stopped at 9 and 7 and went on at 10 and 8)
-        - fixed: *poly_angles
+        # two realisations around the brackets (one stopped at 9 and 7 and went on at 10 and 8),
+        # held for 155: after 75 three of the four flows at the brackets were still slowing down
+        # and a fourth had not locked its base yet (measured)
+        - fixed: {<<: *poly_angles, t_run: 160}
           realisations: 2
           sweep:
             theta_end: [6, 7, 8, 9, 10]
