@@ -30,6 +30,7 @@ from .. import atomic
 from ..rundir import RunDir
 from . import chute, rheology
 from .profiles import inside_packing
+from .stats import over_realisations
 
 #: the shear zone's lower edge runs from V_x = EDGE[0] U up to EDGE[1] U: a decade of the
 #: velocity, above the static crystal's noise (|V_x| <= 0.05, 0.0015 U at U = 33.5, measured)
@@ -118,14 +119,6 @@ def couette_row(run_dir: Path) -> dict:
                 **shear_zone(profile, smoothed, p["U"]), **pxx_enhancement(smoothed))
 
 
-def _mean_sem(x) -> tuple[float, float]:
-    x = np.asarray(x, float)
-    x = x[np.isfinite(x)]
-    if len(x) == 0:
-        return math.nan, math.nan
-    return float(x.mean()), float(x.std(ddof=1) / math.sqrt(len(x))) if len(x) > 1 else math.nan
-
-
 #: the Fig. 4 point's numbers in the table, each a mean over the realisations with its error
 POINT = ("gamma_c", "flowing_layers", "decay_length", "nu_width", "pxx_enhancement", "pxx_peak_z", "h", "Pxy_top", "top_slip")
 
@@ -160,7 +153,7 @@ def tables(run_dirs: list[Path]) -> tuple[pd.DataFrame, pd.DataFrame]:
             out.update(U=point.U.iloc[0], realisations=len(point), boundaries=f"{int(point.boundary.sum())}/{len(point)}",
                        steady=f"{int(point.steady.sum())}/{len(point)}")
             for key in POINT:
-                out[key], out[f"{key}_err"] = _mean_sem(point[key])
+                out[key], out[f"{key}_err"] = over_realisations(point[key])
             # whether a peak stands out in every realisation, or in none
             out.update(pxx_peak_z_min=point.pxx_peak_z.min(), pxx_peak_z_max=point.pxx_peak_z.max())
             curve = rheology.stress_vs_U(rheology.runs_table([couette_runs[k].dir for k in g.index]))

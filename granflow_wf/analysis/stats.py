@@ -32,6 +32,16 @@ def mean_sem(x: np.ndarray, n_blocks: int = N_BLOCKS) -> tuple[np.ndarray, np.nd
     return b.mean(axis=0), b.std(axis=0, ddof=1) / np.sqrt(n_blocks)
 
 
+def over_realisations(x) -> tuple[float, float]:
+    """The mean of independent realisations' numbers and its standard error (NaN with fewer
+    than two); the ones that have no number (NaN) are left out."""
+    x = np.asarray(x, float)
+    x = x[np.isfinite(x)]
+    if len(x) == 0:
+        return np.nan, np.nan
+    return float(x.mean()), float(x.std(ddof=1) / np.sqrt(len(x))) if len(x) > 1 else np.nan
+
+
 def critical_z(n_compared: int, dof: float = N_BLOCKS - 1, alpha: float = 0.01) -> float:
     """The |difference| / combined error that any of ``n_compared`` comparisons exceeds by chance
     with probability ``alpha`` when nothing is wrong. An error from n blocks (or seeds) is itself

@@ -19,13 +19,13 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import numpy as np
 import pandas as pd
 
 from .. import atomic
 from ..rundir import RunDir
 from .chute import base_layer
 from .couette import bottom_holds, top_grips
+from .stats import over_realisations
 
 #: what tells two designs apart: the bottom wall's; the top wall's, and the pre-shear that
 #: prepares the packing. A chute's base is its design's bottom wall: its runs count with the
@@ -72,13 +72,6 @@ def run_row(run_dir: Path) -> dict:
     return row
 
 
-def _mean_sem(x: pd.Series) -> tuple[float, float]:
-    x = x.dropna().to_numpy()
-    if len(x) == 0:
-        return np.nan, np.nan
-    return float(x.mean()), float(x.std(ddof=1) / np.sqrt(len(x))) if len(x) > 1 else np.nan
-
-
 def tables(run_dirs: list[Path]) -> tuple[pd.DataFrame, pd.DataFrame, pd.DataFrame]:
     """(runs, state points, designs): every run; each design at each state point over its
     realisations (mean and standard error of the slips, how many held); each design's verdict."""
@@ -90,7 +83,7 @@ def tables(run_dirs: list[Path]) -> tuple[pd.DataFrame, pd.DataFrame, pd.DataFra
             row = dict(zip(["design", *DESIGN, *point], key), geometry=geometry, realisations=len(g))
             checks = ("bottom_slip", "top_slip") if geometry == "couette" else ("base_ratio",)
             for name in checks:
-                row[name], row[f"{name}_err"] = _mean_sem(g[name])
+                row[name], row[f"{name}_err"] = over_realisations(g[name])
             for crit in (("holds", "grips") if geometry == "couette" else ("locks",)):
                 row[crit] = f"{int(g[crit].sum())}/{len(g)}"
             points.append(row)
