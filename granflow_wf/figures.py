@@ -341,9 +341,10 @@ def stickslip_transition(table: pd.DataFrame, path: Path) -> None:
     """Stick-slip against the stage velocity, a curve a spring stiffness and start: (a) the
     fraction of the time the wall stands still, (b) the mean force drop of f's falls (filled:
     falls that follow a stick), (c) the spread of f relative to its mean, which needs no
-    threshold. (a) and (c) are means over the realisations, with their standard errors; (b)
-    pools their falls."""
-    fig, (ax_s, ax_a, ax_b) = plt.subplots(3, 1, figsize=(6.5, 8), sharex=True)
+    threshold, (d) how often the sliding wall comes to rest, against the Gaussian tail of its
+    sliding fluctuations (``stickslip.rests``). (a), (c) and (d) are means over the
+    realisations, with their standard errors; (b) pools their falls."""
+    fig, (ax_s, ax_a, ax_b, ax_r) = plt.subplots(4, 1, figsize=(6.5, 10.5), sharex=True)
     for k, ((k_sp, pre), t) in enumerate(table.groupby(["k_sp", "U_pre"])):
         label = ("from the settled crystal" if pre == 0 else f"pre-sheared at U = {pre:g}") + rf", $k_{{sp}}$ = {k_sp:g}"
         t, c = t.sort_values("U_sp"), f"C{k}"
@@ -356,14 +357,19 @@ def stickslip_transition(table: pd.DataFrame, path: Path) -> None:
         ax_a.plot(t.U_sp[sticks], t.force_drop_mean[sticks], "o", color=c)
         ax_a.plot(t.U_sp[~sticks], t.force_drop_mean.fillna(0)[~sticks], "o", mfc="white", color=c)
         ax_b.errorbar(t.U_sp, t.f_relative_std, yerr=t.f_relative_std_err.fillna(0), marker="o", color=c, capsize=3)
+        ax_r.errorbar(t.U_sp, t.rest_rate, yerr=t.rest_rate_err.fillna(0), marker="o", color=c, capsize=3)
+        ax_r.plot(t.U_sp, t.rest_rate_gaussian, "o--", mfc="white", color=c, lw=1)
     ax_s.set_ylabel("time fraction the wall\nis stuck (V < 0.1 U_sp)")
     ax_a.set_ylabel("mean force drop [mg/d]\n(filled: after a stick)")
     ax_b.set_ylabel(r"std($f$) / mean($f$)")
-    ax_b.set_xlabel(r"$U_{sp}$ [$(gd)^{1/2}$]")
-    ax_b.set_xscale("log")
+    ax_r.set_ylabel("rests per $(d/g)^{1/2}$\n(open: Gaussian tail\nof the sliding)")
+    ax_r.set_yscale("symlog", linthresh=1e-3)
+    ax_r.set_ylim(bottom=0)
+    ax_r.set_xlabel(r"$U_{sp}$ [$(gd)^{1/2}$]")
+    ax_r.set_xscale("log")
     ax_s.legend(fontsize=8)
-    fig.suptitle("Stick-slip against the stage velocity\n(error bars: standard error over the realisations in (a) "
-                 "and (c), spread over the falls of f in (b))", fontsize=9)
+    fig.suptitle("Stick-slip against the stage velocity\n(error bars: standard error over the realisations in (a), "
+                 "(c) and (d), spread over the falls of f in (b))", fontsize=9)
     fig.tight_layout()
     _save(fig, path, table, dpi=130)
 

@@ -117,6 +117,32 @@ def test_force_drops_without_a_stick_are_not_stick_slip():
     assert len(ev) == 7 and not ev.after_stick.any()
 
 
+def test_rests_of_a_gaussian_wall_follow_its_sliding_tail():
+    # a smooth Gaussian velocity about U_sp (white noise through a Gaussian filter of 0.3): the
+    # sliding levels' crossings give back its spread, and their tail extrapolated to the stuck
+    # threshold gives the rests it really makes, 2.7 spreads below U_sp
+    rng = np.random.default_rng(7)
+    dt, U_sp, sigma = 0.05, 0.45, 0.15
+    kernel = np.exp(-0.5 * (np.arange(-60, 61) * dt / 0.3) ** 2)
+    g = np.convolve(rng.standard_normal(400_000), kernel, mode="valid")
+    v = U_sp + sigma * g / g.std()
+    span = len(v) * dt
+    r = stickslip.rests(v, U_sp, span)
+    assert r["sigma_sliding"] == pytest.approx(sigma, rel=0.05)
+    assert r["reach"] == pytest.approx(0.9 * U_sp / sigma, rel=0.05)
+    assert r["rests"] > 100 and r["rest_rate_gaussian"] == pytest.approx(r["rest_rate"], rel=0.25)
+    assert r["tail_p"] > stickslip.TAIL_P
+    # a bounded oscillation (a wall riding over a perfect crystal) crosses 0.6-0.9 U_sp every
+    # period and 0.5 U_sp never: no Gaussian tail, so no prediction
+    t = np.arange(0, 200, dt)
+    ride = stickslip.rests(U_sp * (1 - 0.45 * np.sin(2 * np.pi * t / 1.1)), U_sp, 200.0)
+    assert ride["sliding_crossings"][:4] == [182] * 4 and ride["sliding_crossings"][4] == 0
+    assert ride["tail_p"] < stickslip.TAIL_P and ride["sigma_sliding"] is None and ride["rest_rate_gaussian"] is None
+    # a wall that never slows down has nothing to fit, and no rests
+    steady = stickslip.rests(np.full(1000, U_sp), U_sp, 50.0)
+    assert steady["rests"] == 0 and steady["sigma_sliding"] is None and steady["reach"] is None
+
+
 def test_stage_keys_are_checked():
     with pytest.raises(params.ParamError, match="t_pre"):
         geometries.StickSlip.parse(dict(t_shear=10, t_pre=10))
@@ -150,7 +176,8 @@ def test_transition_pools_the_slips_of_a_state_points_realisations():
         summary = dict(run=name, U_pre=10.0, U_sp=U_sp, k_sp=k_sp, stick_slip=len(rises) >= stickslip.MIN_CYCLES,
                        n_slips=len(rises), n_slips_after_stick=len(rises), stuck_fraction=stuck,
                        slips_per_time=0.04, f_mean=4.0, f_relative_std=0.2, V_w_mean=U_sp, V_w_std=0.4, h_std=0.02,
-                       slip_layers=depth)
+                       slip_layers=depth, rest_rate=0.1, rest_rate_gaussian=0.03, sigma_sliding=0.2,
+                       reach=None if depth is None else 2.0 * depth)
         slips = pd.DataFrame({c: np.full(len(rises), 1.0) for c in stickslip.EVENT_COLUMNS})
         slips["rise"] = rises
         return summary, slips
@@ -163,5 +190,9 @@ def test_transition_pools_the_slips_of_a_state_points_realisations():
     assert first.stuck_fraction == pytest.approx(0.32) and first.stuck_fraction_err == pytest.approx(0.02)
     assert first.rise_mean == pytest.approx(0.04) and first.rise_sem == pytest.approx(0.01 / np.sqrt(3))
     assert first.slip_layers == pytest.approx(1.5) and np.isnan(t.iloc[1].slip_layers)
+    assert first.reach == pytest.approx(3.0) and first.reach_err == pytest.approx(1.0)
+    # a run without a measure (no tail to fit) counts in neither its mean nor its error
+    mixed = stickslip.transition([run("c", 0.8, 0.0, []), run("e", 0.8, 0.0, [], depth=1)]).iloc[0]
+    assert mixed.realisations == 2 and mixed.reach == pytest.approx(2.0) and np.isnan(mixed.reach_err)
     assert first.rise_in_layer_lifts == pytest.approx(0.04 / (1 - np.sqrt(3) / 2))
     assert np.isnan(t.iloc[1].stuck_fraction_err) and t.iloc[1].n_slips == 0

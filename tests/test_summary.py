@@ -95,7 +95,7 @@ def test_a_chute_angle_whose_base_slides_is_not_comparable():
 
 def test_stick_slip_ends_where_the_curve_turns_flat_or_not():
     cell = pd.DataFrame(dict(U_pre=10.0, k_sp=20.0, U_sp=[0.45, 0.6, 0.8, 1.0], realisations=3,
-                             stick_slip_runs=[3, 2, 0, 0]))
+                             stick_slip_runs=[3, 2, 0, 0], reach=[2.3, 3.0, 4.7, 5.5]))
     # a stiffer spring and a start from the crystal that stick at every speed: not the cell's
     others = pd.concat([cell.assign(k_sp=80.0), cell.assign(U_pre=0.0)]).assign(stick_slip_runs=3)
     transition = pd.concat([others, cell], ignore_index=True)
@@ -104,6 +104,7 @@ def test_stick_slip_ends_where_the_curve_turns_flat_or_not():
     curve = dict(e=0.82, P_ext=21.0, d_w=2.0, edge_below=0.5, edge=1.0)
     row, = summary._stickslip_edge(transition, 10.0, 20.0, curve, stress)
     assert row.verdict == summary.AGREES  # stick-slip ends in (0.6, 0.8], the flat region starts in (0.5, 1]
+    assert "slow by 3.0 σ of its velocity at 0.6, by 4.7 σ at 0.8" in row.ours
     row, = summary._stickslip_edge(transition, 10.0, 20.0, dict(curve, edge_below=1.0, edge=2.0), stress)
     assert row.verdict == summary.DISAGREES  # (0.6, 0.8] against (1, 2]
     assert "top wall grips" in row.preconditions

@@ -10,6 +10,13 @@ A force drop alone does not make stick-slip: a flowing cell's force fluctuates t
 counts as one of stick-slip when the wall *stuck* before it, i.e. its velocity fell below
 ``STUCK`` U_sp during the loading; and the fraction of the time the wall is stuck measures the
 stick-slip without any threshold on the force.
+
+How the sliding wall comes to rest (``rests``): a stick starts when the velocity of the sliding
+wall falls through STUCK U_sp. The wall's velocity fluctuates about U_sp as its grains ride over
+the pockets below; if those fluctuations alone bring it to rest, the rate at which it falls
+through a level a is that of a Gaussian, ν0 exp(-(U_sp - a)^2 / 2σ^2) (Rice's formula), and the
+levels well above the threshold, which the sliding wall crosses often, give σ and the rate of
+rests that the sliding alone makes.
 """
 from __future__ import annotations
 
@@ -19,7 +26,9 @@ from pathlib import Path
 
 import numpy as np
 import pandas as pd
+from scipy.optimize import minimize
 from scipy.signal import find_peaks
+from scipy.stats import chi2
 
 from .. import atomic
 from ..rundir import RunDir, SeriesError
@@ -40,6 +49,14 @@ SLIP_MOVES = 0.1
 #: the most one layer can lift the wall: a row of a triangular crystal rides from its pocket
 #: (rows 3^1/2/2 d apart) onto the tops of the row below (1 d apart)
 LAYER_LIFT = 1.0 - math.sqrt(3.0) / 2
+#: the levels, as fractions of U_sp, whose down-crossings by the wall's velocity measure the sliding
+#: wall's fluctuations: well above the stuck threshold, so the crossings come from the sliding,
+#: not from the sticks
+SLIDING_LEVELS = (0.9, 0.8, 0.7, 0.6, 0.5)
+#: the Gaussian tail is rejected when its fit to the counts at SLIDING_LEVELS is this unlikely
+#: (a bounded oscillation, as of a wall riding over a perfect crystal, crosses every level above
+#: its trough equally often and none below)
+TAIL_P = 0.01
 EVENT_COLUMNS = ["t_peak", "t_trough", "f_peak", "f_trough", "force_drop", "slip_distance", "slip_time",
                  "h_before", "rise", "collapse", "period", "V_min_before", "after_stick"]
 
@@ -83,6 +100,48 @@ def events(s: pd.DataFrame, U_sp: float, min_drop: float = MIN_DROP) -> pd.DataF
     return pd.DataFrame(rows, columns=EVENT_COLUMNS)
 
 
+def down_crossings(v: np.ndarray, level: float) -> int:
+    """How often the velocity ``v`` falls through ``level``."""
+    below = v < level
+    return int(np.sum(below[1:] & ~below[:-1]))
+
+
+def rests(v: np.ndarray, U_sp: float, span: float) -> dict:
+    """How often the wall comes to rest (its velocity falls through STUCK U_sp), against how often
+    the Gaussian tail of its sliding fluctuations says it would. The counts n_i of crossings of
+    the SLIDING_LEVELS a_i are Poisson with means exp(A - (U_sp - a_i)^2 / 2σ^2): a maximum-
+    likelihood fit of A and σ, its deviance against χ² with two degrees of freedom fewer than
+    levels (rejected below TAIL_P), and the tail extrapolated to STUCK U_sp. ``reach`` is how
+    many σ the wall must slow down to come to rest."""
+    a = np.array(SLIDING_LEVELS) * U_sp
+    n = np.array([down_crossings(v, x) for x in a], dtype=float)
+    rest = down_crossings(v, STUCK * U_sp)
+    out = dict(rests=rest, rest_rate=rest / span, sliding_crossings=[int(x) for x in n],
+               sigma_sliding=None, rest_rate_gaussian=None, reach=None, tail_p=None)
+    if not n.any():
+        return out
+    x = (U_sp - a) ** 2
+
+    def mean(q):  # q = (A, log of 1/2σ^2): σ stays real
+        return np.exp(q[0] - np.exp(q[1]) * x)
+
+    def nll(q):
+        m = mean(q)
+        return float(np.sum(m - n * np.log(m)))
+
+    fit = minimize(nll, [math.log(n.max()), math.log(0.5 / (0.2 * U_sp) ** 2)], method="Nelder-Mead",
+                   options=dict(xatol=1e-9, fatol=1e-12, maxiter=10_000))
+    m = mean(fit.x)
+    deviance = 2.0 * float(np.sum(np.where(n > 0, n * np.log(np.where(n > 0, n, 1.0) / m), 0.0) - (n - m)))
+    p = float(chi2.sf(deviance, len(n) - 2))
+    if p < TAIL_P:
+        return dict(out, tail_p=p)
+    sigma = math.sqrt(0.5 / math.exp(fit.x[1]))
+    fall = (1.0 - STUCK) * U_sp
+    return dict(out, sigma_sliding=sigma, reach=fall / sigma, tail_p=p,
+                rest_rate_gaussian=math.exp(fit.x[0] - math.exp(fit.x[1]) * fall ** 2) / span)
+
+
 def _stat(x: pd.Series) -> dict:
     x = x.dropna().to_numpy()
     if len(x) == 0:
@@ -117,6 +176,7 @@ def analyze(run: RunDir | Path, t_skip: float | None = None, min_drop: float = M
         # the wall's mean speed against the stage's: 1 once the spring's stretch is steady
         V_w_mean=float((s.X_w.iloc[-1] - s.X_w.iloc[0]) / span) if span > 0 else None,
         V_w_std=float(v.std()),
+        **(rests(v, p["U_sp"], span) if span > 0 else {}),
         h_mean=float(s.h.mean()), h_std=float(s.h.std()),
         **{name: _stat(ev[name]) for name in
            ("period", "force_drop", "slip_distance", "slip_time", "rise", "collapse")},
@@ -168,7 +228,7 @@ def write(run: RunDir | Path, t_skip: float | None = None) -> dict:
 #: per state point (k_sp, U_pre, U_sp), over its realisations: the mean of each of these, with its
 #: standard error where there are two or more
 PER_RUN = ("stuck_fraction", "slips_per_time", "f_mean", "f_relative_std", "V_w_mean", "V_w_std", "h_std",
-           "slip_layers")
+           "slip_layers", "rest_rate", "rest_rate_gaussian", "sigma_sliding", "reach")
 #: and the slips of all its realisations together: mean, spread and standard error of each of these
 PER_SLIP = ("force_drop", "period", "slip_distance", "rise", "collapse")
 
@@ -190,8 +250,8 @@ def transition(runs: list[tuple[dict, pd.DataFrame]]) -> pd.DataFrame:
                    stick_slip_runs=int(summaries.stick_slip.sum()), n_slips=int(summaries.n_slips.sum()),
                    n_slips_after_stick=int(summaries.n_slips_after_stick.sum()))
         for name in PER_RUN:
-            x = summaries[name].astype(float)
-            row[name], row[f"{name}_err"] = x.mean(), x.std(ddof=1) / np.sqrt(n) if n > 1 else math.nan
+            x = summaries[name].astype(float).dropna()  # a run without the measure does not count
+            row[name], row[f"{name}_err"] = x.mean(), x.std(ddof=1) / np.sqrt(len(x)) if len(x) > 1 else math.nan
         for name in PER_SLIP:
             stat = _stat(slips[name]) if len(slips) else _stat(pd.Series(dtype=float))
             row[f"{name}_mean"], row[f"{name}_std"], row[f"{name}_sem"] = stat["mean"], stat["std"], stat["sem"]

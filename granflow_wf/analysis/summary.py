@@ -292,6 +292,10 @@ def _stickslip_edge(transition: pd.DataFrame, U_pre: float, k_sp: float, curve: 
                 & (stress.U == e_hi)]
     ours = (f"stick-slip up to U_sp = {lo:g}, none at {hi:g}; P_xy ∝ U^α with |α| < {paper.FLAT_EXPONENT:g} "
             f"from U = {e_hi:g} up, not from {e_lo:g}")
+    if "reach" in t and last + 1 < len(t) and _finite(t.reach.iloc[last]) and _finite(t.reach.iloc[last + 1]):
+        # what ends it: the sliding wall comes to rest only by a fluctuation of its velocity
+        ours += (f"; to rest the sliding wall must slow by {t.reach.iloc[last]:.1f} σ of its velocity at {lo:g}, "
+                 f"by {t.reach.iloc[last + 1]:.1f} σ at {hi:g}")
     overlap = max(lo, e_lo if _finite(e_lo) else -math.inf) < min(hi, e_hi)
     return [statement(what, words, ours, bool(overlap), "the end of stick-slip, (U_sp where it sticks, where it "
                       "does not], overlaps the start of the flat region, (U below it, U in it]",
