@@ -336,15 +336,25 @@ def _protocol(run_dir: Path) -> str:
     return "from the settled crystal"
 
 
+#: the widest reach (spreads of the sliding velocity) drawn in the stick-slip figure's panel (e)
+REACH_DRAWN = 8.0
+
+
 @_one_at_a_time
 def stickslip_transition(table: pd.DataFrame, path: Path) -> None:
     """Stick-slip against the stage velocity, a curve a spring stiffness and start: (a) the
     fraction of the time the wall stands still, (b) the mean force drop of f's falls (filled:
     falls that follow a stick), (c) the spread of f relative to its mean, which needs no
     threshold, (d) how often the sliding wall comes to rest, against the Gaussian tail of its
-    sliding fluctuations (``stickslip.rests``). (a), (c) and (d) are means over the
-    realisations, with their standard errors; (b) pools their falls."""
-    fig, (ax_s, ax_a, ax_b, ax_r) = plt.subplots(4, 1, figsize=(6.5, 10.5), sharex=True)
+    sliding fluctuations (``stickslip.rests``), and (e) the same rests against the reach, how
+    many spreads of the sliding velocity a rest is, where every spring falls on one curve if
+    the fluctuations decide. (a), (c), (d) and (e) are means over the realisations, with their
+    standard errors; (b) pools their falls."""
+    fig = plt.figure(figsize=(12, 10.5))
+    grid = fig.add_gridspec(4, 2)
+    ax_s = fig.add_subplot(grid[0, 0])
+    ax_a, ax_b, ax_r = (fig.add_subplot(grid[i, 0], sharex=ax_s) for i in (1, 2, 3))
+    ax_reach = fig.add_subplot(grid[1:3, 1])
     for k, ((k_sp, pre), t) in enumerate(table.groupby(["k_sp", "U_pre"])):
         label = ("from the settled crystal" if pre == 0 else f"pre-sheared at U = {pre:g}") + rf", $k_{{sp}}$ = {k_sp:g}"
         t, c = t.sort_values("U_sp"), f"C{k}"
@@ -359,6 +369,9 @@ def stickslip_transition(table: pd.DataFrame, path: Path) -> None:
         ax_b.errorbar(t.U_sp, t.f_relative_std, yerr=t.f_relative_std_err.fillna(0), marker="o", color=c, capsize=3)
         ax_r.errorbar(t.U_sp, t.rest_rate, yerr=t.rest_rate_err.fillna(0), marker="o", color=c, capsize=3)
         ax_r.plot(t.U_sp, t.rest_rate_gaussian, "o--", mfc="white", color=c, lw=1)
+        ax_reach.errorbar(t.reach, t.rest_rate, xerr=t.reach_err.fillna(0), yerr=t.rest_rate_err.fillna(0), marker="o",
+                          ls="none", color=c, capsize=3, label=label)
+        ax_reach.plot(t.reach, t.rest_rate_gaussian, "o", mfc="white", color=c)
     ax_s.set_ylabel("time fraction the wall\nis stuck (V < 0.1 U_sp)")
     ax_a.set_ylabel("mean force drop [mg/d]\n(filled: after a stick)")
     ax_b.set_ylabel(r"std($f$) / mean($f$)")
@@ -367,9 +380,18 @@ def stickslip_transition(table: pd.DataFrame, path: Path) -> None:
     ax_r.set_ylim(bottom=0)
     ax_r.set_xlabel(r"$U_{sp}$ [$(gd)^{1/2}$]")
     ax_r.set_xscale("log")
+    for ax in (ax_s, ax_a, ax_b):
+        ax.tick_params(labelbottom=False)
+    ax_reach.set_xlabel(r"reach: 0.9 $U_{sp}$ / σ of the sliding velocity")
+    ax_reach.set_ylabel("rests per $(d/g)^{1/2}$ (open: Gaussian tail of the sliding)")
+    ax_reach.set_yscale("symlog", linthresh=1e-3)
+    ax_reach.set_ylim(bottom=0)
+    # past 8 spreads there are no rests to see, and the fastest stages reach far beyond
+    ax_reach.set_xlim(0, REACH_DRAWN)
+    ax_reach.set_title(f"(e) rests against the reach (up to {REACH_DRAWN:g} drawn)", fontsize=9)
     ax_s.legend(fontsize=8)
     fig.suptitle("Stick-slip against the stage velocity\n(error bars: standard error over the realisations in (a), "
-                 "(c) and (d), spread over the falls of f in (b))", fontsize=9)
+                 "(c), (d) and (e), spread over the falls of f in (b))", fontsize=9)
     fig.tight_layout()
     _save(fig, path, table, dpi=130)
 

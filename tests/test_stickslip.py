@@ -138,6 +138,9 @@ def test_rests_of_a_gaussian_wall_follow_its_sliding_tail():
     ride = stickslip.rests(U_sp * (1 - 0.45 * np.sin(2 * np.pi * t / 1.1)), U_sp, 200.0)
     assert ride["sliding_crossings"][:4] == [182] * 4 and ride["sliding_crossings"][4] == 0
     assert ride["tail_p"] < stickslip.TAIL_P and ride["sigma_sliding"] is None and ride["rest_rate_gaussian"] is None
+    # a run too short to cross the sliding levels often (one crossing each) has no tail to fit
+    short = stickslip.rests(U_sp * (1 - 0.6 * np.sin(2 * np.pi * np.arange(0, 3, dt) / 3)), U_sp, 3.0)
+    assert short["sliding_crossings"] == [1] * 5 and short["sigma_sliding"] is None and short["tail_p"] is None
     # a wall that never slows down has nothing to fit, and no rests
     steady = stickslip.rests(np.full(1000, U_sp), U_sp, 50.0)
     assert steady["rests"] == 0 and steady["sigma_sliding"] is None and steady["reach"] is None

@@ -57,6 +57,8 @@ SLIDING_LEVELS = (0.9, 0.8, 0.7, 0.6, 0.5)
 #: (a bounded oscillation, as of a wall riding over a perfect crystal, crosses every level above
 #: its trough equally often and none below)
 TAIL_P = 0.01
+#: fewer crossings of the sliding levels than this, in all, say nothing about the tail
+MIN_CROSSINGS = 10
 EVENT_COLUMNS = ["t_peak", "t_trough", "f_peak", "f_trough", "force_drop", "slip_distance", "slip_time",
                  "h_before", "rise", "collapse", "period", "V_min_before", "after_stick"]
 
@@ -111,14 +113,15 @@ def rests(v: np.ndarray, U_sp: float, span: float) -> dict:
     the Gaussian tail of its sliding fluctuations says it would. The counts n_i of crossings of
     the SLIDING_LEVELS a_i are Poisson with means exp(A - (U_sp - a_i)^2 / 2σ^2): a maximum-
     likelihood fit of A and σ, its deviance against χ² with two degrees of freedom fewer than
-    levels (rejected below TAIL_P), and the tail extrapolated to STUCK U_sp. ``reach`` is how
+    levels (rejected below TAIL_P; not tried on fewer than MIN_CROSSINGS crossings), and the
+    tail extrapolated to STUCK U_sp. ``reach`` is how
     many σ the wall must slow down to come to rest."""
     a = np.array(SLIDING_LEVELS) * U_sp
     n = np.array([down_crossings(v, x) for x in a], dtype=float)
     rest = down_crossings(v, STUCK * U_sp)
     out = dict(rests=rest, rest_rate=rest / span, sliding_crossings=[int(x) for x in n],
                sigma_sliding=None, rest_rate_gaussian=None, reach=None, tail_p=None)
-    if not n.any():
+    if n.sum() < MIN_CROSSINGS:
         return out
     x = (U_sp - a) ** 2
 
