@@ -130,6 +130,7 @@ def test_rests_of_a_gaussian_wall_follow_its_sliding_tail():
     r = stickslip.rests(v, U_sp, span)
     assert r["sigma_sliding"] == pytest.approx(sigma, rel=0.05)
     assert r["reach"] == pytest.approx(0.9 * U_sp / sigma, rel=0.05)
+    # over 100 rests: their Poisson error is under 10%, so 25% is 2.5 of it
     assert r["rests"] > 100 and r["rest_rate_gaussian"] == pytest.approx(r["rest_rate"], rel=0.25)
     assert r["tail_p"] > stickslip.TAIL_P
     # a bounded oscillation (a wall riding over a perfect crystal) crosses 0.6-0.9 U_sp every

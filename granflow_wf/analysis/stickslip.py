@@ -28,6 +28,7 @@ import numpy as np
 import pandas as pd
 from scipy.optimize import minimize
 from scipy.signal import find_peaks
+from scipy.special import xlogy
 from scipy.stats import chi2
 
 from .. import atomic
@@ -114,8 +115,8 @@ def rests(v: np.ndarray, U_sp: float, span: float) -> dict:
     the SLIDING_LEVELS a_i are Poisson with means exp(A - (U_sp - a_i)^2 / 2σ^2): a maximum-
     likelihood fit of A and σ, its deviance against χ² with two degrees of freedom fewer than
     levels (rejected below TAIL_P; not tried on fewer than MIN_CROSSINGS crossings), and the
-    tail extrapolated to STUCK U_sp. ``reach`` is how
-    many σ the wall must slow down to come to rest."""
+    tail extrapolated to STUCK U_sp. ``reach`` is how many σ the wall must slow down to come
+    to rest."""
     a = np.array(SLIDING_LEVELS) * U_sp
     n = np.array([down_crossings(v, x) for x in a], dtype=float)
     rest = down_crossings(v, STUCK * U_sp)
@@ -135,7 +136,7 @@ def rests(v: np.ndarray, U_sp: float, span: float) -> dict:
     fit = minimize(nll, [math.log(n.max()), math.log(0.5 / (0.2 * U_sp) ** 2)], method="Nelder-Mead",
                    options=dict(xatol=1e-9, fatol=1e-12, maxiter=10_000))
     m = mean(fit.x)
-    deviance = 2.0 * float(np.sum(np.where(n > 0, n * np.log(np.where(n > 0, n, 1.0) / m), 0.0) - (n - m)))
+    deviance = 2.0 * float(np.sum(xlogy(n, n / m) - (n - m)))  # Poisson; a level never crossed adds m
     p = float(chi2.sf(deviance, len(n) - 2))
     if p < TAIL_P:
         return dict(out, tail_p=p)
