@@ -33,7 +33,7 @@ from contextlib import contextmanager
 from importlib import metadata
 from pathlib import Path
 
-from . import atomic
+from . import atomic, stopping
 from .rundir import (CHECKSUM, DECK, DECK_HASH, DONE, DUMPS, LAUNCH_DECK, LOCK, LOG, PACKING_STATE, RESTART_PROBE, RESTARTS,
                      RESUME_DECK, RunDir, RunDirError)
 
@@ -474,12 +474,18 @@ def _run(run_dir: Path, screen: bool, engine: str | None, packing: Path | None, 
                   steps_per_second=(steps - first) / wall,
                   resumed_from=dict(file=resume[0], step=resume[1]) if resume and not started_from else None,
                   packing=dict(dir=str(Path(packing).resolve()), step=started_from[1]) if started_from else None)
+    if stopping.checks(run.params):
+        # the verdict at the last step, from the series as the run left them: the same on every rank
+        result["stopping"] = stopping.verdict(run.series(), run.params, result["steps"])
     return _finish(run, result)
 
 
 def _finish(run: RunDir, result: dict) -> dict:
     """Mark a run finished, if its outputs are whole: run.json, with their fingerprint."""
     expected = run.params.total_steps()
+    rule = result.get("stopping")
+    if rule and rule["reached"] and stopping.is_check(run.params, result["steps"]):
+        expected = result["steps"]  # the stopping rule ended the shear at a check, before its cap
     try:
         if result["steps"] != expected:
             raise RunDirError(f"the engine stopped at step {result['steps']}, not at the deck's last, {expected}")
@@ -507,6 +513,9 @@ def _execute(run_dir: Path, args: list[str], before: list[str], deck: str) -> in
         with _inside(run_dir):
             lmp.commands_list(before)
             lmp.file(deck)
+            run = RunDir(run_dir)
+            if stopping.checks(run.params):  # the deck stopped at the rule's first check
+                return stopping.shear_until_precise(lmp, run.params, run.series)
             return int(lmp.extract_global("ntimestep"))
     finally:
         lmp.close()

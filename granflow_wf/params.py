@@ -81,6 +81,9 @@ class Params:
     #: the time series that the deck writes, one line a window: a resumed run cuts them back to its
     #: restart's step, and a run that starts from a shared packing continues the packing's
     SERIES: ClassVar[tuple[str, ...]] = ()
+    #: the series columns whose transients the stopping rule waits out and that may not drift
+    #: (``granflow_wf.stopping``); a geometry with ``precision_targets`` names them
+    STEADY: ClassVar[tuple[str, ...]] = ()
     #: the deck writes restart files (and render writes resume.lammps): a killed run resumes
     RESTARTABLE: ClassVar[bool] = False
     #: the files that ``granflow analyze`` writes into the run directory; none: no analysis
@@ -139,8 +142,13 @@ class Params:
         """Numbers the geometry's template needs beyond the fields and ``derived()``."""
         return {}
 
+    def precision_targets(self) -> dict[str, float]:
+        """The stopping rule's targets (``granflow_wf.stopping``): the standard error wanted of
+        each named column of the time series; none, and the run goes for its whole time."""
+        return {}
+
     def total_steps(self) -> int:
-        """The step at which the deck ends."""
+        """The step at which the deck ends (with a stopping rule: the latest step it may end at)."""
         d = self.derived()
         return d.get("settle_steps", 0) + d.get("shear_steps", d.get("run_steps", 0))
 

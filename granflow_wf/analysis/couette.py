@@ -166,8 +166,13 @@ def analyze(run: RunDir | Path, bin_width: float = 0.25) -> tuple[pd.DataFrame, 
 
     whole = derived(y, prof)
     blocks = [derived(y, b) for b in prof.blocks]
+    # a run with a stopping rule records where it stopped, and why (granflow_wf.stopping)
+    stopped = run.result().get("stopping")
+    t_end = stopped["t"] if stopped else p["t_settle"] + p["t_shear"]
     summary = {"U": p["U"], "t_steady": t_steady, "n_frames": int(prof.n_frames),
-               "averaged_time": float(p["t_settle"] + p["t_shear"] - t_steady)}
+               "averaged_time": float(t_end - t_steady)}
+    if stopped:
+        summary["stopping"] = stopped
     for key, value in whole.items():
         vals = np.array([b.get(key, math.nan) for b in blocks], float)
         vals = vals[np.isfinite(vals)]

@@ -7,6 +7,7 @@ the spread of the block means over the square root of their number.
 from __future__ import annotations
 
 import numpy as np
+from emcee import autocorr as _autocorr
 from scipy import stats as _scipy_stats
 
 #: blocks per series unless told otherwise: enough for a spread, few enough to be long
@@ -30,6 +31,26 @@ def mean_sem(x: np.ndarray, n_blocks: int = N_BLOCKS) -> tuple[np.ndarray, np.nd
     """Mean along axis 0 and its standard error from block means."""
     b = block_means(x, n_blocks)
     return b.mean(axis=0), b.std(axis=0, ddof=1) / np.sqrt(n_blocks)
+
+
+#: a correlation time is trusted only on a series at least this many times longer: a shorter
+#: one cuts the windowed sum of the autocorrelation short and underestimates it (emcee's own
+#: criterion, after Sokal)
+MIN_TAUS = 50
+
+
+def correlated_sem(x: np.ndarray) -> dict[str, float]:
+    """The mean of a correlated series and its standard error from its integrated
+    autocorrelation time tau (in samples; Sokal's automatic window, c = 5, by emcee):
+    n_eff = n / tau independent samples, error = std / sqrt(n_eff). ``trusted`` says whether
+    the series is at least MIN_TAUS times tau long, so that tau itself can be believed."""
+    x = np.asarray(x, float)
+    if len(x) < 2:
+        raise TooShort(f"{len(x)} samples have no spread")
+    tau = max(1.0, float(_autocorr.integrated_time(x, c=5, tol=0, has_walkers=False)[0]))
+    n_eff = len(x) / tau
+    return dict(mean=float(x.mean()), sem=float(x.std(ddof=1) / np.sqrt(n_eff)), tau=tau, n_eff=n_eff,
+                trusted=bool(len(x) >= MIN_TAUS * tau))
 
 
 def over_realisations(x) -> tuple[float, float]:

@@ -5,7 +5,7 @@ import math
 from dataclasses import dataclass
 from typing import Any, ClassVar
 
-from ..params import Cell, _f
+from ..params import Cell, ParamError, _f
 
 
 @dataclass(frozen=True)
@@ -18,7 +18,36 @@ class Couette(Cell):
     packing_keys: ClassVar[tuple[str, ...]] = ("d_w", "N")
     OUTPUTS: ClassVar[tuple[str, ...]] = ("profiles.csv", "profiles_paper.csv", "summary.json")
 
+    #: the stopping rule's steady state: it starts where the last of these series' transients ends
+    #: (Px: the grains' x momentum, written only by a deck with the rule), and none may drift
+    STEADY: ClassVar[tuple[str, ...]] = ("h", "Pxy_top", "Px")
+
     U: float = _f(10.0, "velocity of the top wall along x", lo=0.0, unit="(gd)^1/2")
+    # the stopping rule (granflow_wf.stopping): t_shear becomes the cap
+    sem_h: float = _f(0.0, "stopping rule: shear until the standard error of h over the steady state is at most "
+                           "this, within t_shear (0: no target on h)", lo=0.0, unit="d")
+    sem_Pxy: float = _f(0.0, "stopping rule: shear until the standard error of the top wall's P_xy over the steady "
+                             "state is at most this, within t_shear (0: no target on P_xy)", lo=0.0, unit="mg/d")
+    t_check: float = _f(5.0, "stopping rule: the time between two of its checks, the first one t_check after the "
+                             "pre-shear", lo=0.0, lo_open=True, unit="(d/g)^1/2")
+
+    def __post_init__(self):
+        super().__post_init__()
+        if self.precision_targets() and self.engine != "lammps":
+            raise ParamError(f"sem_h = {self.sem_h:g}, sem_Pxy = {self.sem_Pxy:g} is not allowed with engine = "
+                             f"{self.engine}: the stopping rule runs in granflow's LAMMPS runner, between the runs "
+                             "of the lammps module; set both to 0 for a fixed t_shear")
+
+    def precision_targets(self) -> dict[str, float]:
+        return {c: t for c, t in (("h", self.sem_h), ("Pxy_top", self.sem_Pxy)) if t > 0}
+
+    def derived(self) -> dict[str, Any]:
+        out = super().derived()
+        if self.precision_targets():
+            # checks at whole windows of the series, so that each judges whole lines
+            out["check_steps"] = out["sample_steps"] * max(1, round(self.t_check / self.t_sample))
+            out["first_check"] = min(out["pre_steps"] + out["check_steps"], out["settle_steps"] + out["shear_steps"])
+        return out
 
     def context(self) -> dict[str, Any]:
         from ..render import Token

@@ -230,6 +230,9 @@ def run(run: RunDir) -> dict:
     if p.geometry not in GEOMETRIES:
         raise NotImplementedError(f"the reference engine has no {p.geometry} geometry (it has "
                                   f"{', '.join(GEOMETRIES)})")
+    if p.precision_targets():
+        raise NotImplementedError("the reference engine runs every shear for its whole t_shear: it has no stopping "
+                                  "rule (set sem_h and sem_Pxy to 0)")
     atoms = read_data(run / DATA_FILE)
     d = p.derived()
     total = d.get("run_steps") or d["settle_steps"] + d["shear_steps"]
