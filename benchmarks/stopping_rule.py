@@ -56,16 +56,18 @@ def _run(out: str) -> float:
 
 
 def price(runs: dict, work: Path, workers: int) -> list[dict]:
-    dirs = {key: render.render(p.replace(sem_h=OUT_OF_REACH, sem_Pxy=OUT_OF_REACH), work / key.replace("/", "_"))
-            for key, p in runs.items()}
+    dirs = {key: work / key.replace("/", "_") for key in runs}
+    todo = [key for key, d in dirs.items() if not RunDir(d).is_done()]
+    for key in todo:
+        render.render(runs[key].replace(sem_h=OUT_OF_REACH, sem_Pxy=OUT_OF_REACH), dirs[key])
     with ProcessPoolExecutor(workers) as pool:
-        walls = dict(zip(dirs, pool.map(_run, map(str, dirs.values()))))
+        walls = dict(zip(todo, pool.map(_run, [str(dirs[k]) for k in todo])))
     rows = []
     for key, d in dirs.items():
         run = RunDir(d)
         capped = run.params
         series = run.series()
-        rows.append(dict(key=key, e=capped.e, U=capped.U, wall_s=walls[key], params=capped,
+        rows.append(dict(key=key, e=capped.e, U=capped.U, wall_s=walls.get(key), params=capped,
                          series=series, cap=stopping.verdict(series, capped, capped.total_steps())))
     return rows
 
@@ -87,7 +89,8 @@ def replay_at_curve_targets(rows: list[dict]) -> list[dict]:
 
 def table(rows: list[dict], seconds: float, workers: int) -> str:
     lines = ["# The stopping rule on the Couette sweep", "",
-             f"`benchmarks/stopping_rule.py`: {len(rows)} runs on {workers} workers, {seconds / 60:.1f} min. "
+             f"`benchmarks/stopping_rule.py`: {len(rows)} runs on {workers} workers, {seconds / 60:.1f} min "
+             f"({sum(r['wall_s'] or 0 for r in rows) / 60:.1f} min of runs in this call). "
              "t in (d/g)^1/2 of shear after the settling, h in d, P_xy in mg/d; tau the integrated correlation "
              "time; errors from tau (the rule's) and from 10 blocks (the analysis', on the rule's steady state).",
              "", "| e | U | cap | stop | tau_h | sem h at cap / stop | blocks h at cap / stop | tau_Pxy | "
@@ -119,10 +122,12 @@ def main() -> int:
     ap.add_argument("--fast", action="store_true")
     ap.add_argument("--out", type=Path, default=Path(__file__).with_name("stopping_rule.md"))
     ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--keep", type=Path, help="run the cells into this directory and keep them; runs already "
+                                              "finished there are priced again without running them")
     a = ap.parse_args()
     start = time.perf_counter()
     with tempfile.TemporaryDirectory(prefix="granflow-stopping-") as work:
-        rows = replay_at_curve_targets(price(sweep(a.fast), Path(work), a.workers))
+        rows = replay_at_curve_targets(price(sweep(a.fast), a.keep or Path(work), a.workers))
     text = table(rows, time.perf_counter() - start, a.workers)
     a.out.write_text(text)
     keep = [{k: v for k, v in r.items() if k not in ("params", "series", "blocks_cap", "blocks_stop")} for r in rows]

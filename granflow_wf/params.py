@@ -81,9 +81,6 @@ class Params:
     #: the time series that the deck writes, one line a window: a resumed run cuts them back to its
     #: restart's step, and a run that starts from a shared packing continues the packing's
     SERIES: ClassVar[tuple[str, ...]] = ()
-    #: the series columns whose transients the stopping rule waits out and that may not drift
-    #: (``granflow_wf.stopping``); a geometry with ``precision_targets`` names them
-    STEADY: ClassVar[tuple[str, ...]] = ()
     #: the deck writes restart files (and render writes resume.lammps): a killed run resumes
     RESTARTABLE: ClassVar[bool] = False
     #: the files that ``granflow analyze`` writes into the run directory; none: no analysis
@@ -145,6 +142,12 @@ class Params:
     def precision_targets(self) -> dict[str, float]:
         """The stopping rule's targets (``granflow_wf.stopping``): the standard error wanted of
         each named column of the time series; none, and the run goes for its whole time."""
+        return {}
+
+    def steady_series(self) -> dict[str, float | None]:
+        """The series columns whose transients the stopping rule waits out, each with the most
+        that it may drift over the steady state (None: no bound, but that no drift is seen); a
+        geometry with ``precision_targets`` names them."""
         return {}
 
     def total_steps(self) -> int:

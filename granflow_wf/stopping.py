@@ -4,7 +4,7 @@ precision asked for, or until its cap (t_shear), instead of for a fixed time.
 A geometry names its observables, columns of its time series, and the standard error wanted of
 each (``Params.precision_targets``; the Couette cell: h and the top wall's P_xy). The runner
 shears to the first check, then from check to check. At each check every observable's steady
-state (after the transients of the geometry's ``STEADY`` series, found by MSER-5 as the
+state (after the transients of the geometry's ``steady_series``, found by MSER-5 as the
 analysis finds them, and never in the pre-shear) gives the standard error of each mean from its
 integrated autocorrelation time (``stats.correlated_sem``). The shear stops at the first check
 where no steady series drifts and every error is at most its target, on a steady state long
@@ -50,32 +50,41 @@ def next_step(p, step: int) -> int:
 
 
 #: a series drifts when its slope over the steady state is beyond the bound that any of them
-#: exceeds by chance with this probability (the analysis' own test of a steady state)
+#: exceeds by chance with this probability (the analysis' own test of a steady state); the same
+#: bound on the slope gives the most that the series may have drifted
 DRIFT_ALPHA = 0.01
 
 
 def verdict(series: pd.DataFrame, p, step: int) -> dict:
     """The rule's judgement at ``step`` from the series lines up to it. The steady state starts
-    where the last transient of the geometry's ``STEADY`` series ends (MSER-5 on each, after the
+    where the last transient of the geometry's ``steady_series`` ends (MSER-5 on each, after the
     pre-shear); on it, each target's standard error, correlation time (in (d/g)^1/2) and n_eff,
-    and each steady series' slope. Reached when no series drifts and every error is at most its
-    target on a steady state long enough to believe its correlation time."""
+    and each steady series' slope. Reached when every error is at most its target, on a steady
+    state long enough to believe its correlation time, and no series drifts: its slope is within
+    the bound that chance exceeds with probability DRIFT_ALPHA (a drift is not seen), and the
+    most it can have drifted over the steady state with that bound is within its tolerance (a
+    short steady state, whose slope is too uncertain to show a drift, is not taken as steady)."""
     d = p.derived()
     sample = d["sample_steps"] * p.dt
     driven = series[(series.step > d["pre_steps"]) & (series.step <= step)]
     out = dict(step=int(step), t=float(step * p.dt), reached=False, t_steady=math.nan, observables={}, drift={})
     try:
-        start = max(stats.mser_start(driven[c].to_numpy()) for c in p.STEADY)
+        tolerances = p.steady_series()
+        start = max(stats.mser_start(driven[c].to_numpy()) for c in tolerances)
         steady = driven.iloc[start:]
         results = {c: stats.correlated_sem(steady[c].to_numpy()) for c in p.precision_targets()}
-        trends = {c: stats.trend(steady.t.to_numpy(), steady[c].to_numpy()) for c in p.STEADY}
+        trends = {c: stats.trend(steady.t.to_numpy(), steady[c].to_numpy()) for c in tolerances}
     except stats.TooShort:
         return out
     bound = stats.critical_z(len(trends), dof=stats.N_BLOCKS - 2, alpha=DRIFT_ALPHA)
     out["t_steady"] = float(steady.t.iloc[0])
+    window = float(steady.t.iloc[-1] - steady.t.iloc[0])
     out["observables"] = {c: dict(target=p.precision_targets()[c], sem=r["sem"], tau=r["tau"] * sample,
                                   n_eff=r["n_eff"], trusted=r["trusted"]) for c, r in results.items()}
-    out["drift"] = {c: dict(slope=s, error=e, steady=bool(abs(s) <= bound * e)) for c, (s, e) in trends.items()}
+    out["drift"] = {c: dict(slope=s, error=e, most=(abs(s) + bound * e) * window, tolerance=tolerances[c],
+                            steady=bool(abs(s) <= bound * e and (tolerances[c] is None
+                                                                 or (abs(s) + bound * e) * window <= tolerances[c])))
+                    for c, (s, e) in trends.items()}
     out["reached"] = bool(all(v["trusted"] and v["sem"] <= v["target"] for v in out["observables"].values())
                           and all(v["steady"] for v in out["drift"].values()))
     return out
@@ -99,7 +108,7 @@ def shear_until_precise(lmp, p, read_series) -> int:
 
 def replay(series: pd.DataFrame, p) -> dict:
     """What the rule with ``p``'s targets decides on the series of a run that went to its cap
-    (rendered with the rule, so that it wrote the ``STEADY`` series, and a target out of reach):
+    (rendered with the rule, so that it wrote the ``steady_series``, and a target out of reach):
     the verdict at the check where it stops, or the cap's."""
     c = checks(p)
     steps = np.arange(c["first"], c["cap"], c["every"])

@@ -42,7 +42,8 @@ def test_a_series_shorter_than_fifty_correlation_times_is_not_trusted():
     assert not r["trusted"]
 
 
-COUETTE = {"N": 150, "L": 15, "d_w": 2, "U": 10, "t_settle": 2, "t_shear": 80, "t_dump": 0.5}
+#: a cell this small has a noisy mean V_x: its drift is bounded to 10% of U, not the default 1%
+COUETTE = {"N": 150, "L": 15, "d_w": 2, "U": 10, "t_settle": 2, "t_shear": 80, "t_dump": 0.5, "drift_Vx": 0.1}
 
 
 def _series(h, p, start_t):
@@ -51,10 +52,11 @@ def _series(h, p, start_t):
     steps = window * np.arange(1, len(h) + 1) + p.derived()["pre_steps"]
     rng = np.random.default_rng(0)
     return pd.DataFrame(dict(step=steps, t=steps * p.dt, h=h, Pxy_top=5 + 0.1 * rng.normal(size=len(h)),
-                             Px=rng.normal(size=len(h))))
+                             Vx=10 + 0.01 * rng.normal(size=len(h))))
 
 
 def test_the_verdict_waits_for_the_transient_refuses_a_drift_and_a_target_out_of_reach():
+    # at U = 10 with drift_Vx = 0.1, the grains' mean V_x may drift by 1 (gd)^1/2
     p = geometries.Couette.parse({**COUETTE, "sem_h": 0.01})
     rng = np.random.default_rng(5)
     noise = 0.05 * _ar1(2000, 0.5, rng)  # tau = 3 samples: sem about 0.002 over 2000
@@ -67,6 +69,11 @@ def test_the_verdict_waits_for_the_transient_refuses_a_drift_and_a_target_out_of
     drifting = _series(12 + noise + np.linspace(0, 0.3, 2000), p, 0)
     v = stopping.verdict(drifting, p, last(drifting))
     assert not v["reached"] and not v["drift"]["h"]["steady"]
+    # a mean V_x too noisy to show that it drifts by less than drift_Vx U is not taken as steady
+    noisy = ok.assign(Vx=10 + 10 * rng.normal(size=len(ok)))
+    v = stopping.verdict(noisy, p, last(noisy))
+    assert not v["reached"] and abs(v["drift"]["Vx"]["slope"]) <= v["drift"]["Vx"]["error"] * 5
+    assert v["drift"]["Vx"]["most"] > v["drift"]["Vx"]["tolerance"] == pytest.approx(1.0)
     strict = geometries.Couette.parse({**COUETTE, "sem_h": 1e-4})
     assert not stopping.verdict(ok, strict, last(ok))["reached"]
     # a verdict reads only the lines up to its step

@@ -18,16 +18,16 @@ class Couette(Cell):
     packing_keys: ClassVar[tuple[str, ...]] = ("d_w", "N")
     OUTPUTS: ClassVar[tuple[str, ...]] = ("profiles.csv", "profiles_paper.csv", "summary.json")
 
-    #: the stopping rule's steady state: it starts where the last of these series' transients ends
-    #: (Px: the grains' x momentum, written only by a deck with the rule), and none may drift
-    STEADY: ClassVar[tuple[str, ...]] = ("h", "Pxy_top", "Px")
-
     U: float = _f(10.0, "velocity of the top wall along x", lo=0.0, unit="(gd)^1/2")
     # the stopping rule (granflow_wf.stopping): t_shear becomes the cap
     sem_h: float = _f(0.0, "stopping rule: shear until the standard error of h over the steady state is at most "
                            "this, within t_shear (0: no target on h)", lo=0.0, unit="d")
     sem_Pxy: float = _f(0.0, "stopping rule: shear until the standard error of the top wall's P_xy over the steady "
                              "state is at most this, within t_shear (0: no target on P_xy)", lo=0.0, unit="mg/d")
+    # the grains' mean V_x is the slowest observable (the flowing layers speed up long after h and
+    # the wall stress have settled), and what the profiles of Fig. 4 average
+    drift_Vx: float = _f(0.01, "stopping rule: the most that the grains' mean V_x may have drifted over the steady "
+                               "state (at 99% confidence), as a fraction of U", lo=0.0, lo_open=True)
     t_check: float = _f(5.0, "stopping rule: the time between two of its checks, the first one t_check after the "
                              "pre-shear", lo=0.0, lo_open=True, unit="(d/g)^1/2")
 
@@ -40,6 +40,13 @@ class Couette(Cell):
 
     def precision_targets(self) -> dict[str, float]:
         return {c: t for c, t in (("h", self.sem_h), ("Pxy_top", self.sem_Pxy)) if t > 0}
+
+    def steady_series(self) -> dict[str, float]:
+        # h and P_xy: no drift is seen. A bound on their drift as tight as their target errors
+        # would need a steady state tens of times longer than the errors do: at 99% the most a
+        # series can have drifted is about 15 standard errors of its mean. Vx, the grains' mean x
+        # velocity, which a deck with the rule writes: within drift_Vx of U
+        return {"h": None, "Pxy_top": None, "Vx": self.drift_Vx * self.U}
 
     def derived(self) -> dict[str, Any]:
         out = super().derived()
