@@ -92,4 +92,12 @@ class Couette(Cell):
                  "not steady: " + ", ".join(f"{k} drifts by {v['drift']:+.0%}" for k, v in s["stationarity"].items()
                                             if isinstance(v, dict) and not v["steady"])]
         notes = [n for n in notes if n]
+        rule = s.get("stopping")
+        if rule:
+            said = [f"{c} ± {v['sem']:.2g} (target {v['target']:g}, n_eff {v['n_eff']:.0f}"
+                    f"{'' if v['trusted'] else ', too few for its correlation time'})"
+                    for c, v in rule["observables"].items()]
+            said += [f"{c} drifts" for c, v in rule["drift"].items() if not v["steady"]]
+            line += (f"\nstopping rule: {'stopped' if rule['reached'] else 'not reached, sheared to the cap'} at "
+                     f"t = {rule['t']:.1f}: {'; '.join(said)}")
         return line + ("\nnote: " + "; ".join(notes) if notes else "")
