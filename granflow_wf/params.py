@@ -521,7 +521,8 @@ class Cell(Walls):
     top_layers: int = _f(1, "layers of grains in the top wall: 2 glues a unit grain into every pocket of its "
                             "row, on the grains' side", lo=1, hi=2)
 
-    #: the wall time series: stresses on both walls, h, the top wall's displacement and velocity
+    #: the wall time series: stresses on both walls, h, the top wall's displacement and velocity,
+    #: the grains' mean x velocity
     SERIES: ClassVar[tuple[str, ...]] = ("wall.dat",)
 
     @property

@@ -10,7 +10,7 @@ import pytest
 
 from conftest import kill_after_restart, render_and_run
 
-from granflow_wf import engine, geometries, params, render, stopping
+from granflow_wf import engine, geometries, params, render, stopping, study
 from granflow_wf.analysis import stats
 from granflow_wf.rundir import RunDir
 
@@ -130,6 +130,16 @@ def test_a_stopped_shear_is_the_capped_one_cut_at_its_stop(stopped):
     assert (frames == RunDir(capped).frame_steps()[:len(frames)]).all()
     # so the capped run's series prices the target without running it again
     assert stopping.replay(theirs, p) == RunDir(out).result()["stopping"]
+
+
+def test_a_run_with_the_rule_starts_from_the_packing_of_one_without(tmp_path):
+    fixed = geometries.Couette.parse({**COUETTE, "t_shear": 4})
+    ruled = fixed.replace(sem_h=0.025, t_check=0.5, drift_Vx=0.2)
+    assert study.packing_key(ruled) == study.packing_key(fixed)
+    packing = render_and_run(fixed.packing(), tmp_path / "packing")
+    out = render.render(ruled, tmp_path / "ruled")
+    result = engine.run(out, screen=False, packing=packing)
+    assert result["packing"]["step"] == ruled.derived()["settle_steps"] and "stopping" in result
 
 
 def test_a_killed_run_with_the_rule_resumes_and_stops_at_a_check(tmp_path):

@@ -14,7 +14,10 @@ class Couette(Cell):
 
     geometry: ClassVar[str] = "couette"
     name_keys: ClassVar[tuple[str, ...]] = ("e", "P_ext", "U")
-    PROTOCOL: ClassVar[dict[str, Any]] = {"U": 0.0, "U_pre": 0.0, "t_pre": 0.0, "t_shear": 0.0}
+    #: the stopping rule's fields, which act only on the shear: a run with the rule and one without
+    #: share a packing, under the name it had before the rule existed (``identity``)
+    RULE: ClassVar[dict[str, Any]] = {"sem_h": 0.0, "sem_Pxy": 0.0, "drift_Vx": 0.01, "t_check": 5.0}
+    PROTOCOL: ClassVar[dict[str, Any]] = {"U": 0.0, "U_pre": 0.0, "t_pre": 0.0, "t_shear": 0.0, **RULE}
     packing_keys: ClassVar[tuple[str, ...]] = ("d_w", "N")
     OUTPUTS: ClassVar[tuple[str, ...]] = ("profiles.csv", "profiles_paper.csv", "summary.json")
 
@@ -37,6 +40,12 @@ class Couette(Cell):
             raise ParamError(f"sem_h = {self.sem_h:g}, sem_Pxy = {self.sem_Pxy:g} is not allowed with engine = "
                              f"{self.engine}: the stopping rule runs in granflow's LAMMPS runner, between the runs "
                              "of the lammps module; set both to 0 for a fixed t_shear")
+
+    def identity(self) -> dict[str, Any]:
+        out = super().identity()
+        for k in self.RULE:
+            out.pop(k)
+        return out
 
     def precision_targets(self) -> dict[str, float]:
         return {c: t for c, t in (("h", self.sem_h), ("Pxy_top", self.sem_Pxy)) if t > 0}
