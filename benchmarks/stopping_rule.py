@@ -5,10 +5,9 @@
 
 Each run of the study's Fig. 2 sweep at P_ext = 24 (both e, every U, the study's t_shear as the
 cap, one realisation) is rendered with the stopping rule and a target it cannot reach, so that it
-shears to its cap and writes the grains' momentum for the rule. A stopped run is the capped run
-cut at its stop, to the last digit (the checks go on with ``run ... pre no``), so
-``stopping.replay`` on the capped series gives where any target would have stopped it without
-running it again. The target here is each curve's largest error at the cap, for h and for the
+shears to its cap and records the rule's verdict there. A stopped run is the capped run cut at
+its stop, to the last digit (the checks go on with ``run ... pre no``), so ``stopping.replay`` on
+the capped series gives where any target would have stopped it without running it again. The target here is each curve's largest error at the cap, for h and for the
 top wall's P_xy: the error bar that the curve has now, which the rule then gives every point.
 
 Writes ``benchmarks/stopping_rule.md`` (``--out`` to change) and, beside it, the per-run numbers

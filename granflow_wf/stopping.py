@@ -107,9 +107,9 @@ def shear_until_precise(lmp, p, read_series) -> int:
 
 
 def replay(series: pd.DataFrame, p) -> dict:
-    """What the rule with ``p``'s targets decides on the series of a run that went to its cap
-    (rendered with the rule, so that it wrote the ``steady_series``, and a target out of reach):
-    the verdict at the check where it stops, or the cap's."""
+    """What the rule with ``p``'s targets decides on the series of a run that went to its cap (one
+    whose series has the ``steady_series`` columns): the verdict at the check where it stops, or
+    the cap's."""
     c = checks(p)
     steps = np.arange(c["first"], c["cap"], c["every"])
     for step in steps:
