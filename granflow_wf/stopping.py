@@ -46,7 +46,7 @@ def next_step(p, step: int) -> int:
     c = checks(p)
     if step < c["first"]:
         return min(c["first"], c["cap"])
-    return min(c["first"] + (math.floor((step - c["first"]) / c["every"]) + 1) * c["every"], c["cap"])
+    return min(c["first"] + ((step - c["first"]) // c["every"] + 1) * c["every"], c["cap"])
 
 
 #: a series drifts when its slope over the steady state is beyond the bound that any of them
