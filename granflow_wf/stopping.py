@@ -49,19 +49,14 @@ def next_step(p, step: int) -> int:
     return min(c["first"] + ((step - c["first"]) // c["every"] + 1) * c["every"], c["cap"])
 
 
-#: a series drifts when its slope over the steady state is beyond the bound that any of them
-#: exceeds by chance with this probability (the analysis' own test of a steady state); the same
-#: bound on the slope gives the most that the series may have drifted
-DRIFT_ALPHA = 0.01
-
-
 def verdict(series: pd.DataFrame, p, step: int) -> dict:
     """The rule's judgement at ``step`` from the series lines up to it. The steady state starts
     where the last transient of the geometry's ``steady_series`` ends (MSER-5 on each, after the
     pre-shear); on it, each target's standard error, correlation time (in (d/g)^1/2) and n_eff,
     and each steady series' slope. Reached when every error is at most its target, on a steady
     state long enough to believe its correlation time, and no series drifts: its slope is within
-    the bound that chance exceeds with probability DRIFT_ALPHA (a drift is not seen), and the
+    the bound that chance exceeds with probability stats.STEADY_ALPHA (a drift is not seen, the
+    analysis' own test of a steady state), and the
     most it can have drifted over the steady state with that bound is within its tolerance (a
     short steady state, whose slope is too uncertain to show a drift, is not taken as steady)."""
     d = p.derived()
@@ -76,15 +71,16 @@ def verdict(series: pd.DataFrame, p, step: int) -> dict:
         trends = {c: stats.trend(steady.t.to_numpy(), steady[c].to_numpy()) for c in tolerances}
     except stats.TooShort:
         return out
-    bound = stats.critical_z(len(trends), dof=stats.N_BLOCKS - 2, alpha=DRIFT_ALPHA)
+    bound = stats.drift_bound(len(trends))
     out["t_steady"] = float(steady.t.iloc[0])
     window = float(steady.t.iloc[-1] - steady.t.iloc[0])
-    out["observables"] = {c: dict(target=p.precision_targets()[c], sem=r["sem"], tau=r["tau"] * sample,
-                                  n_eff=r["n_eff"], trusted=r["trusted"]) for c, r in results.items()}
-    out["drift"] = {c: dict(slope=s, error=e, most=(abs(s) + bound * e) * window, tolerance=tolerances[c],
-                            steady=bool(abs(s) <= bound * e and (tolerances[c] is None
-                                                                 or (abs(s) + bound * e) * window <= tolerances[c])))
-                    for c, (s, e) in trends.items()}
+    targets = p.precision_targets()
+    out["observables"] = {c: dict(target=targets[c], sem=r["sem"], tau=r["tau"] * sample, n_eff=r["n_eff"],
+                                  trusted=r["trusted"]) for c, r in results.items()}
+    for c, (s, e) in trends.items():
+        most, tolerance = (abs(s) + bound * e) * window, tolerances[c]
+        out["drift"][c] = dict(slope=s, error=e, most=most, tolerance=tolerance,
+                               steady=bool(abs(s) <= bound * e and (tolerance is None or most <= tolerance)))
     out["reached"] = bool(all(v["trusted"] and v["sem"] <= v["target"] for v in out["observables"].values())
                           and all(v["steady"] for v in out["drift"].values()))
     return out

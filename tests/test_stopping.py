@@ -29,12 +29,15 @@ def test_the_error_of_a_correlated_mean_comes_from_its_correlation_time():
     phi, n = 0.8, 20_000
     tau = (1 + phi) / (1 - phi)
     r = stats.correlated_sem(_ar1(n, phi, rng))
+    # Sokal: tau's own error is sqrt(2 (2M + 1) / n) with the window M = c tau = 45 samples, 9.5%,
+    # so the tolerances are 1.6 of its errors for tau and 2 for the error (which goes as sqrt(tau))
     assert r["tau"] == pytest.approx(tau, rel=0.15) and r["trusted"]
     assert r["sem"] == pytest.approx(np.sqrt(tau / n / (1 - phi**2)), rel=0.1)
-    # the spread of the means of independent series is the error it gives (200 series)
+    # the spread of the means of independent series is the error it gives: the sd of 200 means is
+    # known to 5%, the mean of 20 errors (each to 15% at n = 2000) to 3.4%, so 0.2 is 3.3 of them
     means = [_ar1(2_000, phi, rng).mean() for _ in range(200)]
     sems = [stats.correlated_sem(_ar1(2_000, phi, rng))["sem"] for _ in range(20)]
-    assert np.mean(sems) == pytest.approx(np.std(means, ddof=1), rel=0.2)  # 200 means: their sd to 5%
+    assert np.mean(sems) == pytest.approx(np.std(means, ddof=1), rel=0.2)
 
 
 def test_a_series_shorter_than_fifty_correlation_times_is_not_trusted():

@@ -34,10 +34,6 @@ BOUNDARY_LAYERS = 3
 BOUNDARY_LAYER_FITS = (2, 3, 4)
 #: two layers' centres are at least this far apart, in d (a triangular crystal's rows: 0.87)
 MIN_LAYER_SPACING = 0.7
-#: a run is steady when no observable drifts: the slopes of the grains' momentum, of h and of
-#: y_b over the averaged window are each within the bound that any of the three exceeds by
-#: chance with this probability
-STEADY_ALPHA = 0.01
 #: a static region must be at least this tall for there to be a boundary, in d
 MIN_STATIC = 1.0
 #: the bottom wall holds the static assembly when |V_static| is below both, (gd)^1/2 and a
@@ -250,7 +246,7 @@ def stationarity(steady: pd.DataFrame, t_frames: np.ndarray, momentum: np.ndarra
     the averaged frames, at times ``t_frames``), of h (from the series) and of y_b (block by
     block), each with its error and as the drift over the window relative to the mean; steady
     when each slope is within the bound that any of them exceeds by chance with probability
-    STEADY_ALPHA (Student's t)."""
+    stats.STEADY_ALPHA (Student's t)."""
     checks = {"momentum_x": (t_frames, momentum), "h": (steady.t.to_numpy(), steady.h.to_numpy())}
     y_b = np.array([b.get("y_b", math.nan) for b in blocks], float)
     found = np.isfinite(y_b)
@@ -258,7 +254,7 @@ def stationarity(steady: pd.DataFrame, t_frames: np.ndarray, momentum: np.ndarra
         # at the blocks' times (the mean time of each block of frames) that have a boundary
         checks["y_b"] = (stats.block_means(t_frames, len(blocks))[found], y_b[found])
     window = float(t_frames[-1] - t_frames[0])
-    bound = stats.critical_z(len(checks), dof=stats.N_BLOCKS - 2, alpha=STEADY_ALPHA)
+    bound = stats.drift_bound(len(checks))
     out = {}
     for name, (t, x) in checks.items():
         slope, err = stats.trend(t, x, min(stats.N_BLOCKS, len(x)))

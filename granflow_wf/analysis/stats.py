@@ -87,6 +87,17 @@ def trend(t: np.ndarray, x: np.ndarray, n_blocks: int = N_BLOCKS) -> tuple[float
     return float(slope), float(np.sqrt(cov[0, 0]))
 
 
+#: a run is steady when no observable drifts: the slopes of its observables over the averaged
+#: window are each within the bound that any of them exceeds by chance with this probability
+STEADY_ALPHA = 0.01
+
+
+def drift_bound(n_series: int) -> float:
+    """The bound on |slope| / error (``trend``, from N_BLOCKS blocks) that any of ``n_series``
+    steady series exceeds by chance with probability STEADY_ALPHA."""
+    return critical_z(n_series, dof=N_BLOCKS - 2, alpha=STEADY_ALPHA)
+
+
 def agree(a: float, sa: float, b: float, sb: float, k: float = 3.0) -> bool:
     """|a - b| within k combined standard errors."""
     return bool(abs(a - b) <= k * np.hypot(sa, sb))

@@ -50,7 +50,7 @@ class Couette(Cell):
     def precision_targets(self) -> dict[str, float]:
         return {c: t for c, t in (("h", self.sem_h), ("Pxy_top", self.sem_Pxy)) if t > 0}
 
-    def steady_series(self) -> dict[str, float]:
+    def steady_series(self) -> dict[str, float | None]:
         # h and P_xy: no drift is seen. A bound on their drift as tight as their target errors
         # would need a steady state tens of times longer than the errors do: at 99% the most a
         # series can have drifted is about 15 standard errors of its mean. Vx, the grains' mean x
