@@ -1,19 +1,24 @@
-"""The chute: gravity tilts as the deck says, the wall carries the pile's weight at rest
-(P_xy/P_yy = tan theta), and the angle criteria find known crossings."""
+"""The chute: gravity tilts as the deck says, also where the deck holds it constant, and after a
+resume; the wall carries the pile's weight at rest (P_xy/P_yy = tan theta), and the angle
+criteria find known crossings."""
+import filecmp
 import math
+import re
 
 import numpy as np
 import pandas as pd
 import pytest
 
-from conftest import MD_ENGINES, run_on_engine, window_means
-from granflow_wf import geometries, params
+from conftest import MD_ENGINES, kill_after_restart, render_and_run, run_on_engine, window_means
+from granflow_wf import engine, geometries, params, render
 from granflow_wf.analysis import chute, stats
 from granflow_wf.rundir import RunDir
 
 # a small pile on the touching d_w = 1 wall: settle 2, then 6 at theta = 10 degrees. e = 0.82,
 # because at 0.92 the crystal rings for longer than the run and its stresses are noisy
 CELL = dict(N=60, L=10, d_w=1, e=0.82, theta=10, theta_end=10, t_settle=2, t_run=6, t_dump=0.1)
+#: a pile tilted to 35 degrees, held, lowered to 20 and held: every piece of the angle's law
+RAMP = dict(N=60, L=10, d_w=1, e=0.82, theta=35, theta_end=20, t_hold=1, t_ramp=1, t_settle=2, t_run=5, t_dump=0.5)
 
 
 @pytest.fixture(scope="module", params=MD_ENGINES)
@@ -25,6 +30,40 @@ def test_angle_follows_the_protocol(pile):
     p, out = pile
     s = RunDir(out).series()
     np.testing.assert_allclose(s.theta, window_means(p, p.angle, s), rtol=1e-9, atol=1e-9)
+
+
+@pytest.mark.parametrize("engine_name", MD_ENGINES)
+def test_a_constant_angle_given_as_a_number_keeps_the_trajectory_of_the_law(tmp_path, engine_name):
+    # the deck gives gravity a number where the angle is constant; the same deck with the law in
+    # each of those places must give the same trajectory and series, to the last digit
+    p = geometries.Chute.parse({**RAMP, "engine": engine_name})
+    assert [piece["theta"] for piece in p.angle_pieces()] == [0.0, None, 35.0, None, pytest.approx(20.0)]
+    pieces = render.render(p, tmp_path / "pieces")
+    deck = (pieces / "in.lammps").read_text()
+    law = re.search(r"variable +theta equal \(v_t.*\nvariable +gx equal sin.*\nvariable +gy equal -cos.*\n", deck)[0]
+    constant = r"variable +theta equal [-0-9.e]+\nvariable +gx equal [-0-9.e]+\nvariable +gy equal [-0-9.e]+\n"
+    assert len(re.findall(constant, deck)) == 3
+    everywhere = render.render(p, tmp_path / "law")
+    (everywhere / "in.lammps").write_text(re.sub(constant, lambda _: law, deck))
+    for out in (pieces, everywhere):
+        engine.run(out, screen=False)
+    for f in ("chute.dat", "dump.lammpstrj", "contacts.dump"):
+        assert filecmp.cmp(pieces / f, everywhere / f, shallow=False), f
+
+
+def test_a_chute_killed_in_its_protocol_resumes_at_the_right_angle(tmp_path):
+    # the paper's cell, slow enough to be killed; restarts every 1.5, so the second (restart.b)
+    # falls in the hold, after the settling
+    p = geometries.Chute.parse({**RAMP, "N": 750, "L": 30, "t_hold": 2, "t_ramp": 2, "t_run": 6, "t_restart": 1.5})
+    whole = render_and_run(p, tmp_path / "whole")
+    out = render.render(p, tmp_path / "killed")
+    _, step = kill_after_restart(out, "restart.b")
+    d = p.derived()
+    assert d["settle_steps"] < step < d["settle_steps"] + d["run_steps"], "the resume point is not after the settling"
+    engine.run(out, screen=False)
+    series, reference = RunDir(out).series(), RunDir(whole).series()
+    np.testing.assert_array_equal(series.step, reference.step)
+    np.testing.assert_allclose(series.theta, window_means(p, p.angle, series), rtol=1e-9, atol=1e-9)
 
 
 def test_resting_pile_puts_its_weight_on_the_wall(pile):

@@ -1,6 +1,7 @@
 """The chute of Fig. 1(c): grains on a fixed bottom wall, a free surface, gravity tilted by theta."""
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Any, ClassVar
 
@@ -12,6 +13,12 @@ from ..params import ParamError, Walls, _f
 #: the surface layer (and the base layer) of the chute's series: the grains within this of the
 #: highest grain (of the wall), two layers
 SURFACE_LAYER = 2.0 * model.D
+
+
+def gravity(theta: float) -> tuple[float, float]:
+    """The direction of gravity at the angle theta (degrees) from -y, as the deck's
+    sin(v_theta*PI/180) and -cos(v_theta*PI/180) compute it."""
+    return math.sin(theta * math.pi / 180), -math.cos(theta * math.pi / 180)
 
 
 @dataclass(frozen=True)
@@ -72,7 +79,7 @@ class Chute(Walls):
                              grain=self.grain_sizes)
 
     def context(self) -> dict[str, Any]:
-        return dict(surface=SURFACE_LAYER)
+        return dict(surface=SURFACE_LAYER, pieces=self.angle_pieces())
 
     @classmethod
     def analyze(cls, run) -> dict:
@@ -90,6 +97,35 @@ class Chute(Walls):
         out.update(run_steps=self.steps(self.t_run) if self.t_run > 0 else 0, t_tilt0=settle * self.dt, t_ramp0=(settle + hold) * self.dt,
                    t_ramp1=(settle + hold + ramp) * self.dt,
                    ramp_rate=(self.theta_end - self.theta) / (ramp * self.dt) if ramp else 0.0)
+        return out
+
+    def angle_pieces(self) -> list[dict[str, Any]]:
+        """The deck's runs, each with the step it runs up to and the angle it holds (None: the
+        angle follows the deck's law at every step): the settling, then the pieces of the
+        protocol.
+
+        Gravity is evaluated at every step, and the law (two ternaries of the step) made the
+        deck spend a third of its time in LAMMPS's variable parser (docs/benchmarks.md). Where
+        the law is constant, the deck gives gravity that constant instead, computed here as the
+        deck's law computes it, so that the trajectory stays the law's to the last digit (tested).
+        Every piece after the settling begins where the law is continuous: a run's forces at its
+        first step are those its predecessor ended on. The tilt is not continuous, so the first
+        step after the settling keeps the law (its forces at the settling's last step are the
+        vertical ones)."""
+        d = self.derived()
+        settle, end = d["settle_steps"], d["settle_steps"] + d["run_steps"]
+        hold_end, ramp_end = round(d["t_ramp0"] / self.dt), round(d["t_ramp1"] / self.dt)
+        out = [dict(until=settle, theta=0.0, gravity=gravity(0.0))]
+        for until, constant in ((settle + 1, False), (hold_end, True), (ramp_end, False), (end, True)):
+            until = min(until, end)
+            if until <= out[-1]["until"]:
+                continue
+            # a constant piece's angle: the law's at its last step
+            theta = float(self.angle(until * self.dt)) if constant else None
+            if len(out) > 1 and out[-1]["theta"] == theta:
+                out[-1]["until"] = until
+            else:
+                out.append(dict(until=until, theta=theta, gravity=None if theta is None else gravity(theta)))
         return out
 
     def angle(self, t):
