@@ -34,17 +34,20 @@ def test_angle_follows_the_protocol(pile):
 
 @pytest.mark.parametrize("engine_name", MD_ENGINES)
 def test_a_constant_angle_given_as_a_number_keeps_the_trajectory_of_the_law(tmp_path, engine_name):
-    # the deck gives gravity a number where the angle is constant; the same deck with the law in
-    # each of those places must give the same trajectory and series, to the last digit
+    # the deck gives gravity a number where the angle is constant and the linear term on the
+    # ramp; the same deck with the whole law in each of those places must give the same
+    # trajectory and series, to the last digit
     p = geometries.Chute.parse({**RAMP, "engine": engine_name})
-    assert [piece["theta"] for piece in p.angle_pieces()] == [0.0, None, 35.0, None, pytest.approx(20.0)]
+    assert [(piece["theta"], piece["ramp"]) for piece in p.angle_pieces()] == [
+        (0.0, False), (None, False), (35.0, False), (None, True), (pytest.approx(20.0), False)]
     pieces = render.render(p, tmp_path / "pieces")
     deck = (pieces / "in.lammps").read_text()
     law = re.search(r"variable +theta equal \(v_t.*\nvariable +gx equal sin.*\nvariable +gy equal -cos.*\n", deck)[0]
     constant = r"variable +theta equal [-0-9.e]+\nvariable +gx equal [-0-9.e]+\nvariable +gy equal [-0-9.e]+\n"
-    assert len(re.findall(constant, deck)) == 3
+    ramp = r"variable +theta equal [-0-9.e]+\+[-0-9.e]+\*\(v_t-[0-9.e]+\)\n"
+    assert len(re.findall(constant, deck)) == 3 and len(re.findall(ramp, deck)) == 1
     everywhere = render.render(p, tmp_path / "law")
-    (everywhere / "in.lammps").write_text(re.sub(constant, lambda _: law, deck))
+    (everywhere / "in.lammps").write_text(re.sub(ramp, lambda _: law.splitlines(True)[0], re.sub(constant, lambda _: law, deck)))
     for out in (pieces, everywhere):
         engine.run(out, screen=False)
     for f in ("chute.dat", "dump.lammpstrj", "contacts.dump"):

@@ -100,32 +100,34 @@ class Chute(Walls):
         return out
 
     def angle_pieces(self) -> list[dict[str, Any]]:
-        """The deck's runs, each with the step it runs up to and the angle it holds (None: the
-        angle follows the deck's law at every step): the settling, then the pieces of the
-        protocol.
+        """The deck's runs, each with the step it runs up to and how it gives gravity its angle:
+        the settling, then the pieces of the protocol. A constant piece carries its angle
+        (``theta``); on the ramp ``theta`` is None and ``ramp`` true; elsewhere both are off and
+        the deck evaluates its whole law.
 
         Gravity is evaluated at every step, and the law (two ternaries of the step) made the
-        deck spend a third of its time in LAMMPS's variable parser (docs/benchmarks.md). Where
-        the law is constant, the deck gives gravity that constant instead, computed here as the
-        deck's law computes it, so that the trajectory stays the law's to the last digit (tested).
-        Every piece after the settling begins where the law is continuous: a run's forces at its
-        first step are those its predecessor ended on. The tilt is not continuous, so the first
-        step after the settling keeps the law (its forces at the settling's last step are the
-        vertical ones)."""
+        deck spend a third of its time in LAMMPS's variable parser (docs/benchmarks.md). So each
+        piece gives gravity only what the law reduces to there: a number where it is constant,
+        computed here as the deck's law computes it, and the ramp's linear term on the ramp; the
+        trajectory stays the law's to the last digit (tested). Every piece after the settling
+        begins where the law is continuous: a run's forces at its first step are those its
+        predecessor ended on. The tilt is not continuous, so the first step after the settling
+        keeps the law (its forces at the settling's last step are the vertical ones)."""
         d = self.derived()
         settle, end = d["settle_steps"], d["settle_steps"] + d["run_steps"]
         hold_end, ramp_end = round(d["t_ramp0"] / self.dt), round(d["t_ramp1"] / self.dt)
-        out = [dict(until=settle, theta=0.0, gravity=gravity(0.0))]
-        for until, constant in ((settle + 1, False), (hold_end, True), (ramp_end, False), (end, True)):
+        out = [dict(until=settle, theta=0.0, ramp=False, gravity=gravity(0.0))]
+        for until, kind in ((settle + 1, "law"), (hold_end, "constant"), (ramp_end, "ramp"), (end, "constant")):
             until = min(until, end)
             if until <= out[-1]["until"]:
                 continue
             # a constant piece's angle: the law's at its last step
-            theta = float(self.angle(until * self.dt)) if constant else None
-            if len(out) > 1 and out[-1]["theta"] == theta:
+            theta = float(self.angle(until * self.dt)) if kind == "constant" else None
+            piece = dict(until=until, theta=theta, ramp=kind == "ramp", gravity=None if theta is None else gravity(theta))
+            if len(out) > 1 and (out[-1]["theta"], out[-1]["ramp"]) == (theta, piece["ramp"]):
                 out[-1]["until"] = until
             else:
-                out.append(dict(until=until, theta=theta, gravity=None if theta is None else gravity(theta)))
+                out.append(piece)
         return out
 
     def angle(self, t):
