@@ -26,6 +26,10 @@ reported as ratios. Run it on an idle machine; the table records the machine.
    (bidisperse), each size an atom type so that Eq. (1)'s damping is exact per pair of types
    (pair_style hybrid of one gran/hooke a pair of types), against the monodisperse deck, with
    LAMMPS's Pair and Neigh times.
+8. The chute's gravity: the chute deck, which gives gravity what its angle's law reduces to in
+   each piece (a number where the angle is constant, the linear term on the ramp), against the
+   same deck with the whole law in every piece (the previous revision's deck: the same
+   trajectory to the last digit), for the three protocols of the study.
 """
 from __future__ import annotations
 
@@ -139,6 +143,40 @@ def polydisperse_decks(repeats: int, t_run: float) -> list[tuple]:
     return [(f"Couette deck (bare), {label}", f"{rate:,.0f} steps/s", "",
              f"{rate / base:.3f} of the monodisperse deck; Pair {pair:.1f} µs a step, Neigh {neigh:.1f}")
             for label, (rate, pair, neigh) in medians.items()]
+
+
+#: the chute's protocols: hold, ramp and hold (the deck overhead's cell); theta_r's fixed angle
+#: reached from a flowing start; theta_m's raise
+CHUTE_PROTOCOLS = {"35 to 20 degrees, hold 1, ramp 1": ({"d_w": 2, "theta": 35, "theta_end": 20, "t_hold": 1, "t_ramp": 1}, 2),
+                   "theta_r: 35 for 3, ramp 2 to 15, hold": ({"d_w": 1, "theta": 35, "theta_end": 15, "t_hold": 3, "t_ramp": 2}, 5),
+                   "theta_m: 26 raised to 34": ({"d_w": 1, "theta": 26, "theta_end": 34}, 0)}
+#: the whole law, and the pieces of a deck that give gravity less: a number, or the ramp's term
+LAW = re.compile(r"variable +theta equal \(v_t.*\nvariable +gx equal sin.*\nvariable +gy equal -cos.*\n")
+LESS = re.compile(r"variable +theta equal [-0-9.e]+\nvariable +gx equal \$\(.*\)\nvariable +gy equal \$\(.*\)\n"
+                  r"|variable +theta equal [-0-9.e]+\+[-0-9.e]+\*\(v_t-[0-9.e]+\)\n(?=variable +gx)")
+
+
+def chute_gravity(repeats: int, t_run: float) -> list[tuple]:
+    """The chute deck (production) against the same deck with the whole law in every piece,
+    alternately, for each protocol: steps/s of what follows the settling."""
+    rows = []
+    for label, (state, t_before) in CHUTE_PROTOCOLS.items():
+        length = {"t_ramp": t_run} if state["theta"] != state.get("theta_end", state["theta"]) and t_before == 0 else {}
+        p = geometries.Chute.parse({**state, **length, "t_run": t_before + t_run, "t_settle": 2})
+        d = render.render(p, Path(tempfile.mkdtemp()))
+        deck = (d / "in.lammps").read_text()
+        law = LAW.search(deck)[0]
+        everywhere = LESS.sub(lambda m: law if "gx" in m[0] else law.splitlines(True)[0], deck)
+        decks = {"pieces": deck, "law": everywhere}
+        rates = {k: [] for k in decks}
+        for _ in range(repeats):
+            for k, text in decks.items():
+                rates[k].append(shear_rate(d, text, p.derived()["settle_steps"]))
+        law_rate, pieces_rate = statistics.median(rates["law"]), statistics.median(rates["pieces"])
+        rows += [(f"chute deck, {label}: the law at every step", f"{law_rate:,.0f} steps/s", "", "1"),
+                 (f"chute deck, {label}: its pieces (production)", f"{pieces_rate:,.0f} steps/s", "",
+                  f"{pieces_rate / law_rate:.3f} of the law at every step")]
+    return rows
 
 
 def analysis_cost(t_shear: float, t_dump: float) -> list[tuple]:
@@ -256,6 +294,7 @@ def main() -> int:
     rows = deck_overhead(repeats=1 if fast else 3, t_run=0.5 if fast else 10)
     rows += stickslip_drive(repeats=1 if fast else 3, t_run=0.5 if fast else 10)
     rows += polydisperse_decks(repeats=1 if fast else 3, t_run=0.5 if fast else 10)
+    rows += chute_gravity(repeats=1 if fast else 3, t_run=0.5 if fast else 10)
     rows += analysis_cost(t_shear=4 if fast else 60, t_dump=0.1 if fast else 0.5)
     rows += engine_speeds(steps=20 if fast else 2000)
     rows += scaling([1000, 2000] if fast else [1000, 10_000, 100_000], mpi_n=2000 if fast else 50_000)

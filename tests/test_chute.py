@@ -17,8 +17,10 @@ from granflow_wf.rundir import RunDir
 # a small pile on the touching d_w = 1 wall: settle 2, then 6 at theta = 10 degrees. e = 0.82,
 # because at 0.92 the crystal rings for longer than the run and its stresses are noisy
 CELL = dict(N=60, L=10, d_w=1, e=0.82, theta=10, theta_end=10, t_settle=2, t_run=6, t_dump=0.1)
-#: a pile tilted to 35 degrees, held, lowered to 20 and held: every piece of the angle's law
-RAMP = dict(N=60, L=10, d_w=1, e=0.82, theta=35, theta_end=20, t_hold=1, t_ramp=1, t_settle=2, t_run=5, t_dump=0.5)
+#: a pile tilted to 35 degrees, held, lowered to 19 and held: every piece of the angle's law. Its
+#: final angle is 18.999999999999996, whose sine Python's math.sin gives one ulp away from the
+#: engines' (measured), so a number computed in Python instead of by the engine would show here
+RAMP = dict(N=60, L=10, d_w=1, e=0.82, theta=35, theta_end=19, t_hold=3, t_ramp=2, t_settle=2, t_run=7, t_dump=0.5)
 
 
 @pytest.fixture(scope="module", params=MD_ENGINES)
@@ -34,16 +36,16 @@ def test_angle_follows_the_protocol(pile):
 
 @pytest.mark.parametrize("engine_name", MD_ENGINES)
 def test_a_constant_angle_given_as_a_number_keeps_the_trajectory_of_the_law(tmp_path, engine_name):
-    # the deck gives gravity a number where the angle is constant and the linear term on the
+    # the deck gives gravity numbers where the angle is constant and the linear term on the
     # ramp; the same deck with the whole law in each of those places must give the same
     # trajectory and series, to the last digit
     p = geometries.Chute.parse({**RAMP, "engine": engine_name})
     assert [(piece["theta"], piece["ramp"]) for piece in p.angle_pieces()] == [
-        (0.0, False), (None, False), (35.0, False), (None, True), (pytest.approx(20.0), False)]
+        (0.0, False), (None, False), (35.0, False), (None, True), (pytest.approx(19.0), False)]
     pieces = render.render(p, tmp_path / "pieces")
     deck = (pieces / "in.lammps").read_text()
     law = re.search(r"variable +theta equal \(v_t.*\nvariable +gx equal sin.*\nvariable +gy equal -cos.*\n", deck)[0]
-    constant = r"variable +theta equal [-0-9.e]+\nvariable +gx equal [-0-9.e]+\nvariable +gy equal [-0-9.e]+\n"
+    constant = r"variable +theta equal [-0-9.e]+\nvariable +gx equal \$\(.*\)\nvariable +gy equal \$\(.*\)\n"
     ramp = r"variable +theta equal [-0-9.e]+\+[-0-9.e]+\*\(v_t-[0-9.e]+\)\n"
     assert len(re.findall(constant, deck)) == 3 and len(re.findall(ramp, deck)) == 1
     everywhere = render.render(p, tmp_path / "law")

@@ -1,7 +1,6 @@
 """The chute of Fig. 1(c): grains on a fixed bottom wall, a free surface, gravity tilted by theta."""
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from typing import Any, ClassVar
 
@@ -13,12 +12,6 @@ from ..params import ParamError, Walls, _f
 #: the surface layer (and the base layer) of the chute's series: the grains within this of the
 #: highest grain (of the wall), two layers
 SURFACE_LAYER = 2.0 * model.D
-
-
-def gravity(theta: float) -> tuple[float, float]:
-    """The direction of gravity at the angle theta (degrees) from -y, as the deck's
-    sin(v_theta*PI/180) and -cos(v_theta*PI/180) compute it."""
-    return math.sin(theta * math.pi / 180), -math.cos(theta * math.pi / 180)
 
 
 @dataclass(frozen=True)
@@ -107,23 +100,25 @@ class Chute(Walls):
 
         Gravity is evaluated at every step, and the law (two ternaries of the step) made the
         deck spend a third of its time in LAMMPS's variable parser (docs/benchmarks.md). So each
-        piece gives gravity only what the law reduces to there: a number where it is constant,
-        computed here as the deck's law computes it, and the ramp's linear term on the ramp; the
-        trajectory stays the law's to the last digit (tested). Every piece after the settling
+        piece gives gravity only what the law reduces to there: on the ramp its linear term, and
+        where the angle is constant that angle (computed here as the law computes it: IEEE
+        arithmetic is the same everywhere) and its sine and cosine as numbers, which the deck
+        has the engine evaluate once (Python's sin differs from the engines' by one ulp at some
+        angles, measured). The trajectory stays the law's to the last digit (tested). Every piece after the settling
         begins where the law is continuous: a run's forces at its first step are those its
         predecessor ended on. The tilt is not continuous, so the first step after the settling
         keeps the law (its forces at the settling's last step are the vertical ones)."""
         d = self.derived()
         settle, end = d["settle_steps"], d["settle_steps"] + d["run_steps"]
         hold_end, ramp_end = round(d["t_ramp0"] / self.dt), round(d["t_ramp1"] / self.dt)
-        out = [dict(until=settle, theta=0.0, ramp=False, gravity=gravity(0.0))]
+        out = [dict(until=settle, theta=0.0, ramp=False)]
         for until, kind in ((settle + 1, "law"), (hold_end, "constant"), (ramp_end, "ramp"), (end, "constant")):
             until = min(until, end)
             if until <= out[-1]["until"]:
                 continue
             # a constant piece's angle: the law's at its last step
             theta = float(self.angle(until * self.dt)) if kind == "constant" else None
-            piece = dict(until=until, theta=theta, ramp=kind == "ramp", gravity=None if theta is None else gravity(theta))
+            piece = dict(until=until, theta=theta, ramp=kind == "ramp")
             if len(out) > 1 and (out[-1]["theta"], out[-1]["ramp"]) == (theta, piece["ramp"]):
                 out[-1]["until"] = until
             else:
