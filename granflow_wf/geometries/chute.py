@@ -99,15 +99,15 @@ class Chute(Walls):
         the deck evaluates its whole law.
 
         Gravity is evaluated at every step, and the law (two ternaries of the step) made the
-        deck spend a third of its time in LAMMPS's variable parser (docs/benchmarks.md). So each
-        piece gives gravity only what the law reduces to there: on the ramp its linear term, and
-        where the angle is constant that angle (computed here as the law computes it: IEEE
-        arithmetic is the same everywhere) and its sine and cosine as numbers, which the deck
-        has the engine evaluate once (Python's sin differs from the engines' by one ulp at some
-        angles, measured). The trajectory stays the law's to the last digit (tested). Every piece after the settling
-        begins where the law is continuous: a run's forces at its first step are those its
-        predecessor ended on. The tilt is not continuous, so the first step after the settling
-        keeps the law (its forces at the settling's last step are the vertical ones)."""
+        deck spend about 40% of its time in LAMMPS's variable parser (docs/benchmarks.md). So each
+        piece gives gravity only what the law reduces to there: on the ramp its linear term;
+        where the angle is constant, that angle (computed here as the law computes it: IEEE
+        arithmetic is the same everywhere) and its sine and cosine, which the deck has the engine
+        evaluate once (Python's sin differs from the engines' by one ulp at some angles,
+        measured). The trajectory stays the law's to the last digit (tested). Every piece after
+        the settling begins where the law is continuous: a run's forces at its first step are
+        those its predecessor ended on. The tilt is not continuous, so the first step after the
+        settling keeps the law (its forces at the settling's last step are the vertical ones)."""
         d = self.derived()
         settle, end = d["settle_steps"], d["settle_steps"] + d["run_steps"]
         hold_end, ramp_end = round(d["t_ramp0"] / self.dt), round(d["t_ramp1"] / self.dt)
