@@ -145,8 +145,9 @@ def polydisperse_decks(repeats: int, t_run: float) -> list[tuple]:
             for label, (rate, pair, neigh) in medians.items()]
 
 
-#: the chute's protocols: hold, ramp and hold (the deck overhead's cell); theta_r's fixed angle
-#: reached from a flowing start; theta_m's raise
+#: the chute's protocols, and how long each runs before the benchmarked time: hold, ramp and
+#: hold (the deck overhead's cell); theta_r's fixed angle reached from a flowing start; theta_m's
+#: raise, whose ramp is the whole benchmarked time
 CHUTE_PROTOCOLS = {"35 to 20 degrees, hold 1, ramp 1": ({"d_w": 2, "theta": 35, "theta_end": 20, "t_hold": 1, "t_ramp": 1}, 2),
                    "theta_r: 35 for 3, ramp 2 to 15, hold": ({"d_w": 1, "theta": 35, "theta_end": 15, "t_hold": 3, "t_ramp": 2}, 5),
                    "theta_m: 26 raised to 34": ({"d_w": 1, "theta": 26, "theta_end": 34}, 0)}
@@ -161,8 +162,7 @@ def chute_gravity(repeats: int, t_run: float) -> list[tuple]:
     alternately, for each protocol: steps/s of what follows the settling."""
     rows = []
     for label, (state, t_before) in CHUTE_PROTOCOLS.items():
-        length = {"t_ramp": t_run} if state["theta"] != state.get("theta_end", state["theta"]) and t_before == 0 else {}
-        p = geometries.Chute.parse({**state, **length, "t_run": t_before + t_run, "t_settle": 2})
+        p = geometries.Chute.parse({"t_ramp": t_run, **state, "t_run": t_before + t_run, "t_settle": 2})
         d = render.render(p, Path(tempfile.mkdtemp()))
         deck = (d / "in.lammps").read_text()
         law = LAW.search(deck)[0]

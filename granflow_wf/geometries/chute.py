@@ -119,7 +119,7 @@ class Chute(Walls):
             # a constant piece's angle: the law's at its last step
             theta = float(self.angle(until * self.dt)) if kind == "constant" else None
             piece = dict(until=until, theta=theta, ramp=kind == "ramp")
-            if len(out) > 1 and (out[-1]["theta"], out[-1]["ramp"]) == (theta, piece["ramp"]):
+            if (out[-1]["theta"], out[-1]["ramp"]) == (theta, piece["ramp"]):
                 out[-1]["until"] = until
             else:
                 out.append(piece)
