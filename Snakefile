@@ -1,12 +1,24 @@
 # granflow: the Thompson & Grest (1991) study. `snakemake -j2`, or `--config profile=smoke`.
+from granflow_wf.geometries import rule_files
+
+
 configfile: "config/config.yaml"
 
 
+# the generic arrows: config -> runs, render -> simulate -> analyze, for every geometry
 include: "workflow/rules/common.smk"
 include: "workflow/rules/simulate.smk"
 include: "workflow/rules/analyze.smk"
-include: "workflow/rules/stickslip.smk"
-include: "workflow/rules/chute.smk"
+
+
+# each geometry's own figures and tables, from its folder (granflow_wf/geometries/NAME/rules.smk)
+for _rules in rule_files():
+
+    include: str(_rules)
+
+
+# the studies that cut across geometries, and the summary against the paper
+include: "workflow/rules/angles.smk"
 include: "workflow/rules/validation.smk"
 include: "workflow/rules/walls.smk"
 include: "workflow/rules/polydisperse.smk"
@@ -16,40 +28,22 @@ include: "workflow/rules/summary.smk"
 report: "workflow/report/workflow.rst"
 
 
-# seconds each: on a cluster they run on the submit host, not as jobs in the queue
+# seconds each: on a cluster they run on the submit host, not as jobs in the queue (each rules
+# file declares its own)
 localrules:
     all,
-    validation,
-    render,
-    render_validation,
-    validation_report,
-    validation_collisions,
-    mpi_check,
-    fig1,
-    fig1c,
-    fig3,
-    fig4,
-    stress_curves,
-    stress_figures,
-    angles,
-    chute_profiles,
-    stickslip_transition,
-    summary,
-    walls,
-    polydisperse,
 
 
 rule all:
     input:
         all_analyses(),
-        all_figures(),
-        all_tables(),
+        TARGETS,
         all_side_studies(),
-        all_validation(),
+        VALIDATION_TARGETS,
         rules.summary.output if "fig4" in FIGURES else [],
     default_target: True
 
 
 rule validation:
     input:
-        all_validation(),
+        VALIDATION_TARGETS,

@@ -240,6 +240,7 @@ profiles:
     # h decorrelates in 3-4 (d/g)^1/2 here (measured), so 85 of steady shear give blocks of two
     # correlation times; with 25, h differed by 5.2 block errors between the ranks, with 85 by 2.9
     mpi_check:
+      geometry: couette
       fixed: {N: 7500, L: 300, d_w: 2, e: 0.92, P_ext: 24, U: 10, t_settle: 20, t_shear: 100, t_dump: 1}
       ranks: [1, 2]
       t_steady: 15
@@ -322,6 +323,7 @@ profiles:
         - fixed: *smoke_angles
           sweep: {e: [0.92], theta_end: [5, 20], polydispersity: [0, 0.2]}
     mpi_check:
+      geometry: couette
       fixed: {N: 150, L: 15, d_w: 2, t_settle: 2, t_shear: 3, t_dump: 0.05, t_restart: 1}
       ranks: [1, 2]
       t_steady: 1

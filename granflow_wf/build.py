@@ -1,4 +1,7 @@
-"""Initial configurations, written as LAMMPS data files (atom_style sphere).
+"""Initial configurations, written as LAMMPS data files (atom_style sphere), and the builders
+that make them: rows and rings of wall grains, and grains filling a region (a box or a disk) as
+a triangular lattice or at random. Every configuration that is rendered is checked for overlaps
+(``overlaps``): two disks that start inside each other blow a run up at its first step.
 
 Atom types are species of the model: 1 is a free grain, 2 a fixed wall grain (the bottom wall,
 or a wall target), 3 a grain of the top wall (or a collision's target grain), 4 the stick-slip
@@ -9,6 +12,7 @@ each type explicitly from the geometry's ``species()``.
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -33,20 +37,26 @@ def grain_type(size_class: int) -> int:
     return GRAIN if size_class == 0 else STAGE + size_class
 
 
-def species(fixed: tuple[str, float, float], third: tuple[str, float, float, str],
+def species(fixed: tuple[str, float, float] | tuple[str, float, float, str],
+            third: tuple[str, float, float, str] | None = None,
             grain: float | tuple[float, ...] = model.D) -> dict[int, dict]:
     """The atom types: a free grain of diameter ``grain`` (d unless given; a tuple gives one
-    type a size class, ``grain_type``) and the mass its area gives; the fixed wall grains
-    (name, diameter, mass); the third type (name, diameter, mass, motion: "fixed", "wall" for a
-    wall that moves as one body, or "free" for a second kind of grain). With more than one size
-    class the stage's type, which they follow, holds no atom unless a stage is added."""
+    type a size class, ``grain_type``) and the mass its area gives; the wall grains of type 2
+    (name, diameter, mass, and motion: "fixed" unless given, or "moved" for a wall whose grains
+    a fix moves on a prescribed path); the third type, if any (name, diameter, mass, motion:
+    "fixed", "wall" for a wall that moves as one body, or "free" for a second kind of grain).
+    With more than one size class the third and the stage's types, which they follow, are
+    declared even where they hold no atom."""
     sizes = grain if isinstance(grain, tuple) else (grain,)
     out = {
         GRAIN: dict(name="grain" if len(sizes) == 1 else f"grain {sizes[0]:g} d", d=sizes[0],
                     m=float(model.grain_mass(sizes[0])), motion="free"),
-        FIXED_WALL: dict(name=fixed[0], d=fixed[1], m=fixed[2], motion="fixed"),
-        TOP_WALL: dict(name=third[0], d=third[1], m=third[2], motion=third[3]),
+        FIXED_WALL: dict(name=fixed[0], d=fixed[1], m=fixed[2], motion=fixed[3] if len(fixed) > 3 else "fixed"),
     }
+    if third is not None:
+        out[TOP_WALL] = dict(name=third[0], d=third[1], m=third[2], motion=third[3])
+    elif len(sizes) > 1:
+        out[TOP_WALL] = dict(name="unused type", d=model.D, m=model.M, motion="fixed")
     if len(sizes) > 1:
         out[STAGE] = dict(name="unused stage type", d=model.D, m=model.M, motion="stage")
     for k, d in enumerate(sizes[1:], start=1):
@@ -66,6 +76,7 @@ class Configuration:
     omega: np.ndarray  # (n,)
     info: dict  # numbers the template needs about the layout (wall heights, ...)
     n_types: int = 3  # the atom types the data file declares: the geometry's species
+    periodic_x: bool = True  # the box is periodic along x (the slab), which the overlap check must know
 
     def with_stage(self) -> "Configuration":
         """The same configuration and one more atom, the stage (type 4): at rest where the top
@@ -75,7 +86,45 @@ class Configuration:
         return Configuration(box=self.box, type=more(self.type, STAGE), diameter=more(self.diameter, model.D),
                              x=np.vstack([self.x, [self.info["x_top0"], self.info["y_top0"]]]),
                              v=np.vstack([self.v, [0.0, 0.0]]), omega=more(self.omega, 0.0), info=self.info,
-                             n_types=max(STAGE, self.n_types))
+                             n_types=max(STAGE, self.n_types), periodic_x=self.periodic_x)
+
+    def overlaps(self, touching: set[int] = frozenset(), tolerance: float = 1e-9) -> list[tuple[int, int, float]]:
+        """Every pair of disks that overlap by more than ``tolerance`` (in d), as (i, j, overlap)
+        with 0-based atom indices, the worst first; disks that just touch (wall grains in a row,
+        a glued layer) do not count. Atoms of the types in ``touching`` never interact (the
+        stick-slip stage) and are left out."""
+        keep = np.nonzero(~np.isin(self.type, list(touching)))[0]
+        xy, r = self.x[keep], self.diameter[keep] / 2
+        if len(keep) < 2:
+            return []
+        reach = 2 * r.max()
+        # the periodic images within reach of the box's x edges, so that pairs across it are seen
+        images, owner = [xy], [np.arange(len(xy))]
+        if self.periodic_x:
+            length = self.box[1] - self.box[0]
+            for shift in (-length, length):
+                near = np.nonzero(np.abs(xy[:, 0] + shift - (self.box[0] + length / 2)) < length / 2 + reach)[0]
+                images.append(xy[near] + [shift, 0.0])
+                owner.append(near)
+        allxy, allown = np.concatenate(images), np.concatenate(owner)
+        # a grid of cells of the largest diameter: each disk meets only disks of its own and the
+        # eight neighbouring cells
+        cells: dict[tuple[int, int], list[int]] = {}
+        for k, key in enumerate(map(tuple, np.floor(allxy / reach).astype(int))):
+            cells.setdefault(key, []).append(k)
+        found = {}
+        for (cx, cy), members in cells.items():
+            near = [m for dx in (-1, 0, 1) for dy in (-1, 0, 1) for m in cells.get((cx + dx, cy + dy), [])]
+            a = np.array(members)[:, None]
+            b = np.array(near)[None, :]
+            ia, ib = allown[a], allown[b]
+            gap = np.hypot(*(allxy[a] - allxy[b]).transpose(2, 0, 1)) - r[ia] - r[ib]
+            pairs = zip(np.broadcast_to(ia, gap.shape).ravel(), np.broadcast_to(ib, gap.shape).ravel(), gap.ravel(),
+                        strict=True)
+            for i, j, g in pairs:
+                if i < j and g < -tolerance:
+                    found[(int(keep[i]), int(keep[j]))] = float(-g)
+        return sorted(((i, j, o) for (i, j), o in found.items()), key=lambda t: -t[2])
 
     def write(self, path: Path, title: str) -> None:
         def f(value) -> str:  # shortest text that reads back as the same double
@@ -102,6 +151,106 @@ class Configuration:
         lines += ["", "Velocities", ""]
         lines += [f"{i} {f(vx)} {f(vy)} 0.0 0.0 0.0 {f(w)}" for i, (vx, vy), w in zip(ids, self.v, self.omega)]
         path.write_text("\n".join(lines) + "\n")
+
+
+@dataclass(frozen=True)
+class Box:
+    """A rectangular region: [xlo, xhi] x [ylo, yhi]."""
+
+    xlo: float
+    xhi: float
+    ylo: float
+    yhi: float
+
+    def bounds(self) -> tuple[float, float, float, float]:
+        return self.xlo, self.xhi, self.ylo, self.yhi
+
+    def holds(self, xy: np.ndarray, r) -> np.ndarray:
+        """Which disks of radii ``r`` at ``xy`` lie wholly inside."""
+        x, y = xy[:, 0], xy[:, 1]
+        return (x - r >= self.xlo) & (x + r <= self.xhi) & (y - r >= self.ylo) & (y + r <= self.yhi)
+
+
+@dataclass(frozen=True)
+class Disk:
+    """A circular region of radius ``radius`` about (xc, yc), cut below ``y_max`` if given (a
+    drum filled up to a height)."""
+
+    xc: float
+    yc: float
+    radius: float
+    y_max: float = math.inf
+
+    def bounds(self) -> tuple[float, float, float, float]:
+        return (self.xc - self.radius, self.xc + self.radius, self.yc - self.radius,
+                min(self.yc + self.radius, self.y_max))
+
+    def holds(self, xy: np.ndarray, r) -> np.ndarray:
+        return (np.hypot(xy[:, 0] - self.xc, xy[:, 1] - self.yc) + r <= self.radius) & (xy[:, 1] + r <= self.y_max)
+
+
+class FillError(ValueError):
+    """A region too small for the grains asked of it."""
+
+
+def lattice_fill(region: Box | Disk, diameters: np.ndarray, spacing: float | None = None) -> np.ndarray:
+    """Centres for grains of the given ``diameters`` on a triangular lattice of ``spacing`` (the
+    largest diameter, just apart, unless given) inside ``region``, filled from the bottom row up
+    and, in each row, from the left: the static assembly of monodisperse disks, settled. A
+    region that holds fewer sites than grains is a ``FillError`` that says how many it holds."""
+    diameters = np.asarray(diameters, float)
+    dx = float(spacing if spacing is not None else diameters.max() * 1.002)
+    xlo, xhi, ylo, yhi = region.bounds()
+    dy = math.sqrt(3.0) / 2 * dx
+    rows = np.arange(0, int((yhi - ylo) / dy) + 1)
+    cols = np.arange(0, int((xhi - xlo) / dx) + 2)
+    gx, gy = np.meshgrid(cols, rows)
+    sites = np.column_stack([xlo + (gx + 0.5 * (gy % 2)).ravel() * dx, ylo + gy.ravel() * dy])
+    sites = sites[region.holds(sites, diameters.max() / 2)]
+    if len(sites) < len(diameters):
+        raise FillError(f"the region holds {len(sites)} lattice sites at a spacing of {dx:.4g} d, fewer than the "
+                        f"{len(diameters)} grains")
+    order = np.lexsort((sites[:, 0], sites[:, 1]))
+    return sites[order[: len(diameters)]]
+
+
+def random_fill(region: Box | Disk, diameters: np.ndarray, rng: np.random.Generator,
+                tries: int = 2000) -> np.ndarray:
+    """Centres for grains of the given ``diameters`` at random inside ``region``, none
+    overlapping another (random sequential addition: each grain at a uniform draw, drawn again
+    while it overlaps one placed before it, at most ``tries`` times). A random packing, with no
+    crystal in it; it is loose (random addition jams near an area fraction of 0.55), so a deck
+    settles it. A region too small for the grains is a ``FillError``."""
+    diameters = np.asarray(diameters, float)
+    xlo, xhi, ylo, yhi = region.bounds()
+    cell = diameters.max()
+    grid: dict[tuple[int, int], list[int]] = {}
+    placed = np.zeros((len(diameters), 2))
+    for k, d in enumerate(diameters):
+        for _ in range(tries):
+            xy = np.array([[rng.uniform(xlo, xhi), rng.uniform(ylo, yhi)]])
+            if not region.holds(xy, d / 2)[0]:
+                continue
+            cx, cy = (int(c) for c in np.floor(xy[0] / cell))
+            near = [m for ix in (-1, 0, 1) for iy in (-1, 0, 1) for m in grid.get((cx + ix, cy + iy), [])]
+            if near and (np.hypot(*(placed[near] - xy).T) < (diameters[near] + d) / 2).any():
+                continue
+            placed[k] = xy[0]
+            grid.setdefault((cx, cy), []).append(k)
+            break
+        else:
+            raise FillError(f"no room for grain {k + 1} of {len(diameters)} after {tries} random draws: the region "
+                            "is too small for them at random (random addition jams near an area fraction of 0.55)")
+    return placed
+
+
+def ring(xc: float, yc: float, radius: float, d_w: float, n: int | None = None) -> np.ndarray:
+    """Centres of wall grains of diameter ``d_w`` evenly spaced on the circle of ``radius`` about
+    (xc, yc), as many as fit without overlapping unless ``n`` is given; the first at angle 0."""
+    if n is None:
+        n = int(math.floor(math.pi / math.asin(min(1.0, d_w / (2 * radius)))))
+    angle = 2 * math.pi * np.arange(n) / n
+    return np.column_stack([xc + radius * np.cos(angle), yc + radius * np.sin(angle)])
 
 
 def wall_row(p, which: int) -> tuple[np.ndarray, np.ndarray]:
@@ -144,10 +293,8 @@ def cell(p, top: bool) -> Configuration:
     rng = np.random.default_rng(p.seed)
     bottom, bottom_d = wall_row(p, 0)
     n_w = len(bottom)
-    # each grain's size class, from its own stream: the monodisperse start is the same as ever
     sizes = np.asarray(p.grain_sizes)
-    size_class = (np.random.default_rng([p.seed, 2]).choice(len(sizes), p.N, p=p.size_weights)
-                  if len(sizes) > 1 else np.zeros(p.N, int))
+    size_class = p.size_class()
     d_max = sizes.max()
 
     # lattice sites a largest grain apart, so that no two grains overlap at the start

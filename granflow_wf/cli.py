@@ -11,9 +11,10 @@ import sys
 from pathlib import Path
 
 from . import engine, params, render
-from .geometries import GEOMETRIES, geometry_class
 from .analysis.stats import TooShort
+from .geometries import GEOMETRIES, geometry_class
 from .rundir import LOG, REFERENCE_LOG, RunDir, RunDirError
+from .tokens import RenderError
 
 
 def _render(args) -> int:
@@ -48,13 +49,14 @@ def _analyze(args) -> int:
         raise params.ParamError(f"the {cls.geometry} geometry declares no analysis: granflow analyze knows "
                                 f"{', '.join(g for g, c in GEOMETRIES.items() if c.OUTPUTS)}")
     run.verify()  # refuses an unfinished run, and one whose files changed since it finished
+    analysis = cls.analysis()
     try:
-        result = cls.analyze(run)
+        result = analysis.write(run)
     except TooShort as err:
         raise RunDirError(f"{run.dir} is too short to analyse ({err}): run it for longer, or sample it more often "
                           f"(the time series' t_sample, the dumps' t_dump; granflow keys {cls.geometry})") from None
-    print(cls.headline(result))
-    print(f"wrote {', '.join(str(run / name) for name in cls.OUTPUTS)}")
+    print(analysis.headline(result))
+    print(f"wrote {', '.join(str(run / name) for name in cls.OUTPUTS.values())}")
     return 0
 
 
@@ -110,7 +112,8 @@ def parser() -> argparse.ArgumentParser:
 
     a = sub.add_parser("analyze", help="reduce a finished run to its geometry's profiles and numbers",
                        description="Reduce a finished run with its geometry's analysis, into the run directory: "
-                                   + "; ".join(f"{g}: {', '.join(c.OUTPUTS)}" for g, c in GEOMETRIES.items() if c.OUTPUTS))
+                                   + "; ".join(f"{g}: {', '.join(c.OUTPUTS.values())}" for g, c in GEOMETRIES.items()
+                                               if c.OUTPUTS))
     a.add_argument("run_dir")
     a.set_defaults(func=_analyze)
 
@@ -125,7 +128,7 @@ def main(argv: list[str] | None = None) -> int:
     args = parser().parse_args(argv)
     try:
         return args.func(args)
-    except (params.ParamError, render.RenderError, engine.RunError, RunDirError) as err:
+    except (params.ParamError, RenderError, engine.RunError, RunDirError) as err:
         print(f"granflow {args.command}: {err}", file=sys.stderr)
         return 2
     except OSError as err:  # an unwritable or full output directory, a missing file

@@ -27,6 +27,8 @@ import numpy as np
 D = 1.0
 M = 1.0
 G = 1.0
+#: the grains' material density: a disk's mass over its area (the inertial number's rho)
+RHO_GRAIN = M / (math.pi * D**2 / 4)
 
 #: normal stiffness k_n, mg/d (paper)
 K_N = 2.0e5

@@ -5,23 +5,31 @@ Every value that reaches a deck passes through here: it is parsed from text (con
 declares, and only then turned into numbers for the templates. A bad value raises
 :class:`ParamError`, which names the key, the value given and what is allowed.
 
-A geometry is a dataclass that subclasses one of the bases here and names itself with the
-class variable ``geometry``; defining it registers it (``granflow_wf.geometries`` imports every
-module of that package, so a new geometry is one new module there and one template). The class
-declares everything the rest of granflow asks of a geometry: its template, its initial
-configuration, its species, the time series its deck writes, whether it writes restart files,
-its analysis and the files that analysis writes.
+A geometry is a folder of ``granflow_wf/geometries``: a dataclass that subclasses one of the
+bases here and names itself with the class variable ``geometry`` (defining it registers it), its
+deck template, its analysis, figures and rows against the paper. The class declares everything
+the rest of granflow asks of a geometry: its template, its initial configuration, its species,
+the time series its deck writes, whether it writes restart files, and the files its analysis
+writes.
+
+The bases: ``Params`` (Eq. (1) and the run control), ``Grains`` (grains of one or several sizes
+that settle, with time series, dumps and restarts, in a container of the geometry's own),
+``Walls`` (the planar slab: periodic along x on a bottom wall of grains) and ``Cell`` (the
+sheared cells: a top wall under a load).
 """
 from __future__ import annotations
 
 import dataclasses
 import difflib
 import hashlib
+import importlib
 import json
 import math
 import re
 from dataclasses import dataclass, field
 from typing import Any, ClassVar
+
+import numpy as np
 
 from . import build, model
 
@@ -66,8 +74,27 @@ def deck_engine(runner: str) -> str:
     return "liggghts" if runner == "liggghts" else "lammps"
 
 
-#: every geometry class, by name, in the order they were defined (see ``granflow_wf.geometries``)
+#: every geometry class, by name, in the order they were defined: filled as the folders of
+#: ``granflow_wf.geometries`` are imported (``geometries()``)
 REGISTRY: dict[str, type["Params"]] = {}
+
+
+def geometries() -> dict[str, type["Params"]]:
+    """Every geometry, by name. The geometries sit above this module (they subclass its bases), so
+    it finds them by name, as plugins: importing ``granflow_wf.geometries`` imports every folder
+    in it, and each geometry class registers itself as it is defined."""
+    importlib.import_module(f"{__package__}.geometries")
+    return REGISTRY
+
+
+def geometry_class(name: str) -> type["Params"]:
+    """A geometry's class by its name, or a ParamError naming the geometries there are."""
+    known = geometries()
+    if name not in known:
+        near = difflib.get_close_matches(str(name), known, n=1)
+        hint = f" Did you mean {near[0]!r}?" if near else ""
+        raise ParamError(f"unknown geometry {name!r}.{hint} Allowed: {', '.join(known)}")
+    return known[name]
 
 
 @dataclass(frozen=True)
@@ -75,16 +102,17 @@ class Params:
     """Fields every geometry shares: the contact model of Eq. (1) and the run control; and what
     a geometry declares (the class variables and methods below the fields)."""
 
-    #: the geometry's name: the template ``templates/GEOMETRY.lmp.j2``, the config's key and the
-    #: run directories' parent; a class that sets it is registered
+    #: the geometry's name: the config's key and the run directories' parent; a class that sets it
+    #: is registered
     geometry: ClassVar[str] = ""
     #: the time series that the deck writes, one line a window: a resumed run cuts them back to its
     #: restart's step, and a run that starts from a shared packing continues the packing's
     SERIES: ClassVar[tuple[str, ...]] = ()
     #: the deck writes restart files (and render writes resume.lammps): a killed run resumes
     RESTARTABLE: ClassVar[bool] = False
-    #: the files that ``granflow analyze`` writes into the run directory; none: no analysis
-    OUTPUTS: ClassVar[tuple[str, ...]] = ()
+    #: the files that ``granflow analyze`` writes into the run directory, by what they hold (a
+    #: geometry's numbers are its "summary"); none: no analysis
+    OUTPUTS: ClassVar[dict[str, str]] = {}
     #: the fields whose values name a run directory, in order
     name_keys: ClassVar[tuple[str, ...]] = ()
     #: the fields that act only after the settling, with their values in a settle-only run:
@@ -92,6 +120,9 @@ class Params:
     PROTOCOL: ClassVar[dict[str, Any]] = {}
     #: the fields that name a shared packing
     packing_keys: ClassVar[tuple[str, ...]] = ()
+    #: the set-up of the reference DEM that runs this geometry (``granflow_wf.reference``: "two
+    #: bodies" or "sheared slab"); None: the reference engine refuses it
+    REFERENCE: ClassVar[str | None] = None
 
     e: float = _f(0.92, "coefficient of restitution e = e_n = e_s", lo=0.0, hi=1.0, lo_open=True, hi_open=True)
     k_n: float = _f(model.K_N, "normal stiffness k_n", lo=0.0, lo_open=True, unit="mg/d")
@@ -122,9 +153,15 @@ class Params:
 
     # ---- what a geometry declares -------------------------------------------------------
     @classmethod
+    def folder(cls) -> str:
+        """The geometry's folder in ``granflow_wf/geometries``: the package its class lives in."""
+        return cls.__module__.split(".")[-2]
+
+    @classmethod
     def template(cls) -> str:
-        """The template that renders the deck, in templates/ (it may extend another)."""
-        return f"{cls.geometry}.lmp.j2"
+        """The template that renders the deck: ``deck.lmp.j2`` in the geometry's folder (it may
+        extend the shared templates of ``granflow_wf/templates``)."""
+        return f"{cls.folder()}/deck.lmp.j2"
 
     def configuration(self):
         """The initial configuration (``build.Configuration``) that the data file holds."""
@@ -156,14 +193,15 @@ class Params:
         return d.get("settle_steps", 0) + d.get("shear_steps", d.get("run_steps", 0))
 
     @classmethod
-    def analyze(cls, run) -> dict:
-        """Reduce a finished run (a ``rundir.RunDir``) and write ``OUTPUTS``; return its numbers."""
-        raise ParamError(f"the {cls.geometry} geometry declares no analysis")
-
-    @classmethod
-    def headline(cls, result: dict) -> str:
-        """One line of ``analyze``'s numbers, for the command line."""
-        return ", ".join(f"{k} = {v}" for k, v in result.items() if not isinstance(v, (list, dict)))
+    def analysis(cls):
+        """The geometry's analysis: the module ``analysis`` of its folder, whose ``analyze(run)``
+        reduces a finished run (a ``rundir.RunDir``), writes ``OUTPUTS`` and returns its numbers,
+        and whose ``headline(result)`` is the line ``granflow analyze`` prints. Imported by name,
+        and only when a run is analysed: the analyses load MDAnalysis, scipy and pandas, which
+        rendering and running never need (about a second of every job's start)."""
+        if not cls.OUTPUTS:
+            raise ParamError(f"the {cls.geometry} geometry declares no analysis")
+        return importlib.import_module(f"{cls.__module__.rsplit('.', 1)[0]}.analysis")
 
     # ---- construction -------------------------------------------------------------------
     def __post_init__(self):
@@ -355,21 +393,14 @@ def _row_count(L: float, d_w: float, gap: float) -> int:
 
 
 @dataclass(frozen=True)
-class Walls(Params):
-    """What every geometry with a bottom wall shares: N grains resting on a rigid row of wall
-    grains of diameter d_w, periodic along x with length L; settling, series and restarts."""
+class Grains(Params):
+    """What every geometry of settling grains shares, whatever holds them: N grains of one size or
+    several, settled for t_settle, with time series, dumps and restart files. A geometry on this
+    base builds its own container (a drum of wall grains, say) in ``configuration()``; the planar
+    slab is ``Walls``."""
 
     # the builder holds every grain in memory; ten million is far beyond a 2D study on a cluster
     N: int = _f(750, "number of grains", lo=1, hi=10**7)
-    L: float = _f(30.0, "cell length along x (periodic)", lo=1.0, unit="d")
-    d_w: float = _f(2.0, "diameter of the wall grains", choices=(1.0, 2.0))
-    wall_gap: float = _f(-1.0, "gap between neighbouring wall grains; -1 chooses the measured default "
-                               "(0.5 d for d_w = 2, touching for d_w = 1)", lo=-1.0, unit="d")
-    wall_jitter: float = _f(0.0, "each wall grain shifted along x by a seeded uniform draw in ±wall_jitter (a "
-                                 "disordered wall; at most half the gap, so that wall grains never overlap)",
-                            lo=0.0, unit="d")
-    wall_offset: float = _f(0.0, "each wall grain shifted along y by a seeded uniform draw in ±wall_offset (a "
-                                 "bumpy wall)", lo=0.0, hi=0.5, unit="d")
     # beyond the paper: grains of unequal size, whose mass scales with their area, with Eq. (1)
     # generalised so that every pair keeps e (model.contact_mass)
     polydispersity: float = _f(0.0, "half-width delta of the grains' diameters, which lie in [1 - delta, 1 + delta] "
@@ -383,7 +414,7 @@ class Walls(Params):
                                lo_open=True, hi_open=True)
     t_settle: float = _f(20.0, "settling time under vertical gravity (and the load, if any) before the drive",
                          lo=0.0, unit="(d/g)^1/2")
-    t_sample: float = _f(0.1, "averaging window of each line of the wall time series", lo=0.0, lo_open=True,
+    t_sample: float = _f(0.1, "averaging window of each line of the time series", lo=0.0, lo_open=True,
                          unit="(d/g)^1/2")
     t_dump: float = _f(1.0, "interval between dumps of the grains", lo=0.0, lo_open=True, unit="(d/g)^1/2")
     t_restart: float = _f(20.0, "interval between restart files", lo=0.0, lo_open=True, unit="(d/g)^1/2")
@@ -391,6 +422,83 @@ class Walls(Params):
                                 "the window is rounded to a whole number of strides)", lo=1, hi=1000)
 
     RESTARTABLE: ClassVar[bool] = True
+    #: the fields of the size distribution, which change nothing at polydispersity = 0
+    SIZE_KEYS: ClassVar[tuple[str, ...]] = ("polydispersity", "size_distribution", "size_classes", "small_fraction")
+
+    def identity(self) -> dict[str, Any]:
+        # a monodisperse packing's name does not depend on how sizes would have been drawn
+        out = super().identity()
+        if self.polydispersity == 0.0:
+            for k in self.SIZE_KEYS:
+                out.pop(k)
+        return out
+
+    @property
+    def grain_sizes(self) -> tuple[float, ...]:
+        """The grains' diameters, one a size class: (d,) when monodisperse."""
+        lo, hi = model.D - self.polydispersity, model.D + self.polydispersity
+        if self.polydispersity == 0.0:
+            return (model.D,)
+        if self.size_distribution == "bidisperse":
+            return (lo, hi)
+        n = self.size_classes
+        return tuple(lo + (hi - lo) * k / (n - 1) for k in range(n))
+
+    @property
+    def size_weights(self) -> tuple[float, ...]:
+        """The probability of each size class."""
+        if self.size_distribution == "bidisperse" and self.polydispersity > 0:
+            return (self.small_fraction, 1.0 - self.small_fraction)
+        return (1.0 / len(self.grain_sizes),) * len(self.grain_sizes)
+
+    def size_class(self) -> np.ndarray:
+        """Each grain's size class (an index into ``grain_sizes``), drawn from a seeded stream of
+        its own, so that the monodisperse start is the same whatever else the configuration draws."""
+        sizes = self.grain_sizes
+        if len(sizes) == 1:
+            return np.zeros(self.N, int)
+        return np.random.default_rng([self.seed, 2]).choice(len(sizes), self.N, p=self.size_weights)
+
+    @property
+    def sample_steps(self) -> int:
+        """Steps in a window of the series: a whole number of strides (LAMMPS's ave/time
+        needs it). Evaluating the series' variables at every step left the Couette deck at 0.82
+        of the bare one and the chute's at 0.37 (its per-atom variables); the default stride of
+        10 brings them to 0.93 and 0.79 (measured: benchmarks/run.py). Ten steps still sample a
+        collision (44 steps) four times."""
+        stride = self.series_stride
+        return stride * max(1, round(self.steps(self.t_sample) / stride))
+
+    def derived(self) -> dict[str, Any]:
+        out = super().derived()
+        out.update(
+            # whole windows of the series, so that a run started from a shared settled
+            # packing continues the packing's series without a broken window
+            settle_steps=self.sample_steps * round(self.t_settle / self.t_sample),
+            sample_steps=self.sample_steps,
+            dump_steps=self.steps(self.t_dump),
+            # whole windows of the time series between restarts, so that a resumed run
+            # continues the series without a broken window
+            restart_steps=self.sample_steps * max(1, round(self.t_restart / self.t_sample)),
+        )
+        return out
+
+
+@dataclass(frozen=True)
+class Walls(Grains):
+    """The planar slab: the grains resting on a rigid row of wall grains of diameter d_w,
+    periodic along x with length L."""
+
+    L: float = _f(30.0, "cell length along x (periodic)", lo=1.0, unit="d")
+    d_w: float = _f(2.0, "diameter of the wall grains", choices=(1.0, 2.0))
+    wall_gap: float = _f(-1.0, "gap between neighbouring wall grains; -1 chooses the measured default "
+                               "(0.5 d for d_w = 2, touching for d_w = 1)", lo=-1.0, unit="d")
+    wall_jitter: float = _f(0.0, "each wall grain shifted along x by a seeded uniform draw in ±wall_jitter (a "
+                                 "disordered wall; at most half the gap, so that wall grains never overlap)",
+                            lo=0.0, unit="d")
+    wall_offset: float = _f(0.0, "each wall grain shifted along y by a seeded uniform draw in ±wall_offset (a "
+                                 "bumpy wall)", lo=0.0, hi=0.5, unit="d")
+
     #: measured: a crystal slid over touching d_w = 2 wall grains but not over ones with gaps of
     #: 0.5 d (at U = 5, P_ext = 24); touching d_w = 1 walls hold
     DEFAULT_WALL_GAP: ClassVar[dict[float, float]] = {2.0: 0.5, 1.0: 0.0}
@@ -424,35 +532,6 @@ class Walls(Params):
                              f"wall grains could open a gap of {widest:.3g} d, and a grain of {model.D:g} d falls "
                              "through it; make them smaller")
 
-    #: the fields of the size distribution, which change nothing at polydispersity = 0
-    SIZE_KEYS: ClassVar[tuple[str, ...]] = ("polydispersity", "size_distribution", "size_classes", "small_fraction")
-
-    def identity(self) -> dict[str, Any]:
-        # a monodisperse packing's name does not depend on how sizes would have been drawn
-        out = super().identity()
-        if self.polydispersity == 0.0:
-            for k in self.SIZE_KEYS:
-                out.pop(k)
-        return out
-
-    @property
-    def grain_sizes(self) -> tuple[float, ...]:
-        """The grains' diameters, one a size class: (d,) when monodisperse."""
-        lo, hi = model.D - self.polydispersity, model.D + self.polydispersity
-        if self.polydispersity == 0.0:
-            return (model.D,)
-        if self.size_distribution == "bidisperse":
-            return (lo, hi)
-        n = self.size_classes
-        return tuple(lo + (hi - lo) * k / (n - 1) for k in range(n))
-
-    @property
-    def size_weights(self) -> tuple[float, ...]:
-        """The probability of each size class."""
-        if self.size_distribution == "bidisperse" and self.polydispersity > 0:
-            return (self.small_fraction, 1.0 - self.small_fraction)
-        return (1.0 / len(self.grain_sizes),) * len(self.grain_sizes)
-
     @property
     def gap(self) -> float:
         return self.DEFAULT_WALL_GAP[self.d_w] if self.wall_gap == -1.0 else self.wall_gap
@@ -471,31 +550,9 @@ class Walls(Params):
     def wall_spacing(self) -> float:
         return self.L / self.n_wall
 
-    @property
-    def sample_steps(self) -> int:
-        """Steps in a window of the series: a whole number of strides (LAMMPS's ave/time
-        needs it). Evaluating the series' variables at every step left the Couette deck at 0.82
-        of the bare one and the chute's at 0.37 (its per-atom variables); the default stride of
-        10 brings them to 0.93 and 0.79 (measured: benchmarks/run.py). Ten steps still sample a
-        collision (44 steps) four times."""
-        stride = self.series_stride
-        return stride * max(1, round(self.steps(self.t_sample) / stride))
-
     def derived(self) -> dict[str, Any]:
         out = super().derived()
-        out.update(
-            wall_gap=self.wall_spacing - self.d_w,
-            n_wall=self.n_wall,
-            wall_spacing=self.wall_spacing,
-            # whole windows of the series, so that a run started from a shared settled
-            # packing continues the packing's series without a broken window
-            settle_steps=self.sample_steps * round(self.t_settle / self.t_sample),
-            sample_steps=self.sample_steps,
-            dump_steps=self.steps(self.t_dump),
-            # whole windows of the time series between restarts, so that a resumed run
-            # continues the series without a broken window
-            restart_steps=self.sample_steps * max(1, round(self.t_restart / self.t_sample)),
-        )
+        out.update(wall_gap=self.wall_spacing - self.d_w, n_wall=self.n_wall, wall_spacing=self.wall_spacing)
         return out
 
 

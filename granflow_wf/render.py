@@ -1,14 +1,19 @@
 """The Jinja environment, and template -> run directory.
 
 Only typed numbers and tokens from fixed sets can reach a deck: the environment's ``finalize``
-refuses anything else, so no config or command-line string is ever pasted into LAMMPS input
-(which has a ``shell`` command and expands ``${...}`` and ``$(...)``).
+refuses anything else (``granflow_wf.tokens``), so no config or command-line string is ever
+pasted into LAMMPS input (which has a ``shell`` command and expands ``${...}`` and ``$(...)``).
+
+The templates are package data: the shared ones (``base.lmp.j2``, the sheared cells'
+``cell.lmp.j2`` and the engines' dialects) in ``granflow_wf/templates``, and each geometry's
+``deck.lmp.j2`` in its folder, by the name ``GEOMETRY_FOLDER/deck.lmp.j2``.
 """
 from __future__ import annotations
 
 import math
 import platform
 import re
+import subprocess
 from importlib import metadata
 from pathlib import Path
 
@@ -17,8 +22,12 @@ import numpy as np
 
 from . import __version__, atomic, model, rundir
 from .params import Params
+from .tokens import RenderError, Token, Trusted
 
-TEMPLATES = Path(__file__).resolve().parent.parent / "templates"
+PACKAGE = Path(__file__).resolve().parent
+#: the shared templates, and the folder of the geometries' own (each ``NAME/deck.lmp.j2``)
+TEMPLATES = PACKAGE / "templates"
+GEOMETRY_TEMPLATES = PACKAGE / "geometries"
 
 
 #: a prime that scrambles the spacing of dumps (see couette.lmp.j2); the reference engine uses
@@ -36,23 +45,6 @@ def next_dump(step: int, every: int) -> int:
 
     k = step // every
     return at(k) if at(k) > step else at(k + 1)
-
-
-class RenderError(RuntimeError):
-    """A template asked for a value that may not be written into a deck."""
-
-
-class Token(str):
-    """A string that may be written into a deck: a choice from a fixed set, or a name that
-    granflow itself wrote. Nothing else is a Token, and even a Token cannot carry a newline,
-    a quote, ``$``, ``&`` or ``#``: the characters with which LAMMPS input could be extended."""
-
-    _SAFE = re.compile(r"^[A-Za-z0-9_ ./:=+*-]*$")
-
-    def __new__(cls, value: str):
-        if not cls._SAFE.match(value):
-            raise RenderError(f"refusing to write {value!r} into a deck")
-        return super().__new__(cls, value)
 
 
 #: the grain dump's per-atom columns (RunDir.universe maps the extra ones)
@@ -78,7 +70,7 @@ def _finalize(value):
 
 def environment() -> jinja2.Environment:
     return jinja2.Environment(
-        loader=jinja2.FileSystemLoader(TEMPLATES),
+        loader=jinja2.FileSystemLoader([TEMPLATES, GEOMETRY_TEMPLATES]),
         undefined=jinja2.StrictUndefined,
         finalize=_finalize,
         autoescape=False,
@@ -163,10 +155,6 @@ def absolute_damping_table(p: Params, species: dict[int, dict]) -> dict:
     return dict(n_types=n, properties=[dict(name=Token(k), matrix=v) for k, v in values.items()])
 
 
-class Trusted(str):
-    """Deck text that a dialect macro wrote: every value in it has already passed ``_finalize``."""
-
-
 class Dialect:
     """The engine's macros (templates/dialects/ENGINE.j2), as the templates call them. A string
     argument must be a :class:`Token`; what a macro returns is :class:`Trusted` deck text."""
@@ -184,10 +172,11 @@ class Dialect:
 
 
 def git_revision() -> str:
-    """The project's git revision, with "+dirty" when the tree has changes; "unknown" outside git."""
-    import subprocess
-
-    root = TEMPLATES.parent
+    """The project's git revision, with "+dirty" when the tree has changes; "unknown" outside git
+    (a package installed from a wheel, whose site-packages may well lie inside another checkout)."""
+    root = PACKAGE.parent
+    if not (root / "pyproject.toml").exists():
+        return "unknown"
     try:
         rev = subprocess.run(["git", "rev-parse", "HEAD"], cwd=root, capture_output=True, text=True, check=True)
         dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"], cwd=root,
@@ -205,6 +194,21 @@ def versions() -> dict[str, str]:
         except metadata.PackageNotFoundError:
             out[pkg] = "not installed"
     return out
+
+
+def _refuse_overlaps(p: Params, config, species: dict[int, dict]) -> None:
+    """Refuse an initial configuration in which two disks overlap: Eq. (1)'s stiff spring would
+    throw them apart at the first step (measured: a hand-made lattice blew up at run time)."""
+    untouchable = {t for t, s in species.items() if s["motion"] == "stage"}
+    found = config.overlaps(touching=untouchable)
+    if found:
+        i, j, depth = found[0]
+        name = {t: s["name"] for t, s in species.items()}
+        where = ", ".join(f"atom {k + 1} ({name.get(int(config.type[k]), 'type ' + str(config.type[k]))}, d = "
+                          f"{config.diameter[k]:g}, at {config.x[k, 0]:.4g}, {config.x[k, 1]:.4g})" for k in (i, j))
+        raise RenderError(f"{p.geometry}: the initial configuration has {len(found)} overlapping pair(s); the worst, "
+                          f"by {depth:.3g} d: {where}. Change the parameters that place them (granflow keys "
+                          f"{p.geometry})")
 
 
 def render(p: Params, out: Path, overwrite: bool = False) -> Path:
@@ -225,6 +229,7 @@ def render(p: Params, out: Path, overwrite: bool = False) -> Path:
                 old.unlink()
     config = p.configuration()
     species = p.species()
+    _refuse_overlaps(p, config, species)
     derived = p.derived()
     context = dict(
         p=p,
@@ -278,7 +283,7 @@ def template_chain(cls: type[Params], engine: str = "lammps") -> list[Path]:
     to any of them changes the deck (the workflow renders again when one is newer)."""
     chain, name = [], cls.template()
     while name is not None:
-        path = TEMPLATES / name
+        path = next(p for p in (TEMPLATES / name, GEOMETRY_TEMPLATES / name) if p.exists())
         chain.append(path)
         found = _EXTENDS.search(path.read_text())
         name = found.group(1) if found else None

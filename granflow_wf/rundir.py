@@ -25,7 +25,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from .params import ParamError, Params
+from .params import ParamError, Params, geometry_class
 
 #: what render writes
 DECK = "in.lammps"
@@ -106,8 +106,6 @@ class RunDir:
 
     @cached_property
     def geometry(self) -> type[Params]:
-        from .geometries import geometry_class
-
         return geometry_class(self.record["geometry"])
 
     @cached_property
@@ -141,7 +139,7 @@ class RunDir:
         (an engine would write through it) or anything but a plain file."""
         g = self.geometry
         return (LOG, DONE, DECK_HASH, *RESTARTS, *(r + CHECKSUM for r in (*RESTARTS, PACKING_STATE)), PACKING_STATE,
-                *DUMPS, REFERENCE_LOG, LAUNCH_DECK, RESTART_PROBE, *g.SERIES, *g.OUTPUTS)
+                *DUMPS, REFERENCE_LOG, LAUNCH_DECK, RESTART_PROBE, *g.SERIES, *g.OUTPUTS.values())
 
     def fingerprint(self) -> dict:
         """What a finished run's results belong to and consist of, for run.json: the hashes of
@@ -222,12 +220,24 @@ class RunDir:
                               f"`granflow run {self.dir}` resumes it")
         return json.loads((self.dir / DONE).read_text())
 
+    def output(self, key: str) -> Path:
+        """The path of one of the geometry's ``OUTPUTS``, by what it holds (``"summary"``, ...)."""
+        outputs = self.geometry.OUTPUTS
+        if key not in outputs:
+            raise RunDirError(f"{self.dir}: the {self.geometry.geometry} geometry's analysis writes no {key!r} "
+                              f"(it writes {', '.join(outputs) or 'nothing'})")
+        return self.dir / outputs[key]
+
     def json(self, name: str) -> dict:
         """An analysis product written as JSON (e.g. a Couette run's summary.json)."""
         path = self.dir / name
         if not path.exists():
             raise RunDirError(f"{path}: not here; analyse the run first (granflow analyze {self.dir})")
         return json.loads(path.read_text())
+
+    def summary(self) -> dict:
+        """The numbers the geometry's analysis wrote: its ``OUTPUTS["summary"]``."""
+        return self.json(self.output("summary").name)
 
     def series(self, name: str | None = None) -> pd.DataFrame:
         """A time series (default: the geometry's first), its columns named from its header line
@@ -262,6 +272,7 @@ class RunDir:
         ``u.granflow`` is the run's params.json record and ``u.granflow_run`` this RunDir.
         A dump whose last frame is cut short is refused.
         """
+        # MDAnalysis takes about a second to import: only here, so that a run's start never pays it
         import MDAnalysis as mda
 
         check_complete(self.dir / DUMP)

@@ -20,8 +20,9 @@ from .geometries import GEOMETRIES, geometry_class
 from .params import ParamError, Params, deck_engine
 
 
-#: the shape of the config (each value is checked by its geometry's class)
-SCHEMA = Path(__file__).resolve().parent.parent / "workflow" / "schemas" / "config.schema.yaml"
+#: the shape of the config (each value is checked by its geometry's class): package data, so that
+#: an installed granflow validates a config as a checkout does
+SCHEMA = Path(__file__).resolve().parent / "config.schema.yaml"
 
 
 def validate(config: dict) -> None:
@@ -237,8 +238,9 @@ def mpi_check(config: dict) -> dict:
     check = spec.get("mpi_check")
     if not check:
         return dict(runs={}, ranks={}, t_steady=0.0, base=None)
-    base = _parse(geometry_class("couette"), check.get("fixed") or {}, f"profile {profile!r}, mpi_check")
-    keys = {f"couette/{base.name(extra=('N', 'L'))}_ranks{n}": n for n in check["ranks"]}
+    geometry = check["geometry"]
+    base = _parse(geometry_class(geometry), check.get("fixed") or {}, f"profile {profile!r}, mpi_check")
+    keys = {f"{geometry}/{base.name(extra=('N', 'L'))}_ranks{n}": n for n in check["ranks"]}
     return dict(runs={k: base for k in keys}, ranks=keys, t_steady=float(check["t_steady"]), base=base)
 
 

@@ -1,6 +1,7 @@
 import pytest
 
-from granflow_wf import geometries, params, validation
+from granflow_wf import geometries, params
+from granflow_wf.geometries.collision import verification
 
 
 @pytest.fixture
@@ -9,7 +10,7 @@ def run_collision(tmp_path):
     counter = iter(range(1000))
 
     def _run(engine_name="lammps", **settings):
-        c = validation.collision_outcome(settings, engine_name, tmp_path / f"collision{next(counter)}")
+        c = verification.collision_outcome(settings, engine_name, tmp_path / f"collision{next(counter)}")
         return geometries.Collision.parse(settings), c
 
     return _run

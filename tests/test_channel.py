@@ -1,8 +1,6 @@
 """The vertical channel, the geometry that docs/extending.md adds: its flow closes momentum
-balance on the walls, and the geometry lives in its own files."""
+balance on the walls (that it lives in its own folder: tests/test_layout.py)."""
 import math
-import subprocess
-from pathlib import Path
 
 import pytest
 
@@ -12,7 +10,6 @@ from granflow_wf.analysis import stats
 from granflow_wf.analysis.profiles import inside_packing
 from granflow_wf.rundir import RunDir
 
-ROOT = Path(__file__).resolve().parent.parent
 # the smoke profile's channel: steady after about 15 (d/g)^1/2, 25 more to average
 CELL = dict(N=60, L=10, d_w=2, H=12, t_run=40, t_dump=0.2, t_restart=5)
 
@@ -44,12 +41,3 @@ def test_the_flow_is_fastest_in_the_middle(flow):
     assert abs(t.y[peak] - p.H / 2) < p.H / 4  # in the middle half
     for edge in (0, len(t) - 1):  # and faster than at either edge of the packing, beyond errors
         assert t.V_x[peak] - t.V_x[edge] > stats.critical_z(2) * math.hypot(t.V_x_err[peak], t.V_x_err[edge])
-
-
-def test_the_channel_lives_in_its_own_template_module_and_config():
-    # the channel was added as a user adds a geometry: no other file of the project names it,
-    # but for the docs that describe it
-    found = subprocess.run(["git", "grep", "-liw", "channel"], cwd=ROOT, capture_output=True, text=True).stdout.split()
-    allowed = {"templates/channel.lmp.j2", "granflow_wf/geometries/channel.py", "config/config.yaml",
-               "tests/test_channel.py", "README.md"}
-    assert found and {f for f in found if not f.startswith("docs/")} <= allowed

@@ -11,7 +11,9 @@ import pytest
 
 from conftest import MD_ENGINES, kill_after_restart, render_and_run, run_on_engine, window_means
 from granflow_wf import engine, geometries, params, render
-from granflow_wf.analysis import chute, stats
+from granflow_wf.analysis import stats
+from granflow_wf.geometries.chute import analysis as chute
+from granflow_wf.studies import angles as angles_table
 from granflow_wf.rundir import RunDir
 
 # a small pile on the touching d_w = 1 wall: settle 2, then 6 at theta = 10 degrees. e = 0.82,
@@ -107,7 +109,7 @@ def test_ramps_extrapolate_to_a_zero_rate_with_the_realisations_scatter():
     angles = 30 + 4 * rates + rng.normal(0, 0.1, len(rates))
     group = pd.DataFrame(dict(rate=rates, angles=[{f"{v:g}": a + 0.05 * (v - chute.V_C) / 0.05
                                                    for v in chute.THRESHOLDS} for a in angles]))
-    out = chute._ramps(group, "angles")
+    out = angles_table.at_zero_rate(group, "angles")
     assert out["value"] == pytest.approx(30, abs=3 * out["stat_error"])
     assert 0.02 < out["stat_error"] < 0.3
     assert out["realisations"] == 3

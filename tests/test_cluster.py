@@ -69,15 +69,28 @@ def test_a_site_setting_from_an_unset_variable_is_refused_naming_it(monkeypatch)
 
 
 def test_every_figure_is_drawn_under_the_one_lock():
-    # under a cluster executor Snakemake runs the local figure rules in threads, several at once
+    # under a cluster executor Snakemake runs the local figure rules in threads, several at once:
+    # every function of the package that makes a figure holds pyplot's lock while it draws
+    import importlib
     import inspect
+    import pkgutil
 
-    from granflow_wf import figures
+    import granflow_wf
 
-    drawn = [f for name, f in inspect.getmembers(figures, inspect.isfunction)
-             if f.__module__ == figures.__name__ and not name.startswith("_")]
-    assert len(drawn) >= 13
-    assert all(getattr(f, "__wrapped__", None) for f in drawn), [f.__name__ for f in drawn if not hasattr(f, "__wrapped__")]
+    drawn = []
+    for module in pkgutil.walk_packages(granflow_wf.__path__, "granflow_wf."):
+        if module.ispkg or module.name.endswith("__main__"):
+            continue
+        m = importlib.import_module(module.name)
+        for name, f in inspect.getmembers(m, inspect.isfunction):
+            code = inspect.getsource(inspect.unwrap(f))
+            if f.__module__ == m.__name__ and ("plt.subplots(" in code or "plt.figure(" in code):
+                drawn.append(f)
+    # the search finds the figures of every geometry and study
+    assert {"fig2", "fig3", "fig4", "fig5", "snapshots", "chute_profiles", "draw", "validation_profiles"} <= {
+        f.__name__ for f in drawn}
+    assert all(getattr(f, "__wrapped__", None) for f in drawn), [f.__qualname__ for f in drawn
+                                                                 if not hasattr(f, "__wrapped__")]
 
 
 def test_the_slurm_profile_gives_one_rank_runs_no_launcher_and_mpi_runs_srun(monkeypatch):

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from granflow_wf import cli, engine, geometries, render
-from granflow_wf.analysis import couette
+from granflow_wf.geometries.couette import analysis as couette
 
 
 def layered(y, rows, v_of_row, width=0.08):

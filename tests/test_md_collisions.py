@@ -5,7 +5,8 @@ import pytest
 
 from conftest import MD_ENGINES
 
-from granflow_wf import geometries, model, params, validation
+from granflow_wf import geometries, model, params
+from granflow_wf.geometries.collision import verification
 
 
 @pytest.fixture(params=MD_ENGINES)
@@ -128,8 +129,8 @@ def test_liggghts_refuses_the_tangential_history_option():
         geometries.Collision.parse(dict(tangential="history", engine="liggghts"))
 
 
-CASES = [("grain", case, s) for case, s in validation.GRAIN_CASES.items()] + \
-        [("wall", case, {**validation.WALL, **s}) for case, s in validation.WALL_CASES.items()]
+CASES = [("grain", case, s) for case, s in verification.GRAIN_CASES.items()] + \
+        [("wall", case, {**verification.WALL, **s}) for case, s in verification.WALL_CASES.items()]
 
 
 @pytest.mark.parametrize("e", [0.92, 0.82])
@@ -143,7 +144,7 @@ def test_liggghts_and_lammps_agree_collision_by_collision(run_collision, target,
     _, lig = run_collision("liggghts", e=e, **settings)
     d2 = settings.get("d_w", 1.0) if target == "wall" else 1.0
     bound = 1e-12 if case == "head-on" else 1e-3
-    assert validation.engine_difference(lmp, lig, d2) <= bound
+    assert verification.engine_difference(lmp, lig, d2) <= bound
 
 
 #: grains of unequal size: the engines' own damping would change e with the pair's reduced mass

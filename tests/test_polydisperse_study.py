@@ -9,7 +9,8 @@ import pytest
 import yaml
 
 from granflow_wf import study
-from granflow_wf.analysis import polydisperse, summary
+from granflow_wf.analysis import verdicts
+from granflow_wf.studies import polydisperse, summary
 
 CONFIG = Path(__file__).resolve().parent.parent / "config" / "config.yaml"
 
@@ -60,14 +61,14 @@ def _table(z_mono, z_wide, gap_mono=14.6, gap_wide=3.0, locks=True):
 
 def test_the_beyond_the_paper_rows_follow_the_measurements():
     pxx, gap = summary._polydisperse(_table((40, 60), (1.0, 2.0)))
-    assert pxx.verdict == summary.AGREES and gap.verdict == summary.AGREES
+    assert pxx.verdict == verdicts.AGREES and gap.verdict == verdicts.AGREES
     # one realisation at the widest spread with a peak: the enhancement has not disappeared
-    assert summary._polydisperse(_table((40, 60), (1.0, 3.5)))[0].verdict == summary.DISAGREES
+    assert summary._polydisperse(_table((40, 60), (1.0, 3.5)))[0].verdict == verdicts.DISAGREES
     # the gap grows, or its shrinking is within the errors
-    assert summary._polydisperse(_table((40, 60), (1, 2), gap_wide=20.0))[1].verdict == summary.DISAGREES
-    assert summary._polydisperse(_table((40, 60), (1, 2), gap_wide=14.0))[1].verdict == summary.TENSION
+    assert summary._polydisperse(_table((40, 60), (1, 2), gap_wide=20.0))[1].verdict == verdicts.DISAGREES
+    assert summary._polydisperse(_table((40, 60), (1, 2), gap_wide=14.0))[1].verdict == verdicts.TENSION
     # a base that slides under the slowest flow measures the wall, not theta_r
-    assert summary._polydisperse(_table((40, 60), (1, 2), locks=False))[1].verdict == summary.NOT_COMPARABLE
+    assert summary._polydisperse(_table((40, 60), (1, 2), locks=False))[1].verdict == verdicts.NOT_COMPARABLE
 
 
 def test_the_monodisperse_end_of_the_study_is_the_papers_own_runs():

@@ -3,7 +3,8 @@
 import numpy as np
 import pytest
 
-from granflow_wf import model, validation
+from granflow_wf import model
+from granflow_wf.geometries.collision import verification
 
 # the bounds: engines agree on post-collision velocities and spins to 1e-3 of the
 # collision's speed scale; e within 1% and the contact time within 2% of the analytic values
@@ -17,11 +18,11 @@ RESOLVED = dict(dt=model.DT_PAPER / 8, t_sample=model.DT_PAPER / 8)
 # contact, which mixes that fraction of the normal impulse into the tangential one
 SLIDE_TOL = 0.01
 
-GRAIN_CASES, WALL_CASES, WALL = validation.GRAIN_CASES, validation.WALL_CASES, validation.WALL
+GRAIN_CASES, WALL_CASES, WALL = verification.GRAIN_CASES, verification.WALL_CASES, verification.WALL
 
 
 def _assert_engines_agree(lmp, ref, d2):
-    assert validation.engine_difference(lmp, ref, d2) <= ENGINE_TOL
+    assert verification.engine_difference(lmp, ref, d2) <= ENGINE_TOL
 
 
 def _both(run_collision, **settings):

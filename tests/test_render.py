@@ -78,8 +78,8 @@ def test_unknown_key_suggests_the_nearest():
 
 def test_a_template_brings_every_template_it_extends():
     # the workflow renders a run again when any of these is newer than its deck
-    names = [t.name for t in render.template_chain(geometries.StickSlip)]
-    assert names == ["stickslip.lmp.j2", "couette.lmp.j2", "base.lmp.j2", "lammps.j2"]
+    assert [t.parent.name + "/" + t.name for t in render.template_chain(geometries.StickSlip)] == [
+        "stickslip/deck.lmp.j2", "templates/cell.lmp.j2", "templates/base.lmp.j2", "dialects/lammps.j2"]
     assert render.template_chain(geometries.StickSlip, "liggghts")[-1].name == "liggghts.j2"
 
 

@@ -5,7 +5,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from granflow_wf.analysis import rheology
+from granflow_wf.geometries.couette import rheology
 
 
 def test_flatness_measures_a_known_slope_and_the_drop():

@@ -8,7 +8,7 @@ import pytest
 
 from conftest import MD_ENGINES, kill_after_restart, render_and_run, run_on_engine, window_means
 from granflow_wf import build, engine, geometries, params, render, rundir
-from granflow_wf.analysis import stickslip
+from granflow_wf.geometries.stickslip import analysis as stickslip
 from granflow_wf.rundir import RunDir
 
 # a small cell: settle 1, pre-shear at U = 5 for 1, then the stage at 0.45; restarts every 0.5

@@ -114,14 +114,14 @@ def test_the_shear_stops_at_a_check_once_h_is_known_well_enough(stopped):
     assert not stopping.verdict(RunDir(out).series(), p, result["steps"] - p.derived()["check_steps"])["reached"]
     assert cap["steps"] == strict.total_steps() and not cap["stopping"]["reached"]
     # the summary says where the run stopped and why, and averages up to there
-    from granflow_wf.analysis import couette
+    from granflow_wf.geometries.couette import analysis as couette
 
     summary = couette.write(RunDir(out))
     assert summary["stopping"] == json.loads(json.dumps(rule))
     assert summary["averaged_time"] == pytest.approx(result["steps"] * p.dt - summary["t_steady"])
-    assert f"stopping rule: stopped at t = {result['steps'] * p.dt:.1f}: h ± " in geometries.Couette.headline(summary)
+    assert f"stopping rule: stopped at t = {result['steps'] * p.dt:.1f}: h ± " in couette.headline(summary)
     capped_summary = couette.write(RunDir(capped))
-    assert "not reached, sheared to the cap" in geometries.Couette.headline(capped_summary)
+    assert "not reached, sheared to the cap" in couette.headline(capped_summary)
 
 
 def test_a_stopped_shear_is_the_capped_one_cut_at_its_stop(stopped):

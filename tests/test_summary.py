@@ -3,46 +3,49 @@ import math
 
 import pandas as pd
 
-from granflow_wf.analysis import summary
+from granflow_wf.analysis import verdicts
+from granflow_wf.geometries.chute import compare as chute_compare
+from granflow_wf.geometries.couette import compare as couette_compare
+from granflow_wf.studies import summary
 
 
 def test_a_synthetic_offset_of_one_sigma_agrees_and_of_three_does_not():
     # ours and the paper's errors combine in quadrature: sigma_c = hypot(0.3, 0.4) = 0.5
     ref, ref_err, err = 10.0, 0.4, 0.3
-    for offset, verdicts in ((0.5, {summary.AGREES}), (1.5, {summary.TENSION, summary.DISAGREES}),
-                             (1.6, {summary.DISAGREES}), (1.2, {summary.TENSION})):
-        row = summary.compare("x", ref + offset, err, ref, ref_err)
-        assert row.verdict in verdicts, (offset, row)
+    for offset, allowed in ((0.5, {verdicts.AGREES}), (1.5, {verdicts.TENSION, verdicts.DISAGREES}),
+                            (1.6, {verdicts.DISAGREES}), (1.2, {verdicts.TENSION})):
+        row = verdicts.compare("x", ref + offset, err, ref, ref_err)
+        assert row.verdict in allowed, (offset, row)
         assert math.isclose(row.z, offset / 0.5)
-    assert summary.compare("x", math.nan, 0.1, 1.7, 0.05).verdict == summary.MISSING
+    assert verdicts.compare("x", math.nan, 0.1, 1.7, 0.05).verdict == verdicts.MISSING
 
 
 def test_a_failed_precondition_makes_a_row_not_comparable_but_keeps_its_number():
-    row = summary.compare("x", 10.0, 0.1, 10.0, 0.1, preconditions=[("bottom wall holds", True), ("top wall grips", False)])
-    assert row.verdict == summary.NOT_COMPARABLE and row.z == 0.0
+    row = verdicts.compare("x", 10.0, 0.1, 10.0, 0.1, preconditions=[("bottom wall holds", True), ("top wall grips", False)])
+    assert row.verdict == verdicts.NOT_COMPARABLE and row.z == 0.0
     assert "bottom wall holds ✓" in row.preconditions and "top wall grips ✗" in row.preconditions
 
 
 def test_a_claim_is_an_interval_test():
     # inside the region with its 90% interval: agrees; entirely outside: disagrees; across: tension
-    assert summary.interval("f", "flat", 0.1, 0.1, -0.5, 0.5).verdict == summary.AGREES
-    assert summary.interval("f", "flat", 0.45, 0.1, -0.5, 0.5).verdict == summary.TENSION
-    assert summary.interval("f", "flat", 2.0, 0.1, -0.5, 0.5).verdict == summary.DISAGREES
+    assert verdicts.interval("f", "flat", 0.1, 0.1, -0.5, 0.5).verdict == verdicts.AGREES
+    assert verdicts.interval("f", "flat", 0.45, 0.1, -0.5, 0.5).verdict == verdicts.TENSION
+    assert verdicts.interval("f", "flat", 2.0, 0.1, -0.5, 0.5).verdict == verdicts.DISAGREES
     # few realisations widen the interval (Student's t)
-    assert summary.interval("f", "flat", 0.3, 0.1, -0.5, 0.5).verdict == summary.AGREES
-    assert summary.interval("f", "flat", 0.3, 0.1, -0.5, 0.5, dof=2).verdict == summary.TENSION
+    assert verdicts.interval("f", "flat", 0.3, 0.1, -0.5, 0.5).verdict == verdicts.AGREES
+    assert verdicts.interval("f", "flat", 0.3, 0.1, -0.5, 0.5, dof=2).verdict == verdicts.TENSION
 
 
 def test_the_markdown_counts_verdicts_and_keeps_its_table_whole(tmp_path):
     import pandas as pd
     from dataclasses import asdict
 
-    rows = [summary.compare("a", 1.0, 0.1, 1.0, 0.1), summary.compare("b |x|", 3.0, 0.1, 1.0, 0.1),
-            summary.statement("c", "yes", "—", None, "t")]
+    rows = [verdicts.compare("a", 1.0, 0.1, 1.0, 0.1), verdicts.compare("b |x|", 3.0, 0.1, 1.0, 0.1),
+            verdicts.statement("c", "yes", "—", None, "t")]
     table = pd.DataFrame([asdict(r) for r in rows])
     assert list(table.columns[:11]) == ["what", "paper", "paper_error", "ours", "ours_error", "error_kind",
                                         "realisations", "z", "verdict", "test", "preconditions"]
-    text = summary.markdown(table, "t")
+    text = verdicts.markdown(table, "t")
     assert "3 comparisons: 1 agrees, 0 tension, 1 disagrees, 0 not comparable, 1 no result." in text
     # a | inside a cell is escaped, so every row has the header's eight columns
     lines = [line for line in text.splitlines() if line.startswith("| ")]
@@ -57,22 +60,23 @@ def test_the_pxx_row_reads_the_papers_smoothed_profile_near_the_boundary():
     nu = np.where(y < 25, 0.85, 0.0)
     fig4 = {"y_b": {"value": 16.0, "error": 0.1}}
     flat = pd.DataFrame(dict(y=y, nu=nu, P_xx=np.full_like(y, 50.0), P_xx_err=np.full_like(y, 3.0)))
-    assert summary._pxx_enhancement(fig4, flat).verdict != summary.AGREES
+    assert couette_compare.pxx_enhancement(fig4, flat).verdict != verdicts.AGREES
     peaked = flat.assign(P_xx=50.0 + 70.0 * np.exp(-((y - 15.0) ** 2) / 0.5))
-    row = summary._pxx_enhancement(fig4, peaked)
-    assert row.verdict == summary.AGREES and "median 50" in row.note
-    assert summary._pxx_enhancement({"y_b": {"value": None, "error": None}}, peaked).verdict == summary.MISSING
+    row = couette_compare.pxx_enhancement(fig4, peaked)
+    assert row.verdict == verdicts.AGREES and "median 50" in row.note
+    assert couette_compare.pxx_enhancement({"y_b": {"value": None, "error": None}}, peaked).verdict == verdicts.MISSING
 
 
 def _bracket_row(base_locks, base_ratio):
     import pandas as pd
 
-    from granflow_wf.analysis import chute
+    from granflow_wf.geometries.chute import analysis as chute
+    from granflow_wf.studies import angles
 
     row = dict(quantity="theta_r", e=0.82, protocol="fixed", criterion=chute.MOTION_CEASES, d_w=2.0, wall_gap=0.5,
                route="chute, fixed angles", value=14.5, error=0.5, n=6, lowest_tried=math.nan, base_ratio=base_ratio,
                base_locks=base_locks, detail="", paper=15.0, paper_error=1.0)
-    return pd.DataFrame([row], columns=chute.ANGLE_COLUMNS)
+    return pd.DataFrame([row], columns=angles.ANGLE_COLUMNS)
 
 
 class _Wall:
@@ -86,9 +90,8 @@ def test_a_chute_angle_whose_base_slides_is_not_comparable():
     # down to the wall instead of sliding on it as a plug
     import pandas as pd
 
-    for locks, ratio, verdict in ((True, 0.08, summary.AGREES), (False, 0.55, summary.NOT_COMPARABLE)):
-        no_stress = pd.DataFrame(columns=list(summary.STATE))
-        rows = summary._angles(_bracket_row(locks, ratio), _Wall, _Wall, no_stress)
+    for locks, ratio, verdict in ((True, 0.08, verdicts.AGREES), (False, 0.55, verdicts.NOT_COMPARABLE)):
+        rows = chute_compare.rows(_bracket_row(locks, ratio), _Wall)
         assert [r.verdict for r in rows] == [verdict]
         assert f"V_base/V_surface = {ratio:.2f}" in rows[0].preconditions
 
@@ -103,8 +106,8 @@ def test_stick_slip_ends_where_the_curve_turns_flat_or_not():
                                top_slip_max=[0.1, 0.2, 0.4], steady=True))
     curve = dict(e=0.82, P_ext=21.0, d_w=2.0, edge_below=0.5, edge=1.0)
     row, = summary._stickslip_edge(transition, 10.0, 20.0, curve, stress)
-    assert row.verdict == summary.AGREES  # stick-slip ends in (0.6, 0.8], the flat region starts in (0.5, 1]
+    assert row.verdict == verdicts.AGREES  # stick-slip ends in (0.6, 0.8], the flat region starts in (0.5, 1]
     assert "slow by 3.0 σ of its velocity at 0.6, by 4.7 σ at 0.8" in row.ours
     row, = summary._stickslip_edge(transition, 10.0, 20.0, dict(curve, edge_below=1.0, edge=2.0), stress)
-    assert row.verdict == summary.DISAGREES  # (0.6, 0.8] against (1, 2]
+    assert row.verdict == verdicts.DISAGREES  # (0.6, 0.8] against (1, 2]
     assert "top wall grips" in row.preconditions

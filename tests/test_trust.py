@@ -298,7 +298,7 @@ def test_analyze_says_why_a_number_is_missing(capsys):
     s = {"U": 10.0, "t_steady": 3.0, "V_static": {"value": 0.39, "error": 0.01}, "top_slip": {"value": 1.0, "error": 0.1},
          "stationarity": {"momentum_x": {"slope": 85.0, "error": 4.7, "drift": 0.76, "steady": False}, "steady": False},
          "h": {"value": 12.2, "error": 0.03}}
-    line = geometries.Couette.headline(s)
+    line = geometries.Couette.analysis().headline(s)
     assert "gamma_c = none" in line and "V_static = 0.39" in line and "momentum_x drifts by +76%" in line
 
 

@@ -114,7 +114,7 @@ def test_a_top_wall_that_lets_grains_through_is_refused(top, message):
 
 
 def test_a_chute_counts_with_the_cells_whose_top_wall_is_its_base_and_a_pre_shear_is_a_design(tmp_path):
-    from granflow_wf.analysis import walls
+    from granflow_wf.studies import walls
 
     def cell(name, **settings):
         d = render.render(geometries.Couette.parse({**CELL, "U": 5, **settings}), tmp_path / name)

@@ -37,9 +37,12 @@ Errors are standard errors of block averages over the frames.
 """
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from MDAnalysis.analysis.base import AnalysisBase, Results
 from scipy.ndimage import gaussian_filter1d
+from scipy.signal import find_peaks
 
 from .. import build
 from ..rundir import CONTACTS
@@ -251,3 +254,21 @@ def disk_area_in_bins(y: np.ndarray, r: np.ndarray, edges: np.ndarray) -> np.nda
     u = np.clip((edges[None, :] - y[:, None]) / r[:, None], -1.0, 1.0)
     below = r[:, None] ** 2 * (np.arcsin(u) + u * np.sqrt(1 - u * u) + np.pi / 2)
     return np.diff(below, axis=1).sum(axis=0)
+
+
+#: two layers' centres are at least this far apart, in d (a triangular crystal's rows: 0.87)
+MIN_LAYER_SPACING = 0.7
+
+
+def layers(y_c: np.ndarray, rho: np.ndarray, v_x: np.ndarray, bin_width: float) -> tuple[np.ndarray, np.ndarray]:
+    """(heights, V_x) of the layers of grains: the peaks of the centres' mass density rho, each
+    layer the bins between the minima around its peak. Its height and V_x are its grains' mean
+    centre height and momentum over its mass (y_c: each bin's mean centre height)."""
+    rho = np.nan_to_num(np.asarray(rho, float))
+    peaks, _ = find_peaks(rho, distance=max(1, math.ceil(MIN_LAYER_SPACING / bin_width)))
+    if len(peaks) == 0:
+        return np.array([]), np.array([])
+    cuts = [0] + [a + int(np.argmin(rho[a:b])) for a, b in zip(peaks[:-1], peaks[1:])] + [len(rho)]
+    momentum, moment = rho * np.nan_to_num(v_x), rho * np.nan_to_num(y_c)
+    sums = [(rho[a:b].sum(), moment[a:b].sum(), momentum[a:b].sum()) for a, b in zip(cuts[:-1], cuts[1:])]
+    return np.array([h / m for m, h, _ in sums]), np.array([p / m for m, _, p in sums])

@@ -1,6 +1,9 @@
 """Run a rendered directory on the reference DEM and write the same outputs as the LAMMPS deck:
-``collision.dat`` (collision), ``wall.dat`` and ``dump.lammpstrj`` (couette), progress lines in
-``reference.log``, and ``run.json`` when finished."""
+the samples of two bodies that meet (the collision geometry's ``collision.dat``), or the wall
+series, dump and contacts of a sheared slab (the Couette cell's ``wall.dat``, ``dump.lammpstrj``
+and ``contacts.dump``); progress lines in ``reference.log``, and ``run.json`` when finished.
+
+A geometry runs here if it declares which of these set-ups it is (``Params.REFERENCE``)."""
 from __future__ import annotations
 
 import time
@@ -134,7 +137,7 @@ def _index(mask: np.ndarray):
     return idx
 
 
-def _collision(p, atoms: dict, run_dir: Path, progress: Progress, layout: dict) -> int:
+def _two_bodies(p, atoms: dict, run_dir: Path, progress: Progress, layout: dict) -> int:
     sim = Slab(p, atoms, np.array([0.0, -p.g]), None)
     steps, every = p.steps(p.t_run), p.steps(p.t_sample)
     rows = []
@@ -185,7 +188,7 @@ def _write_contacts(f, step: int, sim: Slab, atoms: dict, box: np.ndarray) -> No
     np.savetxt(f, np.column_stack([atoms["id"][c.i], atoms["id"][c.j], c.f_n, c.f_t]), fmt=["%d", "%d"] + ["%.12g"] * 4)
 
 
-def _couette(p, atoms: dict, run_dir: Path, progress: Progress, layout: dict) -> int:
+def _sheared_slab(p, atoms: dict, run_dir: Path, progress: Progress, layout: dict) -> int:
     sim = Slab(p, atoms, np.array([0.0, -model.G]), p.L, M_w=p.M_w, load=p.P_ext * p.L)
     d = p.derived()
     settle, total = d["settle_steps"], d["settle_steps"] + d["shear_steps"]
@@ -219,17 +222,18 @@ def _couette(p, atoms: dict, run_dir: Path, progress: Progress, layout: dict) ->
     return total
 
 
-#: the geometries the reference DEM implements, and how it runs each
-GEOMETRIES = {"collision": _collision, "couette": _couette}
+#: the set-ups the reference DEM implements (a geometry's ``REFERENCE``), and how it runs each
+SETUPS = {"two bodies": _two_bodies, "sheared slab": _sheared_slab}
 
 
 def run(run: RunDir) -> dict:
     """Run a rendered directory on the reference engine; the timings (the engine's runner checks
     the outputs and writes run.json)."""
     p = run.params
-    if p.geometry not in GEOMETRIES:
+    if p.REFERENCE not in SETUPS:
+        known = [name for name, cls in params.geometries().items() if cls.REFERENCE in SETUPS]
         raise NotImplementedError(f"the reference engine has no {p.geometry} geometry (it has "
-                                  f"{', '.join(GEOMETRIES)})")
+                                  f"{', '.join(known)})")
     if p.precision_targets():
         raise NotImplementedError("the reference engine runs every shear for its whole t_shear: it has no stopping "
                                   "rule (set sem_h and sem_Pxy to 0)")
@@ -238,6 +242,6 @@ def run(run: RunDir) -> dict:
     total = d.get("run_steps") or d["settle_steps"] + d["shear_steps"]
     progress = Progress(run / LOG, total, d["thermo_steps"], p.dt)
     (run / DONE).unlink(missing_ok=True)
-    steps = GEOMETRIES[p.geometry](p, atoms, run.dir, progress, run.layout)
+    steps = SETUPS[p.REFERENCE](p, atoms, run.dir, progress, run.layout)
     wall = progress.close()
     return dict(engine="reference", steps=steps, wall_seconds=wall, steps_per_second=steps / wall)

@@ -3,9 +3,8 @@ import os
 import shlex
 import sys
 
-from granflow_wf import cluster, render, study, validation
+from granflow_wf import cluster, render, study
 from granflow_wf.geometries import GEOMETRIES
-from granflow_wf.params import DECK_ENGINES
 
 
 study.check_yaml_numbers(workflow.configfiles)
@@ -26,6 +25,9 @@ VALIDATION = study.validation(config)
 FIGURES = study.figures(config)
 # each profile writes to its own directory, so that profiles never share a run
 ROOT = study.root(config)
+# the environment of every shell job under --software-deployment-method conda, by an absolute path,
+# since a geometry's rules live in its folder of the package
+CONDA_ENV = os.path.join(workflow.basedir, "workflow", "envs", "granflow.yaml")
 
 
 wildcard_constraints:
@@ -85,7 +87,12 @@ def validation_runs(wildcards):
 
 def analysis_outputs(key):
     """What a run's analysis writes (its geometry's OUTPUTS), in the run directory."""
-    return [f"{ROOT}/runs/{key}/{name}" for name in GEOMETRIES[key.split("/")[0]].OUTPUTS]
+    return [f"{ROOT}/runs/{key}/{name}" for name in GEOMETRIES[key.split("/")[0]].OUTPUTS.values()]
+
+
+def summary_of(key):
+    """A run's numbers: its geometry's OUTPUTS["summary"], in the run directory."""
+    return f"{ROOT}/runs/{key}/{GEOMETRIES[key.split('/')[0]].OUTPUTS['summary']}"
 
 
 def study_runs(geometry):
@@ -93,29 +100,14 @@ def study_runs(geometry):
     return [key for key, p in STUDY_RUNS.items() if p.geometry == geometry]
 
 
+def study_summaries(geometry):
+    """A geometry's runs of the study, by their numbers (``summary_of``)."""
+    return [summary_of(key) for key in study_runs(geometry)]
+
+
 def side_summaries(section):
-    """A side study's runs, by their analysis (a Couette run's summary.json, a chute's chute.json)."""
-    return [analysis_outputs(key)[-1 if p.geometry == "couette" else 0] for key, p in SIDE_STUDIES[section].items()]
-
-
-def couette_summaries(wildcards=None):
-    """The Couette runs of the paper's figures and tables, by their summary.json."""
-    return [analysis_outputs(key)[-1] for key in study_runs("couette")]
-
-
-def stickslip_summaries(wildcards=None):
-    return [analysis_outputs(key)[0] for key in study_runs("stickslip")]
-
-
-def chute_summaries(wildcards=None):
-    return [analysis_outputs(key)[0] for key in study_runs("chute")]
-
-
-def stress_route_summaries(wildcards=None):
-    """The stress route to theta_r: the Couette runs at the Fig. 4 shear and load, every e."""
-    fig4 = RUNS.get(FIGURES.get("fig4"))
-    return [analysis_outputs(key)[-1] for key in study_runs("couette")
-            if fig4 is not None and (RUNS[key].U, RUNS[key].P_ext) == (fig4.U, fig4.P_ext)]
+    """A side study's runs, by their numbers (``summary_of``)."""
+    return [summary_of(key) for key in SIDE_STUDIES[section]]
 
 
 def all_analyses():
@@ -123,31 +115,13 @@ def all_analyses():
     return [f for key in RUNS for f in analysis_outputs(key)]
 
 
-def all_tables():
-    return [f"{ROOT}/tables/angles.csv"] if chute_summaries() else []
+#: the figures and tables of the study: each geometry's rules.smk, and each study's rules, add theirs
+TARGETS = []
+#: the checks of the engines and of Eq. (1) (`snakemake validation`): the rules that make them add them
+VALIDATION_TARGETS = []
 
 
 def all_side_studies():
     """Each side study's table and figure, named after its section."""
     return [f"{ROOT}/{kind}/{section}.{ext}" for section, runs in SIDE_STUDIES.items() if runs
             for kind, ext in (("tables", "csv"), ("figures", "png"))]
-
-
-def all_figures():
-    names = [name for key, name in (("fig4", "fig4"), ("fig1", "fig1ab")) if key in FIGURES]
-    if couette_summaries():
-        names += ["fig2", "fig5", "mu_I"]
-    if "fig1c" in FIGURES:
-        names.append("fig1c")
-    if "chute_profiles" in FIGURES:
-        names.append("chute_profiles")
-    if "fig3" in FIGURES:
-        names.append("fig3")
-    if stickslip_summaries():
-        names.append("stickslip_transition")
-    return [f"{ROOT}/figures/{name}.png" for name in names]
-
-
-def all_validation():
-    mpi = [f"{ROOT}/validation/mpi.md"] if MPI_CHECK["runs"] else []
-    return [f"{ROOT}/validation/{geometry}.md" for geometry in VALIDATION] + [f"{ROOT}/validation/collisions.md"] + mpi

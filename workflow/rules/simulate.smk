@@ -3,6 +3,10 @@
 # from its final state (kind "runs").
 
 
+localrules:
+    render,
+
+
 rule render:
     input:
         # a changed template renders the run again
@@ -20,7 +24,7 @@ rule render:
     benchmark:
         f"{ROOT}/benchmarks/render/{{kind}}/{{geometry}}/{{name}}.tsv"
     conda:
-        "../envs/granflow.yaml"
+        CONDA_ENV
     shell:
         RENDER
 
@@ -49,7 +53,7 @@ rule simulate:
         # a scheduler's time limit (minutes) from the run's steps at the measured speed
         runtime=lambda wildcards, attempt: cluster.runtime_minutes(run_params(wildcards), run_ranks(wildcards), attempt),
     conda:
-        "../envs/granflow.yaml"
+        CONDA_ENV
     shell:
         # LAMMPS runs in its own process; its progress lines go to the log
         "'{params.python}' -m granflow_wf.cli run $(dirname {input.deck}) {params.packing}"

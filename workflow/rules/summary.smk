@@ -1,18 +1,23 @@
-# The study against the paper: every number the paper reports next to ours, with a verdict.
+# The study against the paper: every number the paper reports next to ours, with a verdict
+# (granflow_wf.studies.summary).
+
+
+localrules:
+    summary,
 
 
 rule summary:
     input:
         tables=rules.stress_curves.output,
-        angles=all_tables(),
+        angles=[f"{ROOT}/tables/{ANGLES}"] if study_runs("chute") else [],
         # the beyond-the-paper rows of the polydispersity study
         polydisperse=rules.polydisperse.output.table if SIDE_STUDIES["polydisperse"] else [],
         collisions=rules.validation_collisions.output.csv,
         # the runs of the figures, whose state points and walls select the rows compared
         fig4=[analysis_outputs(FIGURES["fig4"])] if "fig4" in FIGURES else [],
         fig1=[f"{ROOT}/runs/{name}/run.json" for name in FIGURES.get("fig1", [])],
-        fig1c=[analysis_outputs(name)[0] for name in FIGURES.get("fig1c", [])],
-        fig3=[analysis_outputs(name)[0] for name in FIGURES.get("fig3", [])[:1]],
+        fig1c=[summary_of(name) for name in FIGURES.get("fig1c", [])],
+        fig3=[summary_of(name) for name in FIGURES.get("fig3", [])[:1]],
         # Fig. 3's row pools the slips of its state point's realisations
         stickslip=rules.stickslip_transition.output.table if FIGURES.get("fig3") else [],
     output:
@@ -21,6 +26,6 @@ rule summary:
     log:
         f"{ROOT}/logs/summary.log",
     run:
-        from granflow_wf.analysis import summary
+        from granflow_wf.studies import summary
 
         summary.write(output.md, input.tables, input.collisions, input.fig4, input.fig1, input.fig1c, input.fig3)
