@@ -78,7 +78,7 @@ class Configuration:
     n_types: int = 3  # the atom types the data file declares: the geometry's species
     periodic_x: bool = True  # the box is periodic along x (the slab), which the overlap check must know
 
-    def with_stage(self) -> "Configuration":
+    def with_stage(self) -> Configuration:
         """The same configuration and one more atom, the stage (type 4): at rest where the top
         wall's centre of mass starts, so that a spring between the two starts unstretched."""
         def more(a, value):
@@ -147,7 +147,8 @@ class Configuration:
             "",
         ]
         # density 1: the deck overrides the mass (see the module docstring)
-        lines += [f"{i} {t} {f(d)} 1.0 {f(x)} {f(y)} 0.0" for i, t, d, (x, y) in zip(ids, self.type, self.diameter, self.x)]
+        lines += [f"{i} {t} {f(d)} 1.0 {f(x)} {f(y)} 0.0"
+                  for i, t, d, (x, y) in zip(ids, self.type, self.diameter, self.x)]
         lines += ["", "Velocities", ""]
         lines += [f"{i} {f(vx)} {f(vy)} 0.0 0.0 0.0 {f(w)}" for i, (vx, vy), w in zip(ids, self.v, self.omega)]
         path.write_text("\n".join(lines) + "\n")
@@ -205,8 +206,10 @@ def lattice_fill(region: Box | Disk, diameters: np.ndarray, spacing: float | Non
     rows = np.arange(0, int((yhi - ylo) / dy) + 1)
     cols = np.arange(0, int((xhi - xlo) / dx) + 2)
     gx, gy = np.meshgrid(cols, rows)
-    sites = np.column_stack([xlo + (gx + 0.5 * (gy % 2)).ravel() * dx, ylo + gy.ravel() * dy])
-    sites = sites[region.holds(sites, diameters.max() / 2)]
+    # the first site a largest radius in from the region's lower left corner
+    r = diameters.max() / 2
+    sites = np.column_stack([xlo + r + (gx + 0.5 * (gy % 2)).ravel() * dx, ylo + r + gy.ravel() * dy])
+    sites = sites[region.holds(sites, r)]
     if len(sites) < len(diameters):
         raise FillError(f"the region holds {len(sites)} lattice sites at a spacing of {dx:.4g} d, fewer than the "
                         f"{len(diameters)} grains")

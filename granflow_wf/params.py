@@ -76,10 +76,10 @@ def deck_engine(runner: str) -> str:
 
 #: every geometry class, by name, in the order they were defined: filled as the folders of
 #: ``granflow_wf.geometries`` are imported (``geometries()``)
-REGISTRY: dict[str, type["Params"]] = {}
+REGISTRY: dict[str, type[Params]] = {}
 
 
-def geometries() -> dict[str, type["Params"]]:
+def geometries() -> dict[str, type[Params]]:
     """Every geometry, by name. The geometries sit above this module (they subclass its bases), so
     it finds them by name, as plugins: importing ``granflow_wf.geometries`` imports every folder
     in it, and each geometry class registers itself as it is defined."""
@@ -87,7 +87,7 @@ def geometries() -> dict[str, type["Params"]]:
     return REGISTRY
 
 
-def geometry_class(name: str) -> type["Params"]:
+def geometry_class(name: str) -> type[Params]:
     """A geometry's class by its name, or a ParamError naming the geometries there are."""
     known = geometries()
     if name not in known:
@@ -218,7 +218,8 @@ class Params:
             )
         for f in dataclasses.fields(self):
             if f.metadata["unit"] == TIME and f.name != "dt" and not getattr(self, f.name) / self.dt <= MAX_STEPS:
-                raise ParamError(f"{f.name} = {getattr(self, f.name)!r} is not allowed: at dt = {self.dt:g} it would take "
+                raise ParamError(f"{f.name} = {getattr(self, f.name)!r} is not allowed: at dt = {self.dt:g} it would "
+                                 "take "
                                  f"{getattr(self, f.name) / self.dt:.3g} steps; {f.name} must be ≤ "
                                  f"{MAX_STEPS * self.dt:.4g} (d/g)^1/2, {MAX_STEPS:,} steps")
 
@@ -255,7 +256,7 @@ class Params:
         return [f.name for f in dataclasses.fields(cls)]
 
     @classmethod
-    def parse(cls, settings: dict[str, Any]) -> "Params":
+    def parse(cls, settings: dict[str, Any]) -> Params:
         """Build from text or YAML values, refusing unknown keys and malformed values."""
         fields = {f.name: f for f in dataclasses.fields(cls)}
         kwargs = {}
@@ -275,7 +276,7 @@ class Params:
         p.check_derived()
         return p
 
-    def replace(self, **changes) -> "Params":
+    def replace(self, **changes) -> Params:
         return dataclasses.replace(self, **changes)
 
     def settings(self) -> dict[str, str]:
@@ -336,7 +337,7 @@ class Params:
         ones that change nothing."""
         return self.as_dict()
 
-    def packing(self) -> "Params":
+    def packing(self) -> Params:
         """The settle-only run whose final state this run starts from: the same fields, with
         the drive switched off."""
         return self.replace(**self.PROTOCOL)
@@ -506,7 +507,8 @@ class Walls(Grains):
     def __post_init__(self):
         super().__post_init__()
         if self.wall_gap != -1.0 and self.wall_gap < 0:
-            raise ParamError(f"wall_gap = {self.wall_gap!r} is not allowed: wall_gap must be ≥ 0, or -1 for the default")
+            raise ParamError(f"wall_gap = {self.wall_gap!r} is not allowed: wall_gap must be ≥ 0, or -1 for the "
+                             "default")
         per_row = math.floor(self.L / max(self.grain_sizes))
         if self.N < per_row:
             raise ParamError(f"N = {self.N} is too small for a cell of L = {self.L:g}: N must be ≥ {per_row} "
@@ -528,7 +530,8 @@ class Walls(Grains):
         # the widest opening two neighbours can leave: pushed apart along x and y at once
         widest = math.hypot(spacing + 2 * self.wall_jitter, 2 * self.wall_offset) - d_w
         if widest >= model.D:
-            raise ParamError(f"wall_jitter = {self.wall_jitter:g}, wall_offset = {self.wall_offset:g}: two neighbouring "
+            raise ParamError(f"wall_jitter = {self.wall_jitter:g}, wall_offset = {self.wall_offset:g}: two "
+                             "neighbouring "
                              f"wall grains could open a gap of {widest:.3g} d, and a grain of {model.D:g} d falls "
                              "through it; make them smaller")
 
@@ -628,7 +631,8 @@ class Cell(Walls):
 
     def species(self) -> dict[int, dict]:
         # a fixed wall grain never moves, so its mass only enters LAMMPS's m_eff (compensated)
-        return build.species(("bottom wall", self.d_w, model.M), ("top wall", self.top_diameter, self.m_wall_grain, "wall"),
+        return build.species(("bottom wall", self.d_w, model.M),
+                             ("top wall", self.top_diameter, self.m_wall_grain, "wall"),
                              grain=self.grain_sizes)
 
     def derived(self) -> dict[str, Any]:

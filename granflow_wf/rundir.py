@@ -78,7 +78,7 @@ class RunDir:
         self.dir = Path(path)
 
     @classmethod
-    def of(cls, run: "RunDir | Path | str") -> "RunDir":
+    def of(cls, run: RunDir | Path | str) -> RunDir:
         """``run`` itself if it is a RunDir, else the RunDir of that path."""
         return run if isinstance(run, RunDir) else cls(run)
 
@@ -99,7 +99,8 @@ class RunDir:
             raise RunDirError(f"{path}: no params.json here; render the run first (granflow render ...)") from None
         except (json.JSONDecodeError, UnicodeDecodeError) as err:
             raise RunDirError(f"{path}: not valid JSON ({err}); render the run again") from None
-        missing = [k for k in ("geometry", "params", "derived", "layout") if not isinstance(record, dict) or k not in record]
+        missing = [k for k in ("geometry", "params", "derived", "layout")
+                   if not isinstance(record, dict) or k not in record]
         if missing:
             raise RunDirError(f"{path}: {', '.join(missing)} missing; render the run again")
         return record
@@ -192,7 +193,8 @@ class RunDir:
         if changed:
             raise RunDirError(f"{self.dir}: {', '.join(changed)} changed after the run, so its results belong to other "
                               f"parameters; render it again (--overwrite) and run it")
-        for what, name in [("series", n) for n in recorded["series"]] + ([("frames", DUMP)] if "frames" in recorded else []):
+        checked = [("series", n) for n in recorded["series"]] + ([("frames", DUMP)] if "frames" in recorded else [])
+        for what, name in checked:
             was, is_ = (recorded["series"][name], now["series"].get(name)) if what == "series" else (recorded["frames"],
                                                                                                    now.get("frames"))
             if was != is_:
@@ -372,7 +374,8 @@ def check_complete(path: Path, tail: int = 1 << 22) -> None:
     lines = chunk[start:].split(b"\n") if start >= 0 else []
     try:
         n = int(lines[3])
-        complete = chunk.endswith(b"\n") and len(lines) - 1 == 9 + n and len(lines[-2].split()) == len(lines[8].split()) - 2
+        complete = (chunk.endswith(b"\n") and len(lines) - 1 == 9 + n
+                    and len(lines[-2].split()) == len(lines[8].split()) - 2)
     except (IndexError, ValueError):
         complete = False
     if not complete:

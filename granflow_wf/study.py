@@ -19,7 +19,6 @@ import yaml
 from .geometries import GEOMETRIES, geometry_class
 from .params import ParamError, Params, deck_engine
 
-
 #: the shape of the config (each value is checked by its geometry's class): package data, so that
 #: an installed granflow validates a config as a checkout does
 SCHEMA = Path(__file__).resolve().parent / "config.schema.yaml"

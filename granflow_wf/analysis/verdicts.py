@@ -135,8 +135,9 @@ def markdown(table: pd.DataFrame, title: str) -> str:
     counts = {v: sum(r.verdict == v for r in rows) for v in VERDICTS}
     lines = [f"# {title}", "",
              f"{len(rows)} comparisons: " + ", ".join(f"{counts[v]} {v}" for v in VERDICTS) + ".", "",
-             f"A number: z = |ours − paper| / σ_c, σ_c = sqrt(σ_paper² + σ_ours²); it agrees for z ≤ {AGREE_Z:g}, is in "
-             f"tension up to {DISAGREE_Z:g} and disagrees beyond. σ_paper is the paper's stated uncertainty, or a reading "
+             "A number: z = |ours − paper| / σ_c, σ_c = sqrt(σ_paper² + σ_ours²); it agrees for "
+             f"z ≤ {AGREE_Z:g}, is in tension up to {DISAGREE_Z:g} and disagrees beyond. σ_paper is the paper's "
+             "stated uncertainty, or a reading "
              "error declared in `granflow_wf/paper.py` where it writes \"about\". A claim: our "
              f"{INTERVAL:.0%} interval inside the region it allows agrees, outside it disagrees, across its edge is in "
              "tension. A row whose preconditions fail (✗: a wall slides, a run is not steady) is not comparable. "
@@ -146,7 +147,8 @@ def markdown(table: pd.DataFrame, title: str) -> str:
              "|---|---|---|---|---|---|---|---|"]
     for r in rows:
         ours = shown(r.ours, r.ours_error) + (f" ({r.note})" if r.note else "")
-        kind = r.error_kind + (f", n = {r.realisations}" if r.realisations and r.error_kind.startswith("realisations") else "")
+        counted = r.realisations and r.error_kind.startswith("realisations")
+        kind = r.error_kind + (f", n = {r.realisations}" if counted else "")
         cells = (r.what, shown(r.paper, r.paper_error), ours, kind, "" if r.z is None else f"{r.z:.1f}",
                  f"**{r.verdict}**", r.test or "", r.preconditions or "")
         lines.append("| " + " | ".join(str(c).replace("|", "\\|") for c in cells) + " |")

@@ -13,7 +13,8 @@ import numpy as np
 
 from .. import model, params
 from ..render import next_dump
-from ..rundir import CONTACTS, DATA_FILE, DONE, DUMP, REFERENCE_LOG as LOG, RunDir
+from ..rundir import CONTACTS, DATA_FILE, DONE, DUMP, RunDir
+from ..rundir import REFERENCE_LOG as LOG
 from .dem import ContactModel, Gear
 
 
@@ -22,10 +23,10 @@ def read_data(path: Path) -> dict[str, np.ndarray]:
     lines = Path(path).read_text().splitlines()
     atoms_at = lines.index("Atoms # sphere") + 2
     vel_at = lines.index("Velocities") + 2
-    n = int(next(l for l in lines if l.endswith(" atoms")).split()[0])
-    a = np.array([l.split() for l in lines[atoms_at:atoms_at + n]], float)
-    v = np.array([l.split() for l in lines[vel_at:vel_at + n]], float)
-    box = [list(map(float, next(l for l in lines if l.endswith(f"{k}lo {k}hi")).split()[:2])) for k in "xy"]
+    n = int(next(line for line in lines if line.endswith(" atoms")).split()[0])
+    a = np.array([line.split() for line in lines[atoms_at:atoms_at + n]], float)
+    v = np.array([line.split() for line in lines[vel_at:vel_at + n]], float)
+    box = [list(map(float, next(line for line in lines if line.endswith(f"{k}lo {k}hi")).split()[:2])) for k in "xy"]
     order, vorder = np.argsort(a[:, 0]), np.argsort(v[:, 0])
     a, v = a[order], v[vorder]
     return dict(id=a[:, 0].astype(int), type=a[:, 1].astype(int), d=a[:, 2], x=a[:, 4:6].copy(),

@@ -14,8 +14,15 @@ import numpy as np
 import pandas as pd
 
 from .. import paper
-from ..geometries.chute.analysis import (MOTION_CEASES, PILE_SHEARS, SHEAR_CEASES, SURFACE_MOVES, THRESHOLDS, V_C,
-                                        base_layer)
+from ..geometries.chute.analysis import (
+    MOTION_CEASES,
+    PILE_SHEARS,
+    SHEAR_CEASES,
+    SURFACE_MOVES,
+    THRESHOLDS,
+    V_C,
+    base_layer,
+)
 from ..rundir import RunDir
 
 
@@ -47,7 +54,8 @@ def at_zero_rate(group: pd.DataFrame, key: str) -> dict:
     threshold = float(np.mean(thresholds)) if thresholds else 0.0
     parts = [x for x in (stat, extrapolation, threshold) if math.isfinite(x)]
     by_rate = pd.Series(main).groupby(rates)
-    detail = "; ".join(f"{r:+.3g} deg/(d/g)^1/2: {m.mean():.2f}" + (f" ± {m.std(ddof=1) / np.sqrt(len(m)):.2f} (n = {len(m)})"
+    detail = "; ".join(f"{r:+.3g} deg/(d/g)^1/2: {m.mean():.2f}"
+                       + (f" ± {m.std(ddof=1) / np.sqrt(len(m)):.2f} (n = {len(m)})"
                                                                    if len(m) > 1 else "")
                        for r, m in sorted(by_rate, reverse=True))
     detail += (f"; at rate 0: {value:.2f} (statistical {stat:.2f}, extrapolation {extrapolation:.2f}, "

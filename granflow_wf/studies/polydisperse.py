@@ -126,7 +126,8 @@ def couette_row(run_dir: Path) -> dict:
 
 
 #: the Fig. 4 point's numbers in the table, each a mean over the realisations with its error
-POINT = ("gamma_c", "flowing_layers", "decay_length", "nu_width", "pxx_enhancement", "pxx_peak_z", "h", "Pxy_top", "top_slip")
+POINT = ("gamma_c", "flowing_layers", "decay_length", "nu_width", "pxx_enhancement", "pxx_peak_z", "h", "Pxy_top",
+         "top_slip")
 
 
 def _angles(group: pd.DataFrame) -> dict:
@@ -156,7 +157,8 @@ def tables(run_dirs: list[Path]) -> tuple[pd.DataFrame, pd.DataFrame]:
         g = rows[rows.delta == delta]
         if len(g):
             point = g[g.U == g.U.max()]
-            out.update(U=point.U.iloc[0], realisations=len(point), boundaries=f"{int(point.boundary.sum())}/{len(point)}",
+            out.update(U=point.U.iloc[0], realisations=len(point),
+                       boundaries=f"{int(point.boundary.sum())}/{len(point)}",
                        steady=f"{int(point.steady.sum())}/{len(point)}")
             for key in POINT:
                 out[key], out[f"{key}_err"] = over_realisations(point[key])

@@ -101,7 +101,8 @@ def _polydisperse(table: pd.DataFrame) -> list[Row]:
     if finite(m.get("pxx_enhancement")) and finite(w.get("pxx_enhancement")):
         pre = [(f"δ = {r.delta:g}: top wall grips (top slip {r.top_slip / r.U:.2f} U)", top_grips(r.top_slip, r.U))
                for r in (m, w)]
-        pre += [(f"δ = {r.delta:g}: steady {r.steady}", r.steady.split("/")[0] == r.steady.split("/")[1]) for r in (m, w)]
+        pre += [(f"δ = {r.delta:g}: steady {r.steady}", r.steady.split("/")[0] == r.steady.split("/")[1])
+                for r in (m, w)]
         ours = (f"P_xx/P_yy peak over its median − 1: {pm(w.pxx_enhancement, w.pxx_enhancement_err)} at "
                 f"δ = {w.delta:g}, against {pm(m.pxx_enhancement, m.pxx_enhancement_err)} at δ = 0; the peak stands "
                 f"{w.pxx_peak_z_min:.1f}–{w.pxx_peak_z_max:.1f} block errors above the median at δ = {w.delta:g}, "
@@ -121,7 +122,8 @@ def _polydisperse(table: pd.DataFrame) -> list[Row]:
                              region="(0, ∞): smaller at the widest spread",
                              note=f"θ_m − θ_r = {pm(w.theta_gap, w.theta_gap_err, 1)} at δ = {w.delta:g} "
                                   f"(θ_m {pm(w.theta_m, w.theta_m_err, 1)}, θ_r {pm(w.theta_r, w.theta_r_err, 1)}), "
-                                  f"{pm(m.theta_gap, m.theta_gap_err, 1)} at δ = 0 (θ_m {pm(m.theta_m, m.theta_m_err, 1)}, "
+                                  f"{pm(m.theta_gap, m.theta_gap_err, 1)} at δ = 0 "
+                                  f"(θ_m {pm(m.theta_m, m.theta_m_err, 1)}, "
                                   f"θ_r {pm(m.theta_r, m.theta_r_err, 1)})"))
     return rows
 

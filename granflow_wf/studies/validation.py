@@ -17,7 +17,6 @@ import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
 
-
 from .. import atomic, engine, render
 from ..analysis import plotting, stats, wall
 from ..analysis.profiles import PlanarProfiles, inside_packing
@@ -141,7 +140,8 @@ def report(spec: dict, run_dirs: list[str], table_path: str) -> None:
 def ranks_report(check: dict, run_dirs: list[str], table_path: str) -> None:
     """The MPI check: the same run (one shared packing) on 1 rank and on more, compared as
     statistics, since the ranks change the order of the force sums and so the trajectory."""
-    by_ranks = {n: [Path(d) for d in run_dirs if Path(d).name.endswith(f"_ranks{n}")] for n in sorted(check["ranks"].values())}
+    by_ranks = {n: [Path(d) for d in run_dirs if Path(d).name.endswith(f"_ranks{n}")]
+                for n in sorted(check["ranks"].values())}
     (n1, d1), (n2, d2) = by_ranks.items()
     labels = (f"ranks{n1}", f"ranks{n2}")
     table, _ = compare_couette(check["base"], dict(zip(labels, (d1, d2))), check["t_steady"], errors="blocks")
@@ -161,7 +161,7 @@ def markdown(table: pd.DataFrame, title: str, labels: tuple[str, str] = ("lammps
              "A row agrees when the difference is within the bound that any of the "
              f"{len(table)} rows exceeds by chance with 1% probability: Student's t, with the Welch degrees of "
              "freedom of the two errors, Bonferroni over the rows (`stats.critical_z`).", "",
-             "| quantity | {a} | {b} | difference / combined error | bound | agree |".format(a=a, b=b),
+             f"| quantity | {a} | {b} | difference / combined error | bound | agree |",
              "|---|---|---|---|---|---|"]
     for r in table.to_dict("records"):
         lines.append(f"| {r['quantity']} | {r[a]:.4g} ± {r[f'{a}_err']:.2g} | {r[b]:.4g} ± {r[f'{b}_err']:.2g} "
@@ -178,9 +178,9 @@ ENGINE_STYLE = {"lammps": dict(color="C0", marker="o", label="LAMMPS (velocity V
 def validation_profiles(profiles: dict[str, dict], path: Path, title: str) -> None:
     """V_x(y) and nu(y) of every engine overlaid, with their error bars."""
     fig, (ax_v, ax_n) = plt.subplots(1, 2, figsize=(9, 5), sharey=True)
-    for engine, prof in profiles.items():
+    for name, prof in profiles.items():
         y = prof["y"][0]
-        style = ENGINE_STYLE[engine]
+        style = ENGINE_STYLE[name]
         ok = np.isfinite(prof["V_x"][0])
         ax_v.errorbar(prof["V_x"][0][ok], y[ok], xerr=prof["V_x"][1][ok], ms=4, lw=1, capsize=2, **style)
         ax_n.errorbar(prof["nu"][0], y, xerr=prof["nu"][1], ms=4, lw=1, capsize=2, **style)
@@ -192,6 +192,6 @@ def validation_profiles(profiles: dict[str, dict], path: Path, title: str) -> No
     ax_v.set_ylim(-1, top + 1)
     fig.suptitle(textwrap.fill(title, 110), fontsize=8)
     fig.tight_layout()
-    data = pd.concat([pd.DataFrame(dict(engine=engine, y=prof["y"][0], V_x=prof["V_x"][0], V_x_err=prof["V_x"][1],
-                                        nu=prof["nu"][0], nu_err=prof["nu"][1])) for engine, prof in profiles.items()])
+    data = pd.concat([pd.DataFrame(dict(engine=name, y=prof["y"][0], V_x=prof["V_x"][0], V_x_err=prof["V_x"][1],
+                                        nu=prof["nu"][0], nu_err=prof["nu"][1])) for name, prof in profiles.items()])
     plotting.save(fig, path, data, dpi=120)

@@ -64,7 +64,8 @@ def chute_profiles(run_dirs: list[Path], path: Path, e: float, d_w: float, wall_
     ax_n.set_xlabel(r"$\nu$")
     ax_r.set_xlabel(r"$P_{xy}/P_{yy}$ in the bulk (dotted: tan $\theta$)")
     ax_v.legend(fontsize=7)
-    fig.suptitle(f"Chute flow at fixed angles, e = {e:g}, d_w = {d_w:g} wall (gaps {wall_gap:g} d): profiles over the second half of "
+    fig.suptitle(f"Chute flow at fixed angles, e = {e:g}, d_w = {d_w:g} wall (gaps {wall_gap:g} d): profiles over the "
+                 "second half of "
                  "each run; the exact stress profiles against the force balance P_xy/P_yy = tan(theta)", fontsize=9)
     fig.tight_layout()
     data = pd.concat([t.assign(theta=st["theta"]) for st, t in steady]) if steady else pd.DataFrame()

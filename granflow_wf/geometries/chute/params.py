@@ -80,7 +80,8 @@ class Chute(Walls):
         hold = self.steps(self.t_hold) if self.t_hold > 0 else 0
         ramp = self.steps(self.t_ramp) if self.t_ramp > 0 else 0
         # the clock of the angle, in whole steps as the deck reads them (v_t = step dt)
-        out.update(run_steps=self.steps(self.t_run) if self.t_run > 0 else 0, t_tilt0=settle * self.dt, t_ramp0=(settle + hold) * self.dt,
+        out.update(run_steps=self.steps(self.t_run) if self.t_run > 0 else 0, t_tilt0=settle * self.dt,
+                   t_ramp0=(settle + hold) * self.dt,
                    t_ramp1=(settle + hold + ramp) * self.dt,
                    ramp_rate=(self.theta_end - self.theta) / (ramp * self.dt) if ramp else 0.0)
         return out

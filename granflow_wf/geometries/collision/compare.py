@@ -10,7 +10,8 @@ from ...analysis.verdicts import Row, compare
 
 def rows(collisions: pd.DataFrame) -> list[Row]:
     out = []
-    head_on = collisions[(collisions.target == "grain") & (collisions.case == "head-on") & (collisions.dt == "paper dt")]
+    c = collisions
+    head_on = c[(c.target == "grain") & (c.case == "head-on") & (c.dt == "paper dt")]
     for gamma_n, e in paper.RESTITUTION.items():
         r = head_on[head_on.e == e]
         value = float(r.e_lammps.iloc[0]) if len(r) else None

@@ -136,8 +136,10 @@ def collisions_report(contact_files: list[Path], table_path: Path) -> None:
     atomic.write_text(Path(table_path), "\n".join(lines) + "\n")
 
 
-if __name__ == "__main__":  # the workflow's collision jobs: python -m granflow_wf.geometries.collision.verification collision KEY DIR
+# the workflow's collision jobs: python -m granflow_wf.geometries.collision.verification collision KEY DIR
+if __name__ == "__main__":
     _, what, key, out = sys.argv
     if what != "collision" or key not in COLLISIONS:
-        sys.exit(f"usage: python -m granflow_wf.geometries.collision.verification collision KEY DIR, KEY one of {', '.join(COLLISIONS)}")
+        sys.exit("usage: python -m granflow_wf.geometries.collision.verification collision KEY DIR, KEY one of "
+                 + ", ".join(COLLISIONS))
     print(f"wrote {collision_case(key, Path(out))}")

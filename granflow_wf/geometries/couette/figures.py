@@ -138,7 +138,8 @@ def fig2(tables_dir: Path, path: Path) -> None:
                 # the U^2 guide, up to where it leaves the axes
                 u = np.linspace(s["U_lo"], min(s["U_hi"], s["U_lo"] * np.sqrt(1.4 * top / s["plateau"])), 30)
                 ax.plot(u, s["plateau"] * (u / s["U_lo"]) ** 2, color=f"C{k}", ls=":", lw=0.8)
-    ax.plot([], [], color="0.4", ls=":", lw=0.8, label=r"$\propto U^2$ from the plateau at the upper half's lowest U (no dilation)")
+    ax.plot([], [], color="0.4", ls=":", lw=0.8,
+            label=r"$\propto U^2$ from the plateau at the upper half's lowest U (no dilation)")
     ax.set_xscale("log")
     ax.set_xlabel(r"$U$ [$(gd)^{1/2}$]")
     ax.set_ylabel(r"$P_{xy}$ on the top wall [$mg/d$]")
@@ -148,7 +149,8 @@ def fig2(tables_dir: Path, path: Path) -> None:
     ax.set_title(rf"Fig. 2: shear stress against U, $d_w/d$ = {', '.join(f'{w:g}' for w in walls)}, {grains} grains "
                  "(constant-U ensemble)", fontsize=9)
     fig.tight_layout()
-    plotting.save(fig, path, t[["e", "P_ext", "d_w", "U", "Pxy_top", "Pxy_top_err", "n_realisations", "error_kind"]], dpi=130)
+    plotting.save(fig, path, t[["e", "P_ext", "d_w", "U", "Pxy_top", "Pxy_top_err", "n_realisations", "error_kind"]],
+                  dpi=130)
 
 
 @plotting.one_at_a_time

@@ -188,7 +188,8 @@ def local_points(run_dirs: list[Path]) -> pd.DataFrame:
         if y_b is None:
             continue
         prof = pd.read_csv(RunDir(d).output("profiles"))
-        prof = prof[inside_packing(prof.nu) & (prof.y > y_b) & (prof.y < below_top_wall(d, s)) & (prof.gamma_dot > MIN_SHEAR_RATE)
+        prof = prof[inside_packing(prof.nu) & (prof.y > y_b) & (prof.y < below_top_wall(d, s))
+                    & (prof.gamma_dot > MIN_SHEAR_RATE)
                     & (prof.P_yy > 0)].copy()
         prof["mu_err"] = prof.mu * np.hypot(prof.P_xy_err / prof.P_xy, prof.P_yy_err / prof.P_yy)
         for k in ("e", "P_ext", "U"):
@@ -198,7 +199,7 @@ def local_points(run_dirs: list[Path]) -> pd.DataFrame:
     return pd.concat(frames, ignore_index=True) if frames else pd.DataFrame(columns=LOCAL_COLUMNS)
 
 
-def mu_of_I(I, mu_s, mu_2, I_0):
+def mu_of_I(I, mu_s, mu_2, I_0):  # noqa: E741 -- the inertial number I, in the literature's letter
     """mu(I) = mu_s + (mu_2 - mu_s) / (1 + I_0 / I) (GDR MiDi 2004; Jop, Forterre & Pouliquen 2006)."""
     return mu_s + (mu_2 - mu_s) / (1 + I_0 / I)
 

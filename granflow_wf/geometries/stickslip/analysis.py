@@ -20,7 +20,6 @@ rests that the sliding alone makes.
 """
 from __future__ import annotations
 
-import json
 import math
 from pathlib import Path
 
@@ -155,7 +154,8 @@ def _stat(x: pd.Series) -> dict:
     return dict(mean=float(x.mean()), std=std, sem=std / np.sqrt(len(x)) if std is not None else None, n=len(x))
 
 
-def analyze(run: RunDir | Path, t_skip: float | None = None, min_drop: float = MIN_DROP) -> tuple[dict, pd.DataFrame, pd.DataFrame]:
+def analyze(run: RunDir | Path, t_skip: float | None = None,
+            min_drop: float = MIN_DROP) -> tuple[dict, pd.DataFrame, pd.DataFrame]:
     """Summary, events and the driven series of a stick-slip run. ``t_skip`` drops the start of
     the drive at U_sp (default: see ``T_SKIP``)."""
     run = RunDir.of(run)

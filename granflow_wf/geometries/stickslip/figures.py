@@ -46,7 +46,8 @@ def fig3(run_dir: Path, path: Path, contrast: Path | None = None, window: float 
         return "n/a" if x["mean"] is None else f"{x['mean']:{fmt}} ± {x['std'] or 0:{fmt}}"
     fig.suptitle(textwrap.fill(
         f"Fig. 3: U_sp = {st['U_sp']:g} (gd)^1/2, k_sp = {st['k_sp']:g} mg/d, P_ext = {st['P_ext']:g} mg/d, "
-        f"e = {st['e']:g}. {st['n_slips']} slips (shaded) in {st['t_analysed']:.0f} (d/g)^1/2: period {pm('period', '.1f')}, "
+        f"e = {st['e']:g}. {st['n_slips']} slips (shaded) in {st['t_analysed']:.0f} (d/g)^1/2: "
+        f"period {pm('period', '.1f')}, "
         f"force drop {pm('force_drop')} mg/d, slip {pm('slip_distance', '.1f')} d, rise {pm('rise', '.3f')} d, "
         f"collapse {pm('collapse', '.3f')} d (mean ± spread)", 100), fontsize=8)
     fig.tight_layout()
@@ -80,7 +81,8 @@ def stickslip_transition(table: pd.DataFrame, path: Path) -> None:
     ax_a, ax_b, ax_r = (fig.add_subplot(grid[i, 0], sharex=ax_s) for i in (1, 2, 3))
     ax_reach = fig.add_subplot(grid[1:3, 1])
     for k, ((k_sp, pre), t) in enumerate(table.groupby(["k_sp", "U_pre"])):
-        label = ("from the settled crystal" if pre == 0 else f"pre-sheared at U = {pre:g}") + rf", $k_{{sp}}$ = {k_sp:g}"
+        start = "from the settled crystal" if pre == 0 else f"pre-sheared at U = {pre:g}"
+        label = start + rf", $k_{{sp}}$ = {k_sp:g}"
         t, c = t.sort_values("U_sp"), f"C{k}"
         lo, hi = t.realisations.min(), t.realisations.max()
         label += f" ({lo:g} realisation{'s' if hi > 1 else ''})" if lo == hi else f" ({lo:g}–{hi:g} realisations)"
