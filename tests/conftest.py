@@ -48,7 +48,7 @@ def window_means(p, function, series):
 def kill_after_restart(out, restart: str = "restart.a"):
     """Run ``out`` in a child process and SIGKILL it as soon as ``restart`` is whole (checksummed,
     so the other restart file has been written after it), long before the end. The resume
-    point."""
+    point (an engine.Restart)."""
     import os
     import signal
     import subprocess

@@ -62,7 +62,7 @@ def test_a_chute_killed_in_its_protocol_resumes_at_the_right_angle(tmp_path):
     p = geometries.Chute.parse({**RAMP, "N": 750, "L": 30, "t_hold": 2, "t_ramp": 2, "t_run": 6, "t_restart": 1.5})
     whole = render_and_run(p, tmp_path / "whole")
     out = render.render(p, tmp_path / "killed")
-    _, step = kill_after_restart(out, "restart.b")
+    step = kill_after_restart(out, "restart.b").step
     d = p.derived()
     assert d["settle_steps"] < step < d["settle_steps"] + d["run_steps"], "the resume point is not after the settling"
     engine.run(out, screen=False)

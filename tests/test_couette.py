@@ -119,7 +119,7 @@ def test_a_run_killed_in_its_pre_shear_resumes_it(tmp_path):
     out = render.render(p, tmp_path / "killed")
     # restart.b is whole once restart.a has followed it, at t = 1.5: the kill comes well before
     # the pre-shear ends at 6.5
-    file, step = kill_after_restart(out, "restart.b")
+    step = kill_after_restart(out, "restart.b").step
     d = p.derived()
     assert d["settle_steps"] < step < d["pre_steps"], "the resume point is not inside the pre-shear"
     engine.run(out, screen=False)

@@ -52,11 +52,12 @@ def test_spring_force_is_k_times_stretch_across_run_commands(uninterrupted):
 def test_spring_is_continuous_across_sigkill_and_resume(tmp_path, uninterrupted):
     p, whole = uninterrupted
     out = render.render(p, tmp_path / "killed")
-    file, step = kill_after_restart(out)
+    resume = kill_after_restart(out)
+    step = resume.step
     assert step < p.derived()["settle_steps"] + p.derived()["shear_steps"]
 
     result = engine.run(out, screen=False)
-    assert result["resumed_from"] == dict(file=file, step=step)
+    assert result["resumed_from"] == dict(file=resume.file, step=step)
     series = RunDir(out).series()
     _spring_checks(p, series)
     reference = RunDir(whole).series()

@@ -149,7 +149,7 @@ def test_a_killed_run_with_the_rule_resumes_and_stops_at_a_check(tmp_path):
     # a short settling and frequent checks, so that the first (at t = 0.8) comes before the kill's restart
     p = geometries.Couette.parse({**COUETTE, "t_settle": 0.5, "t_restart": 1, "sem_h": 0.025, "t_check": 0.3})
     out = render.render(p, tmp_path / "killed")
-    file, step = kill_after_restart(out, "restart.a")
+    step = kill_after_restart(out, "restart.a").step
     assert step > p.derived()["first_check"], "the kill came before the rule's first check"
     killed = RunDir(out).series()
     engine.run(out, screen=False)

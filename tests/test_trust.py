@@ -10,6 +10,7 @@ import pytest
 import yaml
 
 from granflow_wf import engine, geometries, params, render, rundir, study
+from granflow_wf.engine import probe
 from granflow_wf.rundir import RunDir
 
 SMALL = dict(N=60, L=10, M_w=10, U=5, t_settle=0.5, t_shear=1, t_dump=0.2)
@@ -224,7 +225,7 @@ def test_a_damaged_restart_is_passed_over_without_harm_to_the_runner(tmp_path, m
     (out / newer).write_bytes(bytes(data))
     assert engine.restart_step(out / newer, md_engine) is None
     older = min(steps, key=steps.get)
-    assert engine.resume_point(out) == (older, steps[older])
+    assert engine.resume_point(out) == engine.Restart(older, steps[older])
 
 
 @pytest.mark.parametrize("text, read_as", [("0150", 104), ("010", 8), ("1:30", 90), ("0x1F", 31)])
@@ -250,13 +251,14 @@ def test_a_restart_damaged_after_it_was_whole_is_never_resumed(tmp_path):
     out = render.render(geometries.Couette.parse(dict(SMALL, t_shear=2, t_restart=0.5)), tmp_path / "run")
     engine.run(out, screen=False)
     assert all(engine.checksum_holds(out / name) for name in rundir.RESTARTS)
-    newer, step = engine.resume_point(out)
+    resume = engine.resume_point(out)
+    newer = resume.file
     data = bytearray((out / newer).read_bytes())
     data[len(data) // 2] ^= 0xFF  # one flipped byte among the atoms
     (out / newer).write_bytes(bytes(data))
-    assert engine.restart_step(out / newer) == step  # LAMMPS itself reads it back without a word
+    assert engine.restart_step(out / newer) == resume.step  # LAMMPS itself reads it back without a word
     assert not engine.checksum_holds(out / newer)
-    assert engine.resume_point(out)[0] != newer
+    assert engine.resume_point(out).file != newer
 
 
 @pytest.mark.parametrize("text", ["{not json", '{"geometry": "couette"}'])
@@ -326,6 +328,7 @@ def test_a_probe_that_aborts_leaves_the_runner_standing(tmp_path, monkeypatch):
     aborts = tmp_path / "aborts"
     aborts.write_text("#!/bin/sh\nkill -ABRT $$\n")
     aborts.chmod(0o755)
-    monkeypatch.setattr(engine.sys, "executable", str(aborts))
+    # the probe starts its child with the interpreter its module sees as sys.executable
+    monkeypatch.setattr(probe.sys, "executable", str(aborts))
     assert engine.restart_step(out / rundir.RESTARTS[0]) is None
     assert engine.resume_point(out) is None  # no readable restart: the run would start again
