@@ -19,12 +19,13 @@ from pathlib import Path
 
 from granflow_wf import engine, geometries, render
 
-OUTPUT_LINES = re.compile(r"^(dump|dump_modify|restart|write_restart|fix\s+(wall|chute)_series|compute\s+contact_\w+)\b")
+OUTPUT_LINES = re.compile(r"^(dump|dump_modify|restart|write_restart|fix\s+(wall|chute)_series"
+                          r"|compute\s+contact_\w+)\b")
 
 
 def bare(deck: str) -> str:
-    lines = [l for l in deck.splitlines() if not OUTPUT_LINES.match(l)]
-    return "\n".join(re.sub(r"^thermo\s+\d+", "thermo          1000000", l) for l in lines) + "\n"
+    lines = [line for line in deck.splitlines() if not OUTPUT_LINES.match(line)]
+    return "\n".join(re.sub(r"^thermo\s+\d+", "thermo          1000000", line) for line in lines) + "\n"
 
 
 def settle_end(deck: str, settle_steps: int) -> int:

@@ -148,8 +148,10 @@ def polydisperse_decks(repeats: int, t_run: float) -> list[tuple]:
 #: the chute's protocols, and how long each runs before the benchmarked time: hold, ramp and
 #: hold (the deck overhead's cell); theta_r's fixed angle reached from a flowing start; theta_m's
 #: raise, whose ramp is the whole benchmarked time
-CHUTE_PROTOCOLS = {"35 to 20 degrees, hold 1, ramp 1": ({"d_w": 2, "theta": 35, "theta_end": 20, "t_hold": 1, "t_ramp": 1}, 2),
-                   "theta_r: 35 for 3, ramp 2 to 15, hold": ({"d_w": 1, "theta": 35, "theta_end": 15, "t_hold": 3, "t_ramp": 2}, 5),
+CHUTE_PROTOCOLS = {"35 to 20 degrees, hold 1, ramp 1":
+                   ({"d_w": 2, "theta": 35, "theta_end": 20, "t_hold": 1, "t_ramp": 1}, 2),
+                   "theta_r: 35 for 3, ramp 2 to 15, hold":
+                   ({"d_w": 1, "theta": 35, "theta_end": 15, "t_hold": 3, "t_ramp": 2}, 5),
                    "theta_m: 26 raised to 34": ({"d_w": 1, "theta": 26, "theta_end": 34}, 0)}
 #: the whole law, and the pieces of a deck that give gravity less: a number, or the ramp's term
 LAW = re.compile(r"variable +theta equal \(v_t.*\nvariable +gx equal sin.*\nvariable +gy equal -cos.*\n")
@@ -166,7 +168,7 @@ def chute_gravity(repeats: int, t_run: float) -> list[tuple]:
         d = render.render(p, Path(tempfile.mkdtemp()))
         deck = (d / "in.lammps").read_text()
         law = LAW.search(deck)[0]
-        everywhere = LESS.sub(lambda m: law if "gx" in m[0] else law.splitlines(True)[0], deck)
+        everywhere = LESS.sub(lambda m, law=law: law if "gx" in m[0] else law.splitlines(True)[0], deck)
         decks = {"pieces": deck, "law": everywhere}
         rates = {k: [] for k in decks}
         for _ in range(repeats):
@@ -215,7 +217,8 @@ def engine_speeds(steps: int) -> list[tuple]:
         work = render.render(p, Path(tempfile.mkdtemp()))
         speed[name] = engine.run(work, screen=False, engine=name)["steps_per_second"]
         atoms = p.N + 2 * p.n_wall
-    return [(f"750-grain cell on {name}", f"{v:,.1f} steps/s", f"{v * atoms / 1e6:.4f}", f"{v / speed['lammps']:.3f} of LAMMPS")
+    return [(f"750-grain cell on {name}", f"{v:,.1f} steps/s", f"{v * atoms / 1e6:.4f}",
+             f"{v / speed['lammps']:.3f} of LAMMPS")
             for name, v in speed.items()]
 
 
@@ -276,8 +279,8 @@ def render_job(repeats: int) -> list[tuple]:
 
 
 def machine() -> str:
-    cpu = next((l.split(":", 1)[1].strip() for l in Path("/proc/cpuinfo").read_text().splitlines()
-                if l.startswith("model name")), platform.processor())
+    cpu = next((line.split(":", 1)[1].strip() for line in Path("/proc/cpuinfo").read_text().splitlines()
+                if line.startswith("model name")), platform.processor())
     load = os.getloadavg()[0]
     return (f"{platform.node()}: {cpu}, {os.cpu_count()} cores, Python {platform.python_version()}, "
             f"LAMMPS {engine.lammps_version()}; load average at the start {load:.2f}")

@@ -7,8 +7,9 @@ Each run of the study's Fig. 2 sweep at P_ext = 24 (both e, every U, the study's
 cap, one realisation) is rendered with the stopping rule and a target it cannot reach, so that it
 shears to its cap and records the rule's verdict there. A stopped run is the capped run cut at
 its stop, to the last digit (the checks go on with ``run ... pre no``), so ``stopping.replay`` on
-the capped series gives where any target would have stopped it without running it again. The target here is each curve's largest error at the cap, for h and for the
-top wall's P_xy: the error bar that the curve has now, which the rule then gives every point.
+the capped series gives where any target would have stopped it without running it again. The
+target here is each curve's largest error at the cap, for h and for the top wall's P_xy: the
+error bar that the curve has now, which the rule then gives every point.
 
 Writes ``benchmarks/stopping_rule.md`` (``--out`` to change) and, beside it, the per-run numbers
 as JSON. Nothing is asserted.
@@ -100,10 +101,11 @@ def table(rows: list[dict], seconds: float, workers: int) -> str:
         t0 = p.t_settle
         o, s = cap["observables"], stop["observables"]
 
-        def blocks(c):
+        def blocks(c, r=r):
             b = [r[f"blocks_{w}"] for w in ("cap", "stop")]
             return " / ".join(f"{x[c][1]:.3g}" if x else "–" for x in b)
-        lines.append(f"| {p.e:g} | {p.U:g} | {cap['t'] - t0:.0f} | {stop['t'] - t0:.0f}{'' if stop['reached'] else ' (not reached)'} "
+        lines.append(f"| {p.e:g} | {p.U:g} | {cap['t'] - t0:.0f} | "
+                     f"{stop['t'] - t0:.0f}{'' if stop['reached'] else ' (not reached)'} "
                      f"| {o['h']['tau']:.2f} | {o['h']['sem']:.3g} / {s['h']['sem']:.3g} | {blocks('h')} "
                      f"| {o['Pxy_top']['tau']:.3f} | {o['Pxy_top']['sem']:.3g} / {s['Pxy_top']['sem']:.3g} "
                      f"| {blocks('Pxy_top')} | {r['target']['h']:.3g}, {r['target']['Pxy_top']:.3g} |")

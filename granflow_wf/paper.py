@@ -4,7 +4,7 @@ Not inputs of the model: granflow_wf.model holds those.
 Uncertainties are the paper's where it states one. Where it writes "about" (≈), a reading error
 is declared here, before our number is compared with it; where it gives a number with neither,
 half a unit of the last digit it quotes, the least it can mean. The paper's qualitative claims
-become interval tests whose regions are declared here too (analysis/summary.py).
+become interval tests whose regions are declared here too (granflow_wf/analysis/verdicts.py).
 """
 
 #: static yield angle from the chute, degrees (32.0 +- 0.5, independent of e)

@@ -64,7 +64,7 @@ MAX_STEPS = 2**31 - 1
 TIME = "(d/g)^1/2"
 
 
-#: the engines a deck can be written for (templates/dialects/ENGINE.j2)
+#: the engines a deck can be written for (granflow_wf/templates/dialects/ENGINE.j2)
 DECK_ENGINES = ("lammps", "liggghts")
 
 
@@ -140,7 +140,8 @@ class Params:
     t_thermo: float = _f(1.0, "interval of the progress lines (simulated time, steps/s, ETA)",
                          lo=0.0, lo_open=True, unit="(d/g)^1/2")
     engine: str = _f("lammps", "the engine the deck is written for: 'lammps' (its Python module, in-process) or "
-                               "'liggghts' (LIGGGHTS 3.8, the liggghts executable, templates/dialects/liggghts.j2)",
+                               "'liggghts' (LIGGGHTS 3.8, the liggghts executable, granflow_wf/templates/dialects/"
+                               "liggghts.j2)",
                      choices=DECK_ENGINES)
 
     def __init_subclass__(cls, **kwargs):

@@ -156,7 +156,7 @@ def absolute_damping_table(p: Params, species: dict[int, dict]) -> dict:
 
 
 class Dialect:
-    """The engine's macros (templates/dialects/ENGINE.j2), as the templates call them. A string
+    """The engine's macros (granflow_wf/templates/dialects/ENGINE.j2), as the templates call them. A string
     argument must be a :class:`Token`; what a macro returns is :class:`Trusted` deck text."""
 
     def __init__(self, module):

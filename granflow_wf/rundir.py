@@ -271,7 +271,8 @@ class RunDir:
         - velocities are (vx, vy, 0); ``ts.forces`` is (fx, fy, 0), the total force on each atom;
           ``ts.data["omegaz"]``, ``["radius"]`` and ``["mass"]`` hold the spin, radius and mass.
 
-        ``u.granflow`` is the run's params.json record and ``u.granflow_run`` this RunDir.
+        ``u.granflow_run`` is this RunDir: ``u.granflow_run.params``, its typed parameters, are what
+        an analysis reads (one route, the one ``run.params`` is).
         A dump whose last frame is cut short is refused.
         """
         # MDAnalysis takes about a second to import: only here, so that a run's start never pays it
@@ -286,7 +287,6 @@ class RunDir:
         species = record["species"]
         u.add_TopologyAttr("masses", [float(species[str(t)]["m"]) for t in u.atoms.types.astype(int)])
         u.trajectory.add_transformations(_time_and_forces(record["params"]["dt"]))
-        u.granflow = record
         u.granflow_run = self
         return u
 

@@ -3,8 +3,8 @@ balance on the walls (that it lives in its own folder: tests/test_layout.py)."""
 import math
 
 import pytest
-
 from conftest import MD_ENGINES, run_on_engine
+
 from granflow_wf import cli, geometries
 from granflow_wf.analysis import stats
 from granflow_wf.analysis.profiles import inside_packing

@@ -8,13 +8,13 @@ import re
 import numpy as np
 import pandas as pd
 import pytest
-
 from conftest import MD_ENGINES, kill_after_restart, render_and_run, run_on_engine, window_means
+
 from granflow_wf import engine, geometries, params, render
 from granflow_wf.analysis import stats
 from granflow_wf.geometries.chute import analysis as chute
-from granflow_wf.studies import angles as angles_table
 from granflow_wf.rundir import RunDir
+from granflow_wf.studies import angles as angles_table
 
 # a small pile on the touching d_w = 1 wall: settle 2, then 6 at theta = 10 degrees. e = 0.82,
 # because at 0.92 the crystal rings for longer than the run and its stresses are noisy
@@ -51,7 +51,8 @@ def test_a_constant_angle_given_as_a_number_keeps_the_trajectory_of_the_law(tmp_
     ramp = r"variable +theta equal [-0-9.e]+\+[-0-9.e]+\*\(v_t-[0-9.e]+\)\n"
     assert len(re.findall(constant, deck)) == 3 and len(re.findall(ramp, deck)) == 1
     everywhere = render.render(p, tmp_path / "law")
-    (everywhere / "in.lammps").write_text(re.sub(ramp, lambda _: law.splitlines(True)[0], re.sub(constant, lambda _: law, deck)))
+    (everywhere / "in.lammps").write_text(re.sub(ramp, lambda _: law.splitlines(True)[0],
+                                                 re.sub(constant, lambda _: law, deck)))
     for out in (pieces, everywhere):
         engine.run(out, screen=False)
     for f in ("chute.dat", "dump.lammpstrj", "contacts.dump"):

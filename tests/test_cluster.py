@@ -82,7 +82,7 @@ def test_every_figure_is_drawn_under_the_one_lock():
         if module.ispkg or module.name.endswith("__main__"):
             continue
         m = importlib.import_module(module.name)
-        for name, f in inspect.getmembers(m, inspect.isfunction):
+        for _name, f in inspect.getmembers(m, inspect.isfunction):
             code = inspect.getsource(inspect.unwrap(f))
             if f.__module__ == m.__name__ and ("plt.subplots(" in code or "plt.figure(" in code):
                 drawn.append(f)
@@ -100,10 +100,12 @@ def test_the_slurm_profile_gives_one_rank_runs_no_launcher_and_mpi_runs_srun(mon
 
     root = Path(__file__).resolve().parent.parent
     env = {**os.environ, "GRANFLOW_SLURM_ACCOUNT": "", "GRANFLOW_SLURM_PARTITION": ""}
-    out = subprocess.run([sys.executable, "-m", "snakemake", "--directory", str(root), "--snakefile", str(root / "Snakefile"),
-                          "--profile", str(root / "workflow/profiles/slurm"), "-n", "--forceall", "--cores", "2",
+    out = subprocess.run([sys.executable, "-m", "snakemake", "--directory", str(root),
+                          "--snakefile", str(root / "Snakefile"), "--profile", str(root / "workflow/profiles/slurm"),
+                          "-n", "--forceall", "--cores", "2",
                           "--config", "profile=smoke", "max_ranks=2"], capture_output=True, text=True, env=env)
     assert out.returncode == 0, out.stderr[-2000:]
     runs = [line for line in out.stdout.splitlines() if "granflow_wf.cli run" in line and "--ranks" in line]
-    assert runs and all("--ranks 1 --mpi ''" in line or "--ranks 2 --mpi 'srun --mpi=pmi2'" in line for line in runs), runs
+    assert runs and all("--ranks 1 --mpi ''" in line or "--ranks 2 --mpi 'srun --mpi=pmi2'" in line
+                        for line in runs), runs
     assert any("--ranks 2 --mpi 'srun --mpi=pmi2'" in line for line in runs)

@@ -3,11 +3,10 @@ paper's rigid walls, the top one at U exactly under the load."""
 import numpy as np
 import pandas as pd
 import pytest
-
 from conftest import MD_ENGINES, kill_after_restart, render_and_run, run_on_engine
 
-from granflow_wf.rundir import RunDir
 from granflow_wf import build, engine, geometries, render, rundir
+from granflow_wf.rundir import RunDir
 
 
 def _frames(path):
@@ -17,7 +16,7 @@ def _frames(path):
     while i < len(lines):
         n = int(lines[i + 3])
         cols = lines[i + 8].split()[2:]
-        rows = [l.split() for l in lines[i + 9:i + 9 + n]]
+        rows = [line.split() for line in lines[i + 9:i + 9 + n]]
         frames.append(pd.DataFrame(rows, columns=cols).astype(float))
         i += 9 + n
     return frames
@@ -66,7 +65,7 @@ def test_dumps_are_irregular_and_contacts_come_with_them(couette_run):
 
 
     lines = (out / "dump.lammpstrj").read_text().splitlines()
-    steps = [int(lines[i + 1]) for i, l in enumerate(lines) if l == "ITEM: TIMESTEP"]
+    steps = [int(lines[i + 1]) for i, line in enumerate(lines) if line == "ITEM: TIMESTEP"]
     assert steps == sorted(rundir.read_contacts(out / rundir.CONTACTS))
     gaps = np.diff(steps)
     every = p.steps(p.t_dump)

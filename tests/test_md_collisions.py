@@ -2,7 +2,6 @@
 model's analytic numbers. Every test runs on both; none skips when LIGGGHTS is missing."""
 import numpy as np
 import pytest
-
 from conftest import MD_ENGINES
 
 from granflow_wf import geometries, model, params

@@ -5,7 +5,6 @@ import json
 import pytest
 
 from granflow_wf import engine, geometries, params, render, study
-
 from granflow_wf.rundir import RunDir
 
 SMALL = dict(N=60, L=10, M_w=10, t_settle=2, t_shear=3, t_dump=0.5, t_restart=1)

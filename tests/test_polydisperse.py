@@ -2,9 +2,8 @@
 cell that settles on every engine with its areas, masses and types intact."""
 import numpy as np
 import pytest
-from scipy.spatial import cKDTree
-
 from conftest import MD_ENGINES
+from scipy.spatial import cKDTree
 
 from granflow_wf import build, engine, geometries, model, render
 from granflow_wf.analysis.profiles import PlanarProfiles

@@ -15,7 +15,11 @@ from granflow_wf.studies import polydisperse, summary
 CONFIG = Path(__file__).resolve().parent.parent / "config" / "config.yaml"
 
 
-def _profiles(v_x, nu, p_xx, y=np.arange(0.0, 30.0, 0.05), U=30.0):
+#: the bins of the profiles: 0-30 d every 0.05 d
+_Y = np.arange(0.0, 30.0, 0.05)
+
+
+def _profiles(v_x, nu, p_xx, y=_Y, U=30.0):
     """A profiles.csv and a profiles_paper.csv of a packing filling 0-30 d (P_yy = 30)."""
     profile = pd.DataFrame(dict(y=y, nu=nu(y), V_x=v_x(y)))
     smoothed = pd.DataFrame(dict(y=y, nu=nu(y), P_xx=p_xx(y), P_yy=np.full_like(y, 30.0),
@@ -52,7 +56,8 @@ def test_a_pxx_peak_stands_out_and_a_flat_noisy_profile_has_none():
 
 def _table(z_mono, z_wide, gap_mono=14.6, gap_wide=3.0, locks=True):
     row = dict(U=33.5, realisations=3, top_slip=5.0, steady="3/3", pxx_enhancement_err=0.05,
-               theta_m_err=0.3, theta_r_err=1.0, theta_gap_err=1.0, theta_r_base_locks=locks, theta_m=30.0, theta_r=15.0)
+               theta_m_err=0.3, theta_r_err=1.0, theta_gap_err=1.0, theta_r_base_locks=locks, theta_m=30.0,
+               theta_r=15.0)
     return pd.DataFrame([dict(row, delta=0.0, pxx_enhancement=2.1, pxx_peak_z_min=z_mono[0], pxx_peak_z_max=z_mono[1],
                               theta_gap=gap_mono),
                          dict(row, delta=0.2, pxx_enhancement=0.1, pxx_peak_z_min=z_wide[0], pxx_peak_z_max=z_wide[1],

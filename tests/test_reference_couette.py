@@ -6,8 +6,8 @@ seeds an engine: the blocks of a single run of this small cell underestimate the
 of the flowing layer; one seed gave 3.4 sigma at one bin while six seeds agree to 1.1 sigma)."""
 import pytest
 
-from granflow_wf.studies import validation
 from granflow_wf.geometries.couette import Couette
+from granflow_wf.studies import validation
 
 SMALL = dict(N=60, L=10, M_w=10, U=5, P_ext=24, t_settle=5, t_shear=15, t_dump=0.2)
 SEEDS = [1, 2, 3, 4, 5, 6]

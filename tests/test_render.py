@@ -10,7 +10,7 @@ from granflow_wf import geometries, model, params, render, rundir
 
 def _pair_style(deck: str) -> list[list[float]]:
     """The gran/hooke coefficient sets of a rendered deck's pair_style line."""
-    line = next(l for l in deck.splitlines() if l.startswith("pair_style"))
+    line = next(text for text in deck.splitlines() if text.startswith("pair_style"))
     return [[float(x) for x in m.split()] for m in re.findall(r"gran/hooke((?: [-0-9.e+]+){6})", line)]
 
 
@@ -92,7 +92,7 @@ def test_liggghts_deck_carries_eq1_for_every_pair_of_types(tmp_path, e):
     expected = {"kn": model.K_N, "kt": 0.0, "gamman_abs": g * model.M / 2, "gammat_abs": g / 2 * model.M / 2,
                 "coefficientFriction": model.MU}
     for name, value in expected.items():
-        line = next(l for l in deck.splitlines() if f"property/global {name} " in l).split()
+        line = next(text for text in deck.splitlines() if f"property/global {name} " in text).split()
         assert line[5:7] == ["peratomtypepair", "3"]
         assert [float(x) for x in line[7:]] == pytest.approx([value] * 9)
     assert "hooke/stiffness tangential no_history absolute_damping on" in deck

@@ -5,8 +5,8 @@ are found where they are."""
 import numpy as np
 import pandas as pd
 import pytest
-
 from conftest import MD_ENGINES, kill_after_restart, render_and_run, run_on_engine, window_means
+
 from granflow_wf import build, engine, geometries, params, render, rundir
 from granflow_wf.geometries.stickslip import analysis as stickslip
 from granflow_wf.rundir import RunDir

@@ -7,7 +7,6 @@ import json
 import numpy as np
 import pandas as pd
 import pytest
-
 from conftest import kill_after_restart, render_and_run
 
 from granflow_wf import engine, geometries, params, render, stopping, study

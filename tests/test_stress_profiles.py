@@ -8,7 +8,6 @@ Both are compared bin by bin, in combined standard errors from block averages, a
 that any bin exceeds by chance with 1% probability (stats.critical_z)."""
 import numpy as np
 import pytest
-
 from conftest import MD_ENGINES
 
 from granflow_wf import build, engine, geometries, model, render
@@ -33,7 +32,7 @@ def steady(request, tmp_path_factory):
     grains = u.select_atoms(f"type {build.GRAIN}")
     above = np.zeros(len(prof.y))
     for _ in u.trajectory[start:]:
-        y = grains.positions[:, 1] + u.granflow["layout"]["ylo"]
+        y = grains.positions[:, 1] + u.granflow_run.origin[1]
         above += (y[None, :] > prof.y[:, None]).sum(axis=1)
     weight_above = model.M * model.G * above / prof.n_frames / p.L
     return p, prof, wall.summary(run.series(), t0), weight_above

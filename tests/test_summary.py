@@ -21,7 +21,8 @@ def test_a_synthetic_offset_of_one_sigma_agrees_and_of_three_does_not():
 
 
 def test_a_failed_precondition_makes_a_row_not_comparable_but_keeps_its_number():
-    row = verdicts.compare("x", 10.0, 0.1, 10.0, 0.1, preconditions=[("bottom wall holds", True), ("top wall grips", False)])
+    row = verdicts.compare("x", 10.0, 0.1, 10.0, 0.1,
+                           preconditions=[("bottom wall holds", True), ("top wall grips", False)])
     assert row.verdict == verdicts.NOT_COMPARABLE and row.z == 0.0
     assert "bottom wall holds ✓" in row.preconditions and "top wall grips ✗" in row.preconditions
 
@@ -37,8 +38,9 @@ def test_a_claim_is_an_interval_test():
 
 
 def test_the_markdown_counts_verdicts_and_keeps_its_table_whole(tmp_path):
-    import pandas as pd
     from dataclasses import asdict
+
+    import pandas as pd
 
     rows = [verdicts.compare("a", 1.0, 0.1, 1.0, 0.1), verdicts.compare("b |x|", 3.0, 0.1, 1.0, 0.1),
             verdicts.statement("c", "yes", "—", None, "t")]
@@ -88,7 +90,6 @@ class _Wall:
 def test_a_chute_angle_whose_base_slides_is_not_comparable():
     # the same bracket, 0.5 sigma from the paper: comparable only when the slowest flow shears
     # down to the wall instead of sliding on it as a plug
-    import pandas as pd
 
     for locks, ratio, verdict in ((True, 0.08, verdicts.AGREES), (False, 0.55, verdicts.NOT_COMPARABLE)):
         rows = chute_compare.rows(_bracket_row(locks, ratio), _Wall)

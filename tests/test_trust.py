@@ -5,6 +5,7 @@ import re
 import subprocess
 import sys
 import time
+from pathlib import Path
 
 import pytest
 import yaml
@@ -95,7 +96,7 @@ def test_default_names_differ_for_different_parameters():
     (lambda c: c["profiles"]["smoke"]["mpi_check"].update(t_steady=float("nan")), "not a finite number"),
 ])
 def test_config_values_that_slipped_through_are_refused(change, message):
-    config = yaml.safe_load(open(study.SCHEMA.parent.parent.parent / "config" / "config.yaml"))
+    config = yaml.safe_load(open(Path(__file__).resolve().parent.parent / "config" / "config.yaml"))
     config["profile"] = "smoke"
     change(config)
     with pytest.raises(params.ParamError, match=message):
@@ -119,7 +120,7 @@ def _lines(path):
 DAMAGE = {
     "the dump cut at a frame boundary": ("dump.lammpstrj", lambda b: b[: b.rfind(b"ITEM: TIMESTEP")]),
     "the series missing its last lines": ("wall.dat", lambda b: b"".join(b.splitlines(keepends=True)[:-5])),
-    "a gap in the series": ("wall.dat", lambda b: b"".join(l for k, l in enumerate(b.splitlines(keepends=True))
+    "a gap in the series": ("wall.dat", lambda b: b"".join(line for k, line in enumerate(b.splitlines(keepends=True))
                                                            if not 3 <= k < 8)),
     "a line repeated": ("wall.dat", lambda b: b + b.splitlines(keepends=True)[-1]),
     "a frame repeated": ("dump.lammpstrj", lambda b: b + b[b.rfind(b"ITEM: TIMESTEP"):]),
@@ -297,7 +298,8 @@ def test_a_config_without_fig4_plans_a_study_without_its_summary(tmp_path):
 
 def test_analyze_says_why_a_number_is_missing(capsys):
     # the Couette headline names a sliding bottom wall and a run that is not steady
-    s = {"U": 10.0, "t_steady": 3.0, "V_static": {"value": 0.39, "error": 0.01}, "top_slip": {"value": 1.0, "error": 0.1},
+    s = {"U": 10.0, "t_steady": 3.0, "V_static": {"value": 0.39, "error": 0.01},
+         "top_slip": {"value": 1.0, "error": 0.1},
          "stationarity": {"momentum_x": {"slope": 85.0, "error": 4.7, "drift": 0.76, "steady": False}, "steady": False},
          "h": {"value": 12.2, "error": 0.03}}
     line = geometries.Couette.analysis().headline(s)

@@ -14,7 +14,8 @@ def _rows(p):
     return c, c.x[c.type == build.FIXED_WALL], c.x[c.type == build.TOP_WALL]
 
 
-@pytest.mark.parametrize("design", [dict(wall_jitter=0.2), dict(wall_offset=0.3), dict(wall_jitter=0.15, wall_offset=0.2)])
+@pytest.mark.parametrize("design", [dict(wall_jitter=0.2), dict(wall_offset=0.3),
+                                    dict(wall_jitter=0.15, wall_offset=0.2)])
 def test_a_disordered_wall_keeps_its_grains_apart_and_the_grains_above(design):
     p = geometries.Couette.parse({**CELL, **design})
     c, bottom, top = _rows(p)
@@ -67,7 +68,8 @@ def test_a_bumpy_wall_stays_where_the_deck_puts_it(tmp_path):
     bottom = u.select_atoms("type 2")
     start = build.cell(p, top=True).x[build.cell(p, top=True).type == build.FIXED_WALL]
     for _ in u.trajectory[[0, -1]]:
-        np.testing.assert_allclose(bottom.positions[:, 1] + run.origin[1], start[:, 1], atol=1e-6)  # the dump in float32
+        # the dump in float32
+        np.testing.assert_allclose(bottom.positions[:, 1] + run.origin[1], start[:, 1], atol=1e-6)
     assert run.layout["y_bottom"] == pytest.approx(start[:, 1].mean())
 
 

@@ -112,7 +112,8 @@ def test_a_failing_run_is_named_and_the_rest_goes_on(tmp_path):
         assert not (runs / "e0.92_P24_U5_k_n1" / "run.json").exists()
         # the atoms are lost while the run's packing settles: that job fails, naming itself
         bad = study.runs(config)["couette/e0.92_P24_U5_k_n1"]
-        log = (ROOT / "results" / "keepgoing" / "logs" / "simulate" / "packings" / f"{study.packing_key(bad)}.log").read_text()
+        log = (ROOT / "results" / "keepgoing" / "logs" / "simulate" / "packings"
+               / f"{study.packing_key(bad)}.log").read_text()
         assert "Lost atoms" in log and f"{bad.packing_name()} failed" in log and "k_n=1.0" in log
     finally:
         shutil.rmtree(ROOT / "results" / "keepgoing", ignore_errors=True)
@@ -141,7 +142,8 @@ def test_a_killed_study_resumes_its_run_from_the_last_restart(tmp_path):
 
 
     fixed = {"N": 150, "L": 15, "U": 5, "t_settle": 1, "t_shear": 30, "t_restart": 1, "t_dump": 1}
-    config = {"profile": "killed", "profiles": {"killed": {"runs": {"couette": {"fixed": fixed, "sweep": {"e": [0.92]}}}}}}
+    config = {"profile": "killed",
+              "profiles": {"killed": {"runs": {"couette": {"fixed": fixed, "sweep": {"e": [0.92]}}}}}}
     path = tmp_path / "killed.yaml"
     path.write_text(yaml.safe_dump(config))
     p = study.runs(config)["couette/e0.92_P24_U5"]

@@ -25,5 +25,6 @@ from .progress import Progress
 from .restarts import Restart, resume_point
 from .runner import ENGINES, run
 
-__all__ = ["ENGINES", "Progress", "Restart", "RunError", "checksum_holds", "install_preload", "lammps_module",
-           "lammps_version", "liggghts_executable", "restart_step", "resume_point", "run", "write_checksum"]
+__all__ = ["ENGINES", "Progress", "Restart", "RunError", "_inside", "checksum_holds", "install_preload",
+           "lammps_module", "lammps_version", "liggghts_executable", "restart_step", "resume_point", "run",
+           "write_checksum"]

@@ -12,7 +12,6 @@ from pathlib import Path
 from .. import atomic
 from ..rundir import LAUNCH_DECK, LOG
 
-
 #: LIGGGHTS runs as a subprocess of a small deck (LAUNCH_DECK) that opens the log, says where it
 #: starts, includes the run's deck and reports the last step
 _LIGGGHTS_STEPS = "granflow-liggghts: last step "
@@ -67,8 +66,8 @@ def _execute_liggghts(run_dir: Path, restart: str | None, before: list[str], dec
               f'print           "{_LIGGGHTS_STEPS}$(step)"']
     atomic.write_text(run_dir / LAUNCH_DECK, "\n".join(launch) + "\n")
     code, lines = _liggghts(run_dir, LAUNCH_DECK, {"restart": restart} if resumes else {}, screen)
-    errors = [l.strip() for l in lines if l.startswith("ERROR")]
-    steps = [int(l[len(_LIGGGHTS_STEPS):]) for l in lines if l.startswith(_LIGGGHTS_STEPS)]
+    errors = [line.strip() for line in lines if line.startswith("ERROR")]
+    steps = [int(line[len(_LIGGGHTS_STEPS):]) for line in lines if line.startswith(_LIGGGHTS_STEPS)]
     if code != 0 or errors or not steps:
         raise RuntimeError(errors[0] if errors else f"liggghts exited with status {code} before its last step")
     return steps[-1]

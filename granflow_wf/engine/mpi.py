@@ -16,7 +16,6 @@ from pathlib import Path
 from .lammps import _execute, lammps_module
 from .liggghts import _die_with_parent  # the same guard as LIGGGHTS's: a child that dies with the runner
 
-
 _STEPS_LINE = "granflow-mpi: last step "
 _ERROR_LINE = "granflow-mpi: error: "
 

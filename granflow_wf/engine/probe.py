@@ -51,6 +51,6 @@ def _liggghts_restart_step(path: Path) -> int | None:
         code, lines = _liggghts(path.parent, probe.name, {"file": path.name}, screen=False)
     finally:
         probe.unlink(missing_ok=True)
-    steps = [int(l[len(_PROBE_LINE):]) for l in lines if l.startswith(_PROBE_LINE)]
+    steps = [int(line[len(_PROBE_LINE):]) for line in lines if line.startswith(_PROBE_LINE)]
     return steps[0] if code == 0 and steps else None
 

@@ -19,7 +19,7 @@ import sys
 from pathlib import Path
 
 from granflow_wf import cluster
-from granflow_wf.rundir import RunDir, CHECKSUM, DONE, LOCK, LOG, PARAMS_FILE, REFERENCE_LOG, RESTARTS
+from granflow_wf.rundir import CHECKSUM, DONE, LOCK, LOG, PARAMS_FILE, REFERENCE_LOG, RESTARTS, RunDir
 
 #: what a run writes that depends on where and when it ran, not on its physics: its record
 #: (wall time, job id, the packing's absolute path), the engines' logs (timings), the lock; and
@@ -48,7 +48,8 @@ def _minutes(limit: str) -> int | None:
 
 def _sacct(job_ids: list[str]) -> dict[str, list[dict]]:
     """sacct's rows (the job and its steps) for each job id."""
-    out = subprocess.run(["sacct", "-n", "-P", "-j", ",".join(job_ids), "-o", "JobID,State,NTasks,Timelimit,SubmitLine"],
+    out = subprocess.run(["sacct", "-n", "-P", "-j", ",".join(job_ids),
+                          "-o", "JobID,State,NTasks,Timelimit,SubmitLine"],
                          capture_output=True, text=True, check=True).stdout
     rows: dict[str, list[dict]] = {}
     for line in out.splitlines():

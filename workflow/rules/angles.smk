@@ -3,11 +3,10 @@
 from granflow_wf.studies.angles import TABLE as ANGLES
 
 
-def stress_route_summaries(wildcards=None):
-    """The stress route to theta_r: the Couette runs at the Fig. 4 shear and load, every e."""
-    fig4 = RUNS.get(FIGURES.get("fig4"))
-    return [summary_of(key) for key in study_runs("couette")
-            if fig4 is not None and (RUNS[key].U, RUNS[key].P_ext) == (fig4.U, fig4.P_ext)]
+# the stress route to theta_r: the Couette runs at the Fig. 4 shear and load, every e
+FIG4_RUN = RUNS.get(FIGURES.get("fig4"))
+STRESS_ROUTE = [summary_of(key) for key in study_runs("couette")
+                if FIG4_RUN is not None and (RUNS[key].U, RUNS[key].P_ext) == (FIG4_RUN.U, FIG4_RUN.P_ext)]
 
 
 localrules:
@@ -18,7 +17,7 @@ localrules:
 rule angles:
     input:
         chute=lambda wildcards: study_summaries("chute"),
-        couette=stress_route_summaries,
+        couette=STRESS_ROUTE,
     output:
         report(f"{ROOT}/tables/{ANGLES}", caption="../report/angles.rst", category="5. Tables"),
     log:

@@ -85,14 +85,20 @@ def validation_runs(wildcards):
     return [f"{ROOT}/validation/runs/{wildcards.geometry}/{key}/run.json" for key in VALIDATION[wildcards.geometry]["runs"]]
 
 
+def outputs_of(key):
+    """A run's geometry's OUTPUTS (a run's key is GEOMETRY/NAME)."""
+    geometry, _, _ = key.partition("/")
+    return GEOMETRIES[geometry].OUTPUTS
+
+
 def analysis_outputs(key):
     """What a run's analysis writes (its geometry's OUTPUTS), in the run directory."""
-    return [f"{ROOT}/runs/{key}/{name}" for name in GEOMETRIES[key.split("/")[0]].OUTPUTS.values()]
+    return [f"{ROOT}/runs/{key}/{name}" for name in outputs_of(key).values()]
 
 
 def summary_of(key):
     """A run's numbers: its geometry's OUTPUTS["summary"], in the run directory."""
-    return f"{ROOT}/runs/{key}/{GEOMETRIES[key.split('/')[0]].OUTPUTS['summary']}"
+    return f"{ROOT}/runs/{key}/{outputs_of(key)['summary']}"
 
 
 def study_runs(geometry):

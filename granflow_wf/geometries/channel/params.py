@@ -2,7 +2,7 @@
 rigid walls of frozen grains, at y = 0 and y = H.
 
 Not in the paper: the example of a geometry added the way docs/extending.md tells, with this
-module, templates/channel.lmp.j2 and config entries, and no other file changed.
+folder and config entries, and no other file changed.
 
 In a steady flow nothing accelerates, so the two walls together carry the grains' whole weight
 along x: P_xy on the bottom wall plus P_xy on the top wall equals N m g / L. ``analyze`` tests

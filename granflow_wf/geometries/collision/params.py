@@ -1,4 +1,5 @@
-"""Two bodies that meet once: the verification geometry of Eq. (1) (analysis.collision)."""
+"""Two bodies that meet once: the verification geometry of Eq. (1) (its analysis: the contact; its
+verification: every engine against Eq. (1))."""
 from __future__ import annotations
 
 import math
