@@ -217,27 +217,44 @@ def lattice_fill(region: Box | Disk, diameters: np.ndarray, spacing: float | Non
     return sites[order[: len(diameters)]]
 
 
-def random_fill(region: Box | Disk, diameters: np.ndarray, rng: np.random.Generator,
-                tries: int = 2000) -> np.ndarray:
+def random_fill(region: Box | Disk, diameters: np.ndarray, rng: np.random.Generator, tries: int = 2000,
+                periodic_x: bool = False) -> np.ndarray:
     """Centres for grains of the given ``diameters`` at random inside ``region``, none
     overlapping another (random sequential addition: each grain at a uniform draw, drawn again
     while it overlaps one placed before it, at most ``tries`` times). A random packing, with no
     crystal in it; it is loose (random addition jams near an area fraction of 0.55), so a deck
-    settles it. A region too small for the grains is a ``FillError``."""
+    settles it. ``periodic_x``: the region (a Box) is periodic along x, as the slab is, so that
+    grains near its two x edges must not overlap across them. A region too small for the grains
+    is a ``FillError``."""
     diameters = np.asarray(diameters, float)
     xlo, xhi, ylo, yhi = region.bounds()
+    length = xhi - xlo
     cell = diameters.max()
+    # cells a largest diameter wide; along a periodic x, a whole number of them over the length
+    columns = max(1, int(length // cell)) if periodic_x else None
+    width = length / columns if periodic_x else cell
     grid: dict[tuple[int, int], list[int]] = {}
     placed = np.zeros((len(diameters), 2))
+
+    def key(x, y):
+        cx = int((x - xlo) // width)
+        return (cx % columns if periodic_x else cx), int((y - ylo) // cell)
+
     for k, d in enumerate(diameters):
         for _ in range(tries):
             xy = np.array([[rng.uniform(xlo, xhi), rng.uniform(ylo, yhi)]])
-            if not region.holds(xy, d / 2)[0]:
+            inside = region.holds(xy, d / 2)[0] if not periodic_x else ylo + d / 2 <= xy[0, 1] <= yhi - d / 2
+            if not inside:
                 continue
-            cx, cy = (int(c) for c in np.floor(xy[0] / cell))
-            near = [m for ix in (-1, 0, 1) for iy in (-1, 0, 1) for m in grid.get((cx + ix, cy + iy), [])]
-            if near and (np.hypot(*(placed[near] - xy).T) < (diameters[near] + d) / 2).any():
-                continue
+            cx, cy = key(*xy[0])
+            near = [m for ix in (-1, 0, 1) for iy in (-1, 0, 1)
+                    for m in grid.get(((cx + ix) % columns if periodic_x else cx + ix, cy + iy), [])]
+            if near:
+                gap = placed[near] - xy
+                if periodic_x:
+                    gap[:, 0] -= length * np.round(gap[:, 0] / length)
+                if (np.hypot(*gap.T) < (diameters[near] + d) / 2).any():
+                    continue
             placed[k] = xy[0]
             grid.setdefault((cx, cy), []).append(k)
             break
@@ -284,14 +301,22 @@ def wall_row(p, which: int) -> tuple[np.ndarray, np.ndarray]:
     return xy, diam
 
 
-def cell(p, top: bool) -> Configuration:
-    """Bottom wall centres on y = 0 (as in Fig. 4); the grains as a perfect triangular array
-    commensurate with L (the static assembly of monodisperse disks); a row of top-wall grains
-    just above when ``top``. ``p`` has the fields of ``params.Walls``.
+#: the area fraction at which the random preparation deposits its grains: loose enough for
+#: random sequential addition to place them at once (it jams near 0.55), so that they fall about
+#: as far again as the packed height while the deck settles them
+RANDOM_FILL = 0.4
 
-    The array matters: a jittered, polycrystalline start let the whole crystal slide over the
-    d_w = 2 bottom wall (V_x = 0.8 at U = 10, measured), while this one stays static. The
-    deck settles it under the load before shearing; random velocities seed the chaos.
+
+def cell(p, top: bool) -> Configuration:
+    """Bottom wall centres on y = 0 (as in Fig. 4); the grains (``p.preparation``) as a perfect
+    triangular array commensurate with L, the static assembly of monodisperse disks, or
+    deposited at random above the wall; a row of top-wall grains just above when ``top``. ``p``
+    has the fields of ``params.Walls``.
+
+    The deck settles the grains under the load before shearing; random velocities seed the
+    chaos. The lattice is the same for every seed but for those velocities: realisations that
+    start from it are not independent preparations (three chute ramps gave theta_m to 0.002
+    degree, measured). A random deposition is a packing of each seed's own.
     """
     rng = np.random.default_rng(p.seed)
     bottom, bottom_d = wall_row(p, 0)
@@ -300,15 +325,24 @@ def cell(p, top: bool) -> Configuration:
     size_class = p.size_class()
     d_max = sizes.max()
 
-    # lattice sites a largest grain apart, so that no two grains overlap at the start
-    per_row = int(np.floor(p.L / d_max))
-    dx = p.L / per_row
-    row_gap = np.sqrt(3.0) / 2 * dx * 1.002  # just apart: the load closes the gaps while it settles
-    y0 = bottom[:, 1].max() + bottom_d.max() / 2 + d_max / 2 + 0.1
-    k = np.arange(p.N)
-    row = k // per_row
-    gx = ((k % per_row) + 0.5 * (row % 2) + 0.25) * dx
-    gy = y0 + row * row_gap
+    # the grains' lowest edge clears the bottom wall's highest by 0.1 d
+    floor = bottom[:, 1].max() + bottom_d.max() / 2 + 0.1
+    if p.preparation == "random":
+        # deposited at random over a region where they fill RANDOM_FILL of the area, from a
+        # stream of their own: each seed its own packing, which the settling compacts
+        area = float(np.sum(np.pi * sizes[size_class] ** 2 / 4))
+        region = Box(0.0, p.L, floor, floor + area / (p.L * RANDOM_FILL))
+        gx, gy = random_fill(region, sizes[size_class], np.random.default_rng([p.seed, 3]), periodic_x=True).T
+    else:
+        # lattice sites a largest grain apart, so that no two grains overlap at the start
+        per_row = int(np.floor(p.L / d_max))
+        dx = p.L / per_row
+        row_gap = np.sqrt(3.0) / 2 * dx * 1.002  # just apart: the load closes the gaps while it settles
+        y0 = bottom[:, 1].max() + bottom_d.max() / 2 + d_max / 2 + 0.1
+        k = np.arange(p.N)
+        row = k // per_row
+        gx = ((k % per_row) + 0.5 * (row % 2) + 0.25) * dx
+        gy = y0 + row * row_gap
     top_row, top_d = wall_row(p, 1)
     # the wall's lowest grain clears the highest grain by 0.1 d
     low = np.argmin(top_row[:, 1] - top_d / 2)

@@ -500,6 +500,10 @@ class Walls(Grains):
                             lo=0.0, unit="d")
     wall_offset: float = _f(0.0, "each wall grain shifted along y by a seeded uniform draw in ±wall_offset (a "
                                  "bumpy wall)", lo=0.0, hi=0.5, unit="d")
+    preparation: str = _f("lattice", "how the grains start: 'lattice', the triangular array of monodisperse disks "
+                                     "(the same for every seed but for the velocities), or 'random', deposited at a "
+                                     "seeded random over twice the packed height (each seed its own packing), which "
+                                     "the settling compacts", choices=("lattice", "random"))
 
     #: measured: a crystal slid over touching d_w = 2 wall grains but not over ones with gaps of
     #: 0.5 d (at U = 5, P_ext = 24); touching d_w = 1 walls hold
@@ -535,6 +539,13 @@ class Walls(Grains):
                              "neighbouring "
                              f"wall grains could open a gap of {widest:.3g} d, and a grain of {model.D:g} d falls "
                              "through it; make them smaller")
+
+    def identity(self) -> dict[str, Any]:
+        # the lattice was the only preparation before the random one: its packings keep their names
+        out = super().identity()
+        if self.preparation == "lattice":
+            out.pop("preparation")
+        return out
 
     @property
     def gap(self) -> float:
