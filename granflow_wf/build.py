@@ -173,8 +173,8 @@ class Box:
 
 @dataclass(frozen=True)
 class Disk:
-    """A circular region of radius ``radius`` about (xc, yc), cut below ``y_max`` if given (a
-    drum filled up to a height)."""
+    """A circular region of radius ``radius`` about (xc, yc), cut below ``y_max`` if given (the
+    inside of a ring of wall grains, filled up to a height)."""
 
     xc: float
     yc: float

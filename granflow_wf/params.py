@@ -169,7 +169,9 @@ class Params:
 
     def species(self) -> dict[int, dict]:
         """Diameter, mass, name and motion of each atom type: "free", "fixed", "wall" (moves as one
-        body), or "stage" (touches nothing: the stick-slip spring's far end)."""
+        body), "moved" (a wall grain that a fix moves on a prescribed path, such as fix move: not
+        integrated, touching the grains), or "stage" (touches nothing: the stick-slip spring's far
+        end)."""
         raise NotImplementedError(f"{type(self).__name__} declares no species")
 
     def context(self) -> dict[str, Any]:
@@ -396,7 +398,7 @@ def _row_count(L: float, d_w: float, gap: float) -> int:
 class Grains(Params):
     """What every geometry of settling grains shares, whatever holds them: N grains of one size or
     several, settled for t_settle, with time series, dumps and restart files. A geometry on this
-    base builds its own container (a drum of wall grains, say) in ``configuration()``; the planar
+    base builds its own container (a ring of wall grains, say) in ``configuration()``; the planar
     slab is ``Walls``."""
 
     # the builder holds every grain in memory; ten million is far beyond a 2D study on a cluster

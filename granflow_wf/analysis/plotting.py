@@ -42,15 +42,17 @@ def save(fig, path: Path, data: pd.DataFrame, **kwargs) -> None:
 
 
 def last_frame(run: RunDir | Path) -> dict:
-    """The last frame of a run's dump, for a snapshot: positions in the deck's frame (periodic in
-    x), diameters, types and v_x, the cell's length and the bottom wall's height."""
+    """The last frame of a run's dump, for a snapshot: positions in the deck's frame, diameters,
+    types, v_x and v_y, the mean height of the type-2 wall grains (the slab's bottom wall), and
+    the cell's length along its periodic x (None for a geometry that is not periodic)."""
     run = RunDir.of(run)
     u = run.universe()
     ts = u.trajectory[-1]
     xy = u.atoms.positions[:, :2].astype(float) + run.origin
     types = u.atoms.types.astype(int)
     return dict(xy=xy, d=2 * ts.data["radius"].astype(float), type=types, vx=u.atoms.velocities[:, 0].astype(float),
-                L=run.params.L, bottom=xy[types == build.FIXED_WALL, 1].mean())
+                vy=u.atoms.velocities[:, 1].astype(float), L=getattr(run.params, "L", None),
+                bottom=xy[types == build.FIXED_WALL, 1].mean())
 
 
 @one_at_a_time
