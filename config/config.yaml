@@ -301,6 +301,13 @@ profiles:
         fixed: {N: 60, L: 10, d_w: 2, H: 12, t_run: 40, t_dump: 0.2, t_restart: 5}
         sweep:
           e: [0.92]
+      # beyond the paper: a rotating drum, the second example of docs/extending.md. At Fr = 0.08
+      # it is steady within 15 (d/g)^1/2 of the start of the turn (measured), so 30 leave 15 to
+      # average; its settled packing is a run of its own, which the turning run starts from
+      drum:
+        fixed: {N: 80, R: 8, t_settle: 6, t_run: 30, t_dump: 0.2, t_restart: 5}
+        sweep:
+          omega: [0.1]
     walls:
       couette:
         - fixed: {N: 150, L: 15, d_w: 2, t_settle: 2, t_shear: 3, t_dump: 0.05}
