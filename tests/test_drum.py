@@ -108,10 +108,10 @@ def test_a_killed_run_resumes_with_the_drum_at_the_uninterrupted_angle(drum, tmp
     # the same ID takes back
     p, whole = drum
     out = render.render(p, tmp_path / "killed")
-    name, step = kill_after_restart(out, restart)
-    assert (step > whole.derived["settle_steps"]) == turning, (name, step)
+    point = kill_after_restart(out, restart)
+    assert (point.step > whole.derived["settle_steps"]) == turning, point
     result = engine.run(out, screen=False)
-    assert result["resumed_from"] == dict(file=name, step=step)
+    assert result["resumed_from"] == dict(file=point.file, step=point.step)
     _same_angle(whole.series(), RunDir(out).series())
 
 

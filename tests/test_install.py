@@ -1,5 +1,6 @@
 """A plain, non-editable install works outside the repository: the package's wheel alone (its
-templates, the config's schema, every geometry's folder) renders, runs and analyses a run.
+templates, the config's schema, every geometry's folder) renders, runs and analyses a run of
+every geometry that has an analysis, at the smoke profile's size.
 
 The wheel is unpacked beside the installed dependencies and run with ``python -S``, so that
 neither the editable install of this checkout nor the working directory can lend it a file.
@@ -13,10 +14,24 @@ import zipfile
 from pathlib import Path
 
 import pytest
+import yaml
+
+from granflow_wf import study
 
 ROOT = Path(__file__).resolve().parent.parent
-#: a Couette cell of the smoke profile's size, and a short one
-COUETTE = ["N=60", "L=10", "M_w=10", "t_settle=1", "t_shear=3", "t_dump=0.1", "t_restart=1"]
+def _smoke_cells() -> dict[str, list[str]]:
+    """The first run of each geometry of the smoke profile that has an analysis, as --set
+    arguments: every kind of geometry there is, at the smoke profile's size."""
+    config = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())
+    config["profile"] = "smoke"
+    cells = {}
+    for p in study.runs(config).values():
+        if p.OUTPUTS and p.geometry not in cells:
+            cells[p.geometry] = [f"{k}={v}" for k, v in p.settings().items()]
+    return cells
+
+
+CELLS = _smoke_cells()
 
 
 @pytest.fixture(scope="module")
@@ -54,13 +69,15 @@ def test_the_wheel_holds_the_templates_schema_and_rules(installed):
             assert (folder / "deck.lmp.j2").exists(), folder.name
 
 
-def test_an_installed_granflow_renders_runs_and_analyses_a_couette_cell_outside_the_repository(installed, tmp_path):
+@pytest.mark.parametrize("geometry", list(CELLS))
+def test_an_installed_granflow_renders_runs_and_analyses_outside_the_checkout(installed, tmp_path, geometry):
     out = tmp_path / "run"
-    done = granflow(installed, tmp_path, "render", "couette", *(f"--set={s}" for s in COUETTE), "--out", str(out))
+    settings = [f"--set={s}" for s in CELLS[geometry]]
+    done = granflow(installed, tmp_path, "render", geometry, *settings, "--out", str(out))
     assert done.returncode == 0, done.stderr
     # the package that rendered it is the wheel's, not this checkout's: it knows no git revision
     assert json.loads((out / "params.json").read_text())["versions"]["git"] == "unknown"
     for command in (["run", str(out), "--quiet"], ["analyze", str(out)]):
         done = granflow(installed, tmp_path, *command)
         assert done.returncode == 0, done.stderr
-    assert (out / "summary.json").exists()
+    assert (out / study.geometry_class(geometry).OUTPUTS["summary"]).exists()

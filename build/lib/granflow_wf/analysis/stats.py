@@ -1,0 +1,117 @@
+"""Means with error bars from block averages (Flyvbjerg & Petersen, J. Chem. Phys. 91, 461 (1989)).
+
+A time series of correlated samples is cut into contiguous blocks; when the blocks are longer
+than the correlation time their means are independent, and the standard error of the mean is
+the spread of the block means over the square root of their number.
+"""
+from __future__ import annotations
+
+import numpy as np
+from emcee import autocorr as _autocorr
+from scipy import stats as _scipy_stats
+
+#: blocks per series unless told otherwise: enough for a spread, few enough to be long
+N_BLOCKS = 10
+
+
+class TooShort(ValueError):
+    """A series or a set of frames too short for the statistics asked of it."""
+
+
+def block_means(x: np.ndarray, n_blocks: int = N_BLOCKS) -> np.ndarray:
+    """Means of ``n_blocks`` equal contiguous blocks along axis 0 (a remainder is dropped)."""
+    x = np.asarray(x, float)
+    size = len(x) // n_blocks
+    if size < 1:
+        raise TooShort(f"{len(x)} samples cannot fill {n_blocks} blocks")
+    return x[: size * n_blocks].reshape((n_blocks, size) + x.shape[1:]).mean(axis=1)
+
+
+def mean_sem(x: np.ndarray, n_blocks: int = N_BLOCKS) -> tuple[np.ndarray, np.ndarray]:
+    """Mean along axis 0 and its standard error from block means."""
+    b = block_means(x, n_blocks)
+    return b.mean(axis=0), b.std(axis=0, ddof=1) / np.sqrt(n_blocks)
+
+
+#: a correlation time is trusted only on a series at least this many times longer: a shorter
+#: one cuts the windowed sum of the autocorrelation short and underestimates it (emcee's own
+#: criterion, after Sokal)
+MIN_TAUS = 50
+
+
+def correlated_sem(x: np.ndarray) -> dict[str, float]:
+    """The mean of a correlated series and its standard error from its integrated
+    autocorrelation time tau (in samples; Sokal's automatic window, c = 5, by emcee):
+    n_eff = n / tau independent samples, error = std / sqrt(n_eff). ``trusted`` says whether
+    the series is at least MIN_TAUS times tau long, so that tau itself can be believed."""
+    x = np.asarray(x, float)
+    if len(x) < 2:
+        raise TooShort(f"{len(x)} samples have no spread")
+    tau = max(1.0, float(_autocorr.integrated_time(x, c=5, tol=0, has_walkers=False)[0]))
+    n_eff = len(x) / tau
+    return dict(mean=float(x.mean()), sem=float(x.std(ddof=1) / np.sqrt(n_eff)), tau=tau, n_eff=n_eff,
+                trusted=bool(len(x) >= MIN_TAUS * tau))
+
+
+def over_realisations(x) -> tuple[float, float]:
+    """The mean of independent realisations' numbers and its standard error (NaN with fewer
+    than two); the ones that have no number (NaN) are left out."""
+    x = np.asarray(x, float)
+    x = x[np.isfinite(x)]
+    if len(x) == 0:
+        return np.nan, np.nan
+    return float(x.mean()), float(x.std(ddof=1) / np.sqrt(len(x))) if len(x) > 1 else np.nan
+
+
+def critical_z(n_compared: int, dof: float = N_BLOCKS - 1, alpha: float = 0.01) -> float:
+    """The |difference| / combined error that any of ``n_compared`` comparisons exceeds by chance
+    with probability ``alpha`` when nothing is wrong. An error from n blocks (or seeds) is itself
+    uncertain, so the ratio follows Student's t with ``dof`` degrees of freedom (n - 1 for one
+    error; :func:`welch_dof` for two), not a Gaussian; Bonferroni over the comparisons. A flat
+    3 over 17 bins with 10 blocks would raise a false alarm 23% of the time."""
+    return float(_scipy_stats.t.isf(alpha / (2 * n_compared), dof))
+
+
+def welch_dof(sa, na: int, sb, nb: int):
+    """Welch-Satterthwaite degrees of freedom of hypot(sa, sb), errors from na and nb samples."""
+    sa, sb = np.asarray(sa, float) ** 2, np.asarray(sb, float) ** 2
+    return (sa + sb) ** 2 / (sa**2 / (na - 1) + sb**2 / (nb - 1))
+
+
+def trend(t: np.ndarray, x: np.ndarray, n_blocks: int = N_BLOCKS) -> tuple[float, float]:
+    """The slope of x against t and its standard error: a straight line through the means of
+    ``n_blocks`` contiguous blocks (the samples themselves are correlated), its error from the
+    scatter about it (n_blocks - 2 degrees of freedom)."""
+    tb, xb = block_means(t, n_blocks), block_means(x, n_blocks)
+    (slope, _), cov = np.polyfit(tb, xb, 1, cov=True)
+    return float(slope), float(np.sqrt(cov[0, 0]))
+
+
+#: a run is steady when no observable drifts: the slopes of its observables over the averaged
+#: window are each within the bound that any of them exceeds by chance with this probability
+STEADY_ALPHA = 0.01
+
+
+def drift_bound(n_series: int) -> float:
+    """The bound on |slope| / error (``trend``, from N_BLOCKS blocks) that any of ``n_series``
+    steady series exceeds by chance with probability STEADY_ALPHA."""
+    return critical_z(n_series, dof=N_BLOCKS - 2, alpha=STEADY_ALPHA)
+
+
+def agree(a: float, sa: float, b: float, sb: float, k: float = 3.0) -> bool:
+    """|a - b| within k combined standard errors."""
+    return bool(abs(a - b) <= k * np.hypot(sa, sb))
+
+
+def mser_start(x: np.ndarray, batch: int = 5) -> int:
+    """Index at which the initial transient of ``x`` ends, by MSER-5 (White, Simulation 69, 323
+    (1997)): in batches of ``batch`` samples, the truncation d that minimises the squared
+    standard error of the remaining mean, sum (x_i - mean)^2 / (n - d)^2, searched over the
+    first half of the series so that enough is left to average."""
+    x = np.asarray(x, float)
+    n_b = len(x) // batch
+    if n_b < 4:
+        raise TooShort(f"{len(x)} samples are too few to find the end of a transient")
+    b = x[: n_b * batch].reshape(n_b, batch).mean(axis=1)
+    scores = [np.sum((b[d:] - b[d:].mean()) ** 2) / (n_b - d) ** 2 for d in range(n_b // 2)]
+    return int(np.argmin(scores)) * batch

@@ -1,0 +1,172 @@
+"""The runner: one run directory on the engine its deck is written for, or on the reference
+DEM, under the directory's lock; ``run.json`` once its outputs are whole."""
+from __future__ import annotations
+
+import contextlib
+import fcntl
+import os
+import time
+from contextlib import contextmanager
+from pathlib import Path
+
+from .. import atomic, reference, stopping
+from ..rundir import CHECKSUM, DECK, DECK_HASH, DONE, LOCK, LOG, RESTARTS, RESUME_DECK, RunDir, RunDirError
+from .checksums import RestartChecksums
+from .errors import RunError
+from .lammps import _execute
+from .liggghts import _execute_liggghts
+from .mpi import _execute_mpi
+from .progress import Progress
+from .restarts import _rewind_outputs, _start_from_packing, resume_point
+
+#: what runs a run directory: the engine its deck is written for, or the reference DEM
+ENGINES = ("lammps", "liggghts", "reference")
+
+
+def run(run_dir: Path, screen: bool = True, engine: str | None = None, packing: Path | None = None,
+        ranks: int = 1, mpi: str = "mpiexec", progress: bool = False) -> dict:
+    """Run ``run_dir/in.lammps`` with the engine it is written for (LAMMPS, or LIGGGHTS), or the
+    same run directory on the reference DEM (``engine="reference"``); write ``run.json``
+    (timings) when it finishes. A run that was interrupted continues from its last restart
+    file; a fresh one starts from ``packing``, a finished settle-only run of the same fields, if
+    one is given. ``ranks`` > 1 runs LAMMPS under ``mpi -n ranks``."""
+    if engine is not None and engine not in ENGINES:
+        raise RunError(run_dir, f"unknown engine {engine!r}: choose one of {', '.join(ENGINES)}")
+    if not isinstance(ranks, int) or ranks < 1:
+        raise RunError(run_dir, f"ranks = {ranks!r} is not allowed: ranks must be a whole number ≥ 1")
+    run_dir = Path(run_dir).resolve()
+    if not run_dir.is_dir():
+        raise RunError(run_dir, "no such run directory: render the run first (granflow render ...)")
+    with _locked(run_dir):
+        return _run(run_dir, screen=screen, engine=engine, packing=packing, ranks=ranks, mpi=mpi, progress=progress)
+
+
+def _run(run_dir: Path, *, screen: bool, engine: str | None, packing: Path | None, ranks: int, mpi: str,
+         progress: bool) -> dict:
+    run = RunDir(run_dir)
+    try:
+        record = run.record
+        run.params  # noqa: B018 -- a hand-edited params.json must still be a valid parameter set
+    except RunDirError as err:
+        raise RunError(run_dir, str(err)) from None
+    _refuse_links(run)
+    if engine == "reference":
+        try:
+            if not progress:
+                return _finish(run, reference.run(run))
+            with Progress(run / reference.LOG, run.params, 0):
+                return _finish(run, reference.run(run))
+        except (OSError, ValueError, KeyError, NotImplementedError) as err:
+            raise RunError(run_dir, f"reference engine: {err}", run.record.get("params"),
+                           log=reference.LOG) from err
+    if not (run_dir / DECK).exists():
+        raise RunError(run_dir, f"no {DECK} here: render the run first (granflow render ...)")
+    dialect = run.dialect
+    if engine not in (None, dialect):
+        raise RunError(run_dir, f"this deck is written for {dialect}, not {engine}: render it with "
+                                f"engine={engine} (granflow render --dialect {engine}), or run it with {dialect}",
+                       record.get("params"))
+    if dialect == "liggghts" and ranks > 1:
+        raise RunError(run_dir, f"ranks = {ranks} is not allowed for a LIGGGHTS deck: granflow runs LIGGGHTS "
+                                "on one rank (docs/model.md, the LIGGGHTS dialect)", record.get("params"))
+    (run_dir / DONE).unlink(missing_ok=True)
+    resume = resume_point(run)
+    started_from = None
+    if resume is None:
+        # a fresh start: restart files from here on belong to this deck
+        for name in RESTARTS:
+            (run_dir / name).unlink(missing_ok=True)
+            (run_dir / (name + CHECKSUM)).unlink(missing_ok=True)
+        if packing is not None:
+            started_from = resume = _start_from_packing(run, packing)
+        atomic.write_text(run_dir / DECK_HASH, run.deck_hash() + "\n")
+    screen_args = [] if screen else ["-screen", "none"]
+    if resume is None:
+        args, deck, said = ["-log", str(run_dir / LOG), "-nocite"] + screen_args, DECK, []
+    else:
+        # the restart file's name is one of ours, never user text
+        _rewind_outputs(run, resume.step)
+        args, deck = ["-log", "none", "-nocite", "-var", "restart", resume.file] + screen_args, RESUME_DECK
+        how = "starting from the settled packing" if started_from else "resuming from"
+        said = [f'print "granflow: {how} {resume.file} at step {resume.step}"']
+        if progress or screen:
+            print(f"granflow: {how} {resume.file} at step {resume.step}", flush=True)
+    before = ([f"log {LOG} append"] if resume else []) + said
+    first = resume.step if resume else 0
+    start = time.perf_counter()
+    watch = Progress(run / LOG, run.params, first) if progress else contextlib.nullcontext()
+    try:
+        with watch, RestartChecksums(run_dir):
+            if dialect == "liggghts":
+                steps = _execute_liggghts(run_dir, resume.file if resume else None, said, deck, screen)
+            elif ranks == 1:
+                steps = _execute(run_dir, args, before, deck)
+            else:
+                steps = _execute_mpi(run_dir, args, before, deck, ranks, mpi)
+    except Exception as err:  # the engine's own message: the lammps module's exception, LIGGGHTS's ERROR line
+        raise RunError(run_dir, str(err).strip(), record.get("params")) from err
+    wall = time.perf_counter() - start
+    result = dict(engine=dialect, ranks=ranks, steps=int(steps), wall_seconds=wall,
+                  steps_per_second=(steps - first) / wall,
+                  resumed_from=dict(file=resume.file, step=resume.step) if resume and not started_from else None,
+                  packing=dict(dir=str(Path(packing).resolve()), step=started_from.step) if started_from else None)
+    if stopping.checks(run.params):
+        # the verdict at the last step, from the series as the run left them: the same on every rank
+        result["stopping"] = stopping.verdict(run.series(), run.params, result["steps"])
+    return _finish(run, result)
+
+
+def _finish(run: RunDir, result: dict) -> dict:
+    """Mark a run finished, if its outputs are whole: run.json, with their fingerprint."""
+    expected = run.params.total_steps()
+    rule = result.get("stopping")
+    if rule and rule["reached"] and stopping.is_check(run.params, result["steps"]):
+        expected = result["steps"]  # the stopping rule ended the shear at a check, before its cap
+    try:
+        if result["steps"] != expected:
+            raise RunDirError(f"the engine stopped at step {result['steps']}, not at the deck's last, {expected}")
+        if run.geometry.RESTARTABLE:
+            run.check_complete(expected)
+        result["fingerprint"] = run.fingerprint()
+    except RunDirError as err:
+        raise RunError(run.dir, f"its outputs are incomplete: {err}", run.record["params"]) from None
+    result["scheduler"] = _scheduler()
+    atomic.write_json(run / DONE, result)
+    return result
+
+
+def _scheduler() -> dict | None:
+    """The batch job a run ran in, so that a cluster's accounting (sacct) can be matched to the
+    run; None outside one."""
+    job = os.environ.get("SLURM_JOB_ID")
+    return dict(system="slurm", job_id=job, node=os.environ.get("SLURMD_NODENAME")) if job else None
+
+
+@contextmanager
+def _locked(run_dir: Path):
+    """Hold the run directory's lock (flock) while the block runs: a second runner on the same
+    directory is refused at once, and the lock goes with the process, however it ends."""
+    try:
+        fd = os.open(run_dir / LOCK, os.O_RDWR | os.O_CREAT | os.O_NOFOLLOW, 0o644)
+    except OSError as err:
+        raise RunError(run_dir, f"cannot open its lock {LOCK} ({err.strerror}): it must be a plain file") from None
+    try:
+        fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except BlockingIOError:
+        os.close(fd)
+        raise RunError(run_dir, f"another granflow run is running this directory (it holds {LOCK}); "
+                                "let it finish, or stop it first") from None
+    try:
+        yield
+    finally:
+        os.close(fd)
+
+
+def _refuse_links(run: RunDir) -> None:
+    """An engine opens its outputs by name and would write through a link: refuse any output
+    that is a link, or anything but a plain file."""
+    for name in run.outputs():
+        path = run / name
+        if path.is_symlink() or (path.exists() and not path.is_file()):
+            raise RunError(run.dir, f"{name} is {'a link' if path.is_symlink() else 'not a plain file'}; an engine "
+                                    "would write through it: remove it and run again")

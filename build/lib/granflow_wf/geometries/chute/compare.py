@@ -1,0 +1,45 @@
+"""The chute against the paper: theta_m (raised angles, the surface moves, extrapolated to a zero
+ramp rate) and theta_r by the chute route (fixed angles, motion ceases) on the wall of Fig. 1(c),
+from the angles table."""
+from __future__ import annotations
+
+import math
+
+import pandas as pd
+
+from ...analysis.verdicts import NOT_COMPARABLE, Row, checked, compare, verdict_of
+from ...rundir import RunDir
+from . import analysis as chute
+
+
+def rows(angles: pd.DataFrame, fig1c: RunDir | None) -> list[Row]:
+    """theta_m by the surface criterion, and the chute's theta_r from fixed angles on the wall of
+    Fig. 1(c), from the angles table."""
+    out = []
+    wall = (fig1c.params.d_w, fig1c.derived["wall_gap"]) if fig1c is not None else None
+    for r in angles.itertuples():
+        if r.quantity == "theta_m" and r.criterion == chute.SURFACE_MOVES:
+            n = int(r.realisations) if pd.notna(r.realisations) else 1
+            kind = "realisations + extrapolation to rate 0" if n > 1 else "extrapolation to rate 0 + thresholds"
+            out.append(compare(f"θ_m, e = {r.e:g} ({r.route})", r.value, r.error, r.paper, r.paper_error,
+                                error_kind=kind, realisations=n,
+                                note=f"statistical {r.stat_error:.2f}, systematic {r.sys_error:.2f}"))
+        elif (r.quantity == "theta_r" and r.protocol == "fixed" and r.criterion == chute.MOTION_CEASES
+              and wall is not None and r.d_w == wall[0] and math.isclose(r.wall_gap, wall[1])):
+            what = f"θ_r, chute route, e = {r.e:g} ({r.route})"
+            # the slowest flow must shear down to the wall: a plug sliding on it measures the wall
+            base = [(f"the base locks at the lowest flowing angle (V_base/V_surface = {r.base_ratio:.2f}, "
+                     f"< {chute.BASE_LOCKS:g})", bool(r.base_locks))] if pd.notna(r.base_locks) else []
+            if not math.isfinite(r.value) and math.isfinite(r.lowest_tried):
+                # an upper bound: theta_r lies below the lowest angle tried, where it still flowed;
+                # z is how far the paper's value lies above it, in the paper's errors
+                z = max(0.0, r.paper - r.lowest_tried) / r.paper_error
+                pre, ok = checked(base)
+                out.append(Row(what, r.paper, r.paper_error, r.lowest_tried, None, "upper bound", 1, z,
+                                verdict_of(z) if ok else NOT_COMPARABLE,
+                                f"ours < {r.lowest_tried:g}, {z:.1f} σ_paper below the paper's value", pre,
+                                note=f"below {r.lowest_tried:g} degrees, the lowest angle tried"))
+            else:
+                out.append(compare(what, r.value, r.error, r.paper, r.paper_error, error_kind="bracket", realisations=1,
+                                    preconditions=base))
+    return out

@@ -1,0 +1,199 @@
+"""The Couette cell against the paper: Fig. 4's boundary (the critical shear rate, the flowing
+layers, P_xx's enhancement), the dilatancy of Figs. 1(a, b), Fig. 2's flat curves and their drop
+at small U, how the critical shear rate moves with the load and with e, Fig. 5's jump, mu(I),
+and the stress route to theta_r. Each row's preconditions are the walls' slips and the
+steadiness of its runs."""
+from __future__ import annotations
+
+import math
+
+import pandas as pd
+
+from ... import paper
+from ...analysis.profiles import inside_packing
+from ...analysis.verdicts import Row, compare, finite, interval, statement
+from ...rundir import RunDir
+from .analysis import bottom_holds, top_grips
+from .rheology import STATE
+
+
+def walls(row) -> list[tuple[str, bool]]:
+    """A Couette state point's preconditions, over all its realisations: the bottom wall holds,
+    the top wall grips, every realisation is steady."""
+    v, slip, U = row.V_static_max_abs, row.top_slip_max, row.U
+    return [(f"bottom wall holds at U = {U:g} (|V_static| ≤ {v:.3f})", bottom_holds(v, U)),
+            (f"top wall grips (top slip {slip / U:.2f} U)", top_grips(slip, U)),
+            ("steady", bool(row.steady))]
+
+
+def state(stress: pd.DataFrame, p) -> pd.Series | None:
+    """The stress table's row of the state point of the run ``p``."""
+    match = stress[(stress[list(STATE)] == pd.Series({k: getattr(p, k) for k in STATE})).all(axis=1)]
+    return match.iloc[0] if len(match) else None
+
+
+def _kind(row) -> tuple[str, int]:
+    return row.error_kind, int(row.n_realisations)
+
+
+def rows(fig4: RunDir, fig1_U: list[float], stress: pd.DataFrame, rheology: dict, flow: pd.DataFrame) -> list[Row]:
+    """The Couette cell's rows, in the summary's order: Fig. 4's boundary, the dilatancy, Fig. 2,
+    the critical shear rate's trends, Fig. 5 and mu(I). ``stress`` is the stress table (a row a
+    state point), ``rheology`` the curves' flatness and the mu(I) fit, ``flow`` Fig. 5's points."""
+    p4 = fig4.params
+    return (boundary_rows(state(stress, p4)) + dilatancy_rows(stress[stress.d_w == p4.d_w], fig1_U)
+            + fig2_rows([c for c in rheology["curves"] if c["d_w"] == p4.d_w], stress)
+            + trend_rows(stress, p4) + fig5_rows(flow) + mu_of_I_rows(rheology.get("mu_I_fit")))
+
+
+def boundary_rows(at4) -> list[Row]:
+    """The Fig. 4 system's critical shear rate and its flowing layers (``at4``: its row of the
+    stress table, or None)."""
+    if at4 is None:
+        return []
+    kind, n = _kind(at4)
+    # the statistical error and the systematic one of the number of layers fitted, in quadrature
+    err = math.hypot(at4.gamma_c_err, at4.gamma_c_sys) if finite(at4.gamma_c_sys) else at4.gamma_c_err
+    lo, hi = paper.FLOWING_LAYERS
+    return [compare("critical shear rate γ̇_c, Fig. 4 system ((g/d)^1/2)", at4.gamma_c, err, paper.GAMMA_C,
+                    paper.GAMMA_C_ERR, error_kind=f"{kind} + layers fitted", realisations=n,
+                    preconditions=walls(at4),
+                    note=f"statistical {at4.gamma_c_err:.2f}, layers fitted {at4.gamma_c_sys:.2f}"),
+            interval("flowing layers over the static assembly, Fig. 4 system", f"{lo}–{hi}",
+                     at4.flowing_layers, at4.flowing_layers_err, lo, hi, dof=max(n - 1, 1) if n > 1 else math.inf,
+                     error_kind=kind, realisations=n, preconditions=walls(at4))]
+
+
+def dilatancy_rows(stress: pd.DataFrame, fig1_U: list[float]) -> list[Row]:
+    """The wall spacing of the two states of Figs. 1(a, b) "increases rapidly" with U: h at the
+    higher U less h at the lower, at each e and P_ext that has both."""
+    out = []
+    u_lo, u_hi = min(fig1_U), max(fig1_U)
+    for (e, P), point in stress.groupby(["e", "P_ext"]):
+        h = point.drop_duplicates("U").set_index("U")
+        if u_lo == u_hi or not {u_lo, u_hi} <= set(h.index):
+            continue
+        n = int(min(h.n_realisations[u_hi], h.n_realisations[u_lo]))
+        out.append(interval(f"dilatancy: h grows with U, Figs. 1(a, b) (e = {e:g}, P_ext = {P:g})",
+                            "increases rapidly with U", h.h[u_hi] - h.h[u_lo], math.hypot(h.h_err[u_hi], h.h_err[u_lo]),
+                            0.0, math.inf, error_kind=h.error_kind[u_hi], realisations=n,
+                            region="(0, ∞): h grows",
+                            note=f"h({u_hi:g}) − h({u_lo:g}) in d, h({u_lo:g}) = {h.h[u_lo]:.2f} d"))
+    return out
+
+
+def fig2_rows(curves: list[dict], stress: pd.DataFrame) -> list[Row]:
+    """Fig. 2, a pair of rows a curve: P_xy flat at large U (P_xy ∝ U^α over the upper half, |α|
+    below the bound declared in paper.py), and its drastic drop at the smallest U."""
+    out = []
+    for c in curves:
+        where = f"e = {c['e']:g}, P_ext = {c['P_ext']:g}"
+        curve = stress[(stress.e == c["e"]) & (stress.P_ext == c["P_ext"]) & (stress.d_w == c["d_w"])]
+        upper = curve[curve.U >= c["U_lo"]]
+        held = [(f"the walls hold and grip at U = {c['U_lo']:g}–{c['U_hi']:g}",
+                 all(all(ok for _, ok in walls(r)) for r in upper.itertuples()))]
+        span = math.log(c["U_hi"] / c["U_lo"])
+        alpha = math.log1p(c["relative_change"]) / span
+        alpha_err = c["relative_change_err"] / ((1 + c["relative_change"]) * span)
+        out.append(interval(f"Fig. 2: P_xy flat at large U ({where})", "flat (no γ̇² growth)", alpha, alpha_err,
+                            -paper.FLAT_EXPONENT, paper.FLAT_EXPONENT, error_kind="fit over the upper half",
+                            preconditions=held, region=f"|α| < {paper.FLAT_EXPONENT:g} (Bagnold's γ̇²: α = 2)",
+                            note=f"α of P_xy ∝ U^α from U = {c['U_lo']:g} to {c['U_hi']:g}"))
+        smallest = curve[curve.U == c["U_min"]]
+        out.append(interval(f"Fig. 2: drastic drop at small U ({where})", "drastic drop", c["drop_ratio"],
+                            c["drop_ratio_err"], 0.0, paper.DRASTIC_DROP, error_kind="blocks",
+                            preconditions=walls(smallest.iloc[0]) if len(smallest) else [],
+                            region=f"P_xy(U = {c['U_min']:g}) / plateau < {paper.DRASTIC_DROP:g}"))
+    return out
+
+
+def trend_rows(stress: pd.DataFrame, p4) -> list[Row]:
+    """The critical shear rate grows with P_ext and falls with e: from the lowest other load (the
+    lowest other e) of the sweep to the Fig. 4 system's (``p4``), at its wall and the sweep's top U."""
+    top_U = stress.U.max()
+    at = stress[(stress.U == top_U) & (stress.d_w == p4.d_w)].set_index(["e", "P_ext"])
+    fig4_point = (p4.e, p4.P_ext)
+    if fig4_point not in at.index:
+        return []
+    loads = sorted(P for e, P in at.index if e == p4.e and P != p4.P_ext)
+    restitutions = sorted(e for e, P in at.index if P == p4.P_ext and e != p4.e)
+    trends = ([(f"γ̇_c grows with P_ext (e = {p4.e:g}, P_ext {loads[0]:g} → {p4.P_ext:g})", (p4.e, loads[0]), +1)]
+              if loads else [])
+    trends += ([(f"γ̇_c falls with e (P_ext = {p4.P_ext:g}, e {restitutions[0]:g} → {p4.e:g})",
+                 (restitutions[0], p4.P_ext), -1)] if restitutions else [])
+    out = []
+    rb = at.loc[[fig4_point]].iloc[0]
+    for label, other, sign in trends:
+        ra = at.loc[[other]].iloc[0]
+        change, error = sign * (rb.gamma_c - ra.gamma_c), math.hypot(rb.gamma_c_err, ra.gamma_c_err)
+        kind = rb.error_kind if ra.error_kind == rb.error_kind else f"{ra.error_kind} + {rb.error_kind}"
+        out.append(interval(label + f", U = {top_U:g}", "yes", change, error, 0.0, math.inf, error_kind=kind,
+                            realisations=int(min(ra.n_realisations, rb.n_realisations)),
+                            preconditions=walls(ra) + walls(rb), region="(0, ∞): the paper's sign",
+                            note=f"the change in the paper's direction, {ra.gamma_c:.2f} → {rb.gamma_c:.2f}"))
+    return out
+
+
+def fig5_rows(flow: pd.DataFrame) -> list[Row]:
+    """Fig. 5, a row a flow curve: the local shear rate jumps from gamma_c to 0 (static and
+    flowing points, the slowest flowing far faster than the fastest static)."""
+    out = []
+    for target, points in flow.groupby("P_yy_target"):
+        static, flowing = points[points.phase == "static"], points[points.phase == "flowing"]
+        ours = (f"{len(static)} static points, |γ̇| ≤ {static.gamma_dot.abs().max():.2f}; {len(flowing)} flowing, "
+                f"γ̇ ≥ {flowing.gamma_dot.min():.2f}" if len(static) and len(flowing) else
+                f"{len(static)} static and {len(flowing)} flowing points")
+        out.append(statement(f"Fig. 5: at P_yy = {target:g}, γ̇ jumps from γ̇_c to 0", "a discontinuous jump", ours,
+                             bool(len(static) and len(flowing)
+                                  and flowing.gamma_dot.min() > 3 * static.gamma_dot.abs().max()),
+                             "static and flowing points, and the slowest flowing γ̇ > 3 × the fastest static |γ̇|"))
+    return out
+
+
+def mu_of_I_rows(fit: dict | None) -> list[Row]:
+    """Beyond the paper: mu(I)'s static friction mu_s against tan theta_r of the stress route."""
+    if not fit or "mu_s" not in fit:
+        return []
+    tan = math.tan(math.radians(paper.THETA_R_STRESS))
+    tan_err = math.tan(math.radians(paper.THETA_R_STRESS + paper.THETA_R_STRESS_ERR)) - tan
+    return [compare("μ(I) fit: μ_s against tan θ_r (beyond the paper)", fit["mu_s"], fit["mu_s_err"], tan,
+                    tan_err, error_kind=f"bootstrap over {fit.get('n_runs', '?')} runs")]
+
+
+def pxx_enhancement(fig4: dict, profile: pd.DataFrame) -> Row:
+    """Fig. 4c in the paper's protocol (bins by centre, Gaussian of 0.5 d): P_xx's peak within
+    1.5 d below the boundary against the crystal's middle (3 d above the wall to 3 d below the
+    boundary). The exact profile is no test here: it spikes at every crystal row."""
+    y_b = (fig4.get("y_b") or {}).get("value")
+    what, paper_words = "P_xx enhanced near the phase boundary (Fig. 4c, the paper's smoothed bins)", "enhanced"
+    if not finite(y_b):
+        return statement(what, paper_words, "no phase boundary", None, "")
+    filled = profile[inside_packing(profile.nu)]
+    near = filled[(filled.y >= y_b - 1.5) & (filled.y <= y_b + 0.5)]
+    crystal = filled[(filled.y >= filled.y.min() + 3) & (filled.y <= y_b - 3)]
+    if near.empty or crystal.empty:
+        return statement(what, paper_words, "too few bins", None, "")
+    peak = near.loc[near.P_xx.idxmax()]
+    middle = float(crystal.P_xx.median())
+    return interval(what, paper_words, float(peak.P_xx - middle), float(peak.P_xx_err), 0.0, math.inf,
+                    error_kind="blocks", realisations=1, region="(0, ∞): a peak above the crystal",
+                    note=f"peak {peak.P_xx:.0f} mg/d at y = {peak.y:.1f} d (y_b = {y_b:.1f}) over the crystal's "
+                         f"median {middle:.0f} ({crystal.y.min():.0f}–{crystal.y.max():.0f} d)")
+
+
+def stress_route(fig4: RunDir, stress: pd.DataFrame) -> list[Row]:
+    """theta_r by the stress route at the Fig. 4 state point (the paper gives it for one e): from
+    the stress profiles at the boundary and from momentum balance."""
+    out = []
+    at4 = state(stress, fig4.params)
+    if at4 is not None and fig4.params.e == paper.THETA_R_STRESS_E:
+        kind, n = _kind(at4)
+        where = f"U = {fig4.params.U:g}, P_ext = {fig4.params.P_ext:g}"
+        for key, how in (("theta_r_b_deg", "P_xy/P_yy of the stress profiles at the boundary"),
+                         ("theta_r_balance_deg",
+                          "momentum balance: the wall's P_xy over its load plus the weight above")):
+            if key in at4:
+                out.append(compare(f"θ_r, stress route, e = {fig4.params.e:g}, {where} ({how})", at4[key],
+                                    at4[f"{key}_err"], paper.THETA_R_STRESS, paper.THETA_R_STRESS_ERR,
+                                    error_kind=kind, realisations=n, preconditions=walls(at4)))
+    return out

@@ -1,0 +1,38 @@
+"""The numbers that Thompson & Grest (1991) report, to compare ours with.
+Not inputs of the model: granflow_wf.model holds those.
+
+Uncertainties are the paper's where it states one. Where it writes "about" (≈), a reading error
+is declared here, before our number is compared with it; where it gives a number with neither,
+half a unit of the last digit it quotes, the least it can mean. The paper's qualitative claims
+become interval tests whose regions are declared here too (granflow_wf/analysis/verdicts.py).
+"""
+
+#: static yield angle from the chute, degrees (32.0 +- 0.5, independent of e)
+THETA_M = 32.0
+THETA_M_ERR = 0.5
+#: angle of repose from chute flow (motion ceases), degrees, for each e
+THETA_R_CHUTE = {0.92: (14.0, 1.0), 0.82: (15.0, 1.0)}
+#: angle of repose from the stress at the Couette phase boundary, degrees ("about 15"), at this
+#: e; the reading error of "about 15 degrees" is one degree
+THETA_R_STRESS = 15.0
+THETA_R_STRESS_E = 0.92
+THETA_R_STRESS_ERR = 1.0
+#: critical shear rate at the phase boundary of the Fig. 4 system, (g/d)^1/2 ("about 1.7"); the
+#: reading error of "about" is 10%
+GAMMA_C = 1.7
+GAMMA_C_ERR = 0.17
+#: layers that flow over the compact static assembly in steady Couette flow
+FLOWING_LAYERS = (6, 12)
+#: the restitution the paper quotes for each of its gamma_n, (g/d)^1/2 (two digits)
+RESTITUTION = {33.5: 0.92, 80.5: 0.82}
+RESTITUTION_ERR = 0.005
+#: "the curves are flat at large U, in sharp contrast with the gamma_dot^2 dependence": over the
+#: upper half of a curve P_xy ∝ U^alpha with |alpha| below this, closer to flat (0) than to
+#: linear (1), and far from Bagnold's 2
+FLAT_EXPONENT = 0.5
+#: "a drastic reduction in friction" at small U: P_xy at the smallest U below this fraction of
+#: the plateau, at least a halving
+DRASTIC_DROP = 0.5
+#: the local normal stresses of the flow curves of Fig. 5, mg/d, and their restitution
+FIG5_P_YY = (31.0, 26.0, 16.0)
+FIG5_E = 0.92

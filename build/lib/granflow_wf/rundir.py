@@ -1,0 +1,382 @@
+"""The run directory: the one module that knows its files and reads them back, typed.
+
+A run directory holds what ``render`` writes (the deck, its resume deck, the data file and
+params.json), what an engine writes while it runs (the log, the geometry's time series, the
+dumps, the restart files) and, once it has finished, ``run.json``; then what ``granflow
+analyze`` writes (the geometry's ``OUTPUTS``). Until ``run.json`` exists every engine output is
+partial and never counts as a result.
+
+Usage::
+
+    from granflow_wf.rundir import RunDir
+    run = RunDir("results/runs/quick")
+    run.params          # the typed parameter set (its geometry's class), validated again
+    run.series()        # the geometry's time series as a DataFrame, columns from its header
+    u = run.universe()  # the grain dump as an MDAnalysis Universe (see RunDir.universe)
+"""
+from __future__ import annotations
+
+import hashlib
+import json
+import re
+from functools import cached_property
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from .params import ParamError, Params, geometry_class
+
+#: what render writes
+DECK = "in.lammps"
+#: the same deck, continuing from a restart file (geometries that write restarts)
+RESUME_DECK = "resume.lammps"
+DATA_FILE = "initial.data"
+PARAMS_FILE = "params.json"
+#: what an engine writes
+LOG = "log.lammps"
+DONE = "run.json"
+#: the hash of the deck (and its data file) that the restart files in a run directory belong to
+DECK_HASH = "deck.sha256"
+#: restart files the decks write in turn; a resumed run starts from the newer complete one
+RESTARTS = ("restart.a", "restart.b")
+#: the state a run leaves: every run that shares a settle-only run's packing starts from it
+PACKING_STATE = "final.restart"
+#: the grains (every atom) and every contact, at the same steps
+DUMP = "dump.lammpstrj"
+CONTACTS = "contacts.dump"
+DUMPS = (DUMP, CONTACTS)
+#: the reference DEM's progress lines
+REFERENCE_LOG = "reference.log"
+#: the small deck that starts LIGGGHTS (it has no Python module), and its restart probe
+LAUNCH_DECK = "launch.liggghts"
+RESTART_PROBE = ".restart_probe.liggghts"
+#: beside each restart file: its checksum, written once the file was whole
+CHECKSUM = ".sha256"
+#: held by the runner for the whole run (flock): one runner at a time
+LOCK = ".granflow.lock"
+#: what render writes; everything else in a run directory is an engine's or the analysis's
+RENDERED = (DECK, RESUME_DECK, DATA_FILE, PARAMS_FILE)
+#: the grain dump's per-atom columns beyond id, type, x, y, z, vx, vy, vz (the deck writes them)
+EXTRA_COLUMNS = ("omegaz", "radius", "mass", "fx", "fy")
+#: the names of the decks' series variables (the series header) in the analysis's words
+SERIES_NAMES = {"TimeStep": "step", "v_t": "t", "v_Xw": "X_w", "v_Vw": "V_w"}
+
+
+class RunDirError(ValueError):
+    """A run directory whose files are missing, malformed or cut short."""
+
+
+#: a time series that is missing, has no header or is cut short
+SeriesError = RunDirError
+
+
+class RunDir:
+    """One run directory. Reading never writes; every reader names the file it could not use."""
+
+    def __init__(self, path: Path | str):
+        self.dir = Path(path)
+
+    @classmethod
+    def of(cls, run: RunDir | Path | str) -> RunDir:
+        """``run`` itself if it is a RunDir, else the RunDir of that path."""
+        return run if isinstance(run, RunDir) else cls(run)
+
+    def __repr__(self) -> str:
+        return f"RunDir({str(self.dir)!r})"
+
+    def __truediv__(self, name: str) -> Path:
+        return self.dir / name
+
+    # ---- what render wrote --------------------------------------------------------------
+    @cached_property
+    def record(self) -> dict:
+        """params.json: geometry, name, params, derived, layout, species, versions."""
+        path = self.dir / PARAMS_FILE
+        try:
+            record = json.loads(path.read_text())
+        except FileNotFoundError:
+            raise RunDirError(f"{path}: no params.json here; render the run first (granflow render ...)") from None
+        except (json.JSONDecodeError, UnicodeDecodeError) as err:
+            raise RunDirError(f"{path}: not valid JSON ({err}); render the run again") from None
+        missing = [k for k in ("geometry", "params", "derived", "layout")
+                   if not isinstance(record, dict) or k not in record]
+        if missing:
+            raise RunDirError(f"{path}: {', '.join(missing)} missing; render the run again")
+        return record
+
+    @cached_property
+    def geometry(self) -> type[Params]:
+        return geometry_class(self.record["geometry"])
+
+    @cached_property
+    def params(self) -> Params:
+        """The run's parameters, rebuilt through its geometry's class (and so checked again)."""
+        try:
+            return self.geometry(**self.record["params"])
+        except TypeError as err:
+            raise ParamError(f"{self.dir / PARAMS_FILE}: {err}") from None
+
+    @property
+    def derived(self) -> dict:
+        return self.record["derived"]
+
+    @property
+    def layout(self) -> dict:
+        return self.record["layout"]
+
+    @property
+    def origin(self) -> np.ndarray:
+        """The box's lower corner (xlo, ylo): MDAnalysis's positions are relative to it."""
+        return np.array([self.layout["xlo"], self.layout["ylo"]]) if "xlo" in self.layout else np.zeros(2)
+
+    @property
+    def dialect(self) -> str:
+        """The engine the deck is written for."""
+        return self.record["params"].get("engine", "lammps")
+
+    def outputs(self) -> tuple[str, ...]:
+        """Every file that an engine or the analysis may write here: none of them may be a link
+        (an engine would write through it) or anything but a plain file."""
+        g = self.geometry
+        return (LOG, DONE, DECK_HASH, *RESTARTS, *(r + CHECKSUM for r in (*RESTARTS, PACKING_STATE)), PACKING_STATE,
+                *DUMPS, REFERENCE_LOG, LAUNCH_DECK, RESTART_PROBE, *g.SERIES, *g.OUTPUTS.values())
+
+    def fingerprint(self) -> dict:
+        """What a finished run's results belong to and consist of, for run.json: the hashes of
+        what render wrote, and the steps of every time series and of the grain dump. ``verify``
+        compares a run directory with the fingerprint its run recorded."""
+        hashes = {name: _sha256((self.dir / name).read_bytes()) for name in RENDERED if (self.dir / name).exists()}
+        series = {}
+        for name in self.geometry.SERIES:
+            if (self.dir / name).exists():
+                series[name] = _steps_print(self.series(name).step.to_numpy())
+        out = dict(hashes=hashes, series=series)
+        if (self.dir / DUMP).exists():
+            check_complete(self.dir / DUMP)
+            out["frames"] = _steps_print(self.frame_steps())
+        return out
+
+    def check_complete(self, last_step: int) -> None:
+        """Refuse a run whose outputs are not whole: every series one line a window, in order,
+        none twice, to the run's last step; the dumps' frames in order, none twice, the contact
+        dump at the same steps."""
+        window = self.derived["sample_steps"]
+        # a series the deck does not write (a deck edited by hand, a benchmark's bare deck) is not
+        # checked; one that the run wrote is recorded in its fingerprint, and verify misses it
+        for name in (n for n in self.geometry.SERIES if (self.dir / n).exists()):
+            steps = self.series(name).step.to_numpy()
+            whole = np.array_equal(steps, np.arange(window, last_step + 1, window))
+            if not whole:
+                raise RunDirError(f"{self.dir / name}: its lines are not one a window of {window} steps up to step "
+                                  f"{last_step} ({len(steps)} lines, steps {steps[:1]}..{steps[-1:]}); the series is "
+                                  "incomplete")
+        if (self.dir / DUMP).exists():
+            check_complete(self.dir / DUMP)
+            frames = self.frame_steps()
+            if len(frames) and (np.diff(frames) <= 0).any():
+                raise RunDirError(f"{self.dir / DUMP}: a frame is out of order or repeated")
+            if (self.dir / CONTACTS).exists() and not np.array_equal(frame_steps(self.dir / CONTACTS), frames):
+                raise RunDirError(f"{self.dir / CONTACTS}: its frames are not the grain dump's")
+
+    def verify(self) -> dict:
+        """run.json, once the run directory is checked against it: render's files unchanged since
+        the run (a hand-edited params.json, a deck rendered again), every series and the dump
+        as the run left them (no line or frame cut, lost or repeated)."""
+        result = self.result()
+        recorded = result.get("fingerprint")
+        if recorded is None:
+            raise RunDirError(f"{self / DONE}: no fingerprint of the run's outputs; run it again (granflow run "
+                              f"{self.dir}) so that its results can be checked")
+        now = self.fingerprint()
+        changed = [name for name, h in recorded["hashes"].items() if now["hashes"].get(name) != h]
+        if changed:
+            raise RunDirError(f"{self.dir}: {', '.join(changed)} changed after the run, so its results belong to other "
+                              f"parameters; render it again (--overwrite) and run it")
+        checked = [("series", n) for n in recorded["series"]] + ([("frames", DUMP)] if "frames" in recorded else [])
+        for what, name in checked:
+            was, is_ = (recorded["series"][name], now["series"].get(name)) if what == "series" else (recorded["frames"],
+                                                                                                   now.get("frames"))
+            if was != is_:
+                raise RunDirError(f"{self / name}: not as the run left it ({was['n']} records from step {was['first']} "
+                                  f"to {was['last']}; now {is_ and is_['n']}, {is_ and is_['first']} to "
+                                  f"{is_ and is_['last']}): lines or frames were cut, lost or repeated")
+        return result
+
+    def deck_hash(self) -> str:
+        """One hash of the decks and the data file: restart files belong to exactly these."""
+        h = hashlib.sha256()
+        for name in (DECK, RESUME_DECK, DATA_FILE):
+            path = self.dir / name
+            h.update(path.read_bytes() if path.exists() else b"")
+        return h.hexdigest()
+
+    # ---- what an engine wrote -----------------------------------------------------------
+    def is_done(self) -> bool:
+        return (self.dir / DONE).exists()
+
+    def result(self) -> dict:
+        """run.json: the engine, steps, timings and where the run started from."""
+        if not self.is_done():
+            raise RunDirError(f"{self.dir}: not finished (no {DONE}): its outputs are partial; "
+                              f"`granflow run {self.dir}` resumes it")
+        return json.loads((self.dir / DONE).read_text())
+
+    def output(self, key: str) -> Path:
+        """The path of one of the geometry's ``OUTPUTS``, by what it holds (``"summary"``, ...)."""
+        outputs = self.geometry.OUTPUTS
+        if key not in outputs:
+            raise RunDirError(f"{self.dir}: the {self.geometry.geometry} geometry's analysis writes no {key!r} "
+                              f"(it writes {', '.join(outputs) or 'nothing'})")
+        return self.dir / outputs[key]
+
+    def json(self, name: str) -> dict:
+        """An analysis product written as JSON (e.g. a Couette run's summary.json)."""
+        path = self.dir / name
+        if not path.exists():
+            raise RunDirError(f"{path}: not here; analyse the run first (granflow analyze {self.dir})")
+        return json.loads(path.read_text())
+
+    def summary(self) -> dict:
+        """The numbers the geometry's analysis wrote: its ``OUTPUTS["summary"]``."""
+        return self.json(self.output("summary").name)
+
+    def series(self, name: str | None = None) -> pd.DataFrame:
+        """A time series (default: the geometry's first), its columns named from its header line
+        (``# TimeStep v_t ...``), so that geometries that record more need no other reader. A
+        resumed run appended a second header; every header must name the same columns."""
+        if name is None:
+            if not self.geometry.SERIES:
+                raise RunDirError(f"{self.dir}: the {self.geometry.geometry} geometry writes no time series")
+            name = self.geometry.SERIES[0]
+        return read_series(self.dir / name)
+
+    def contacts(self) -> dict[int, np.ndarray]:
+        """``{step: array of (id1, id2, fn_x, fn_y, ft_x, ft_y)}`` from the contact dump."""
+        return read_contacts(self.dir / CONTACTS)
+
+    def frame_steps(self) -> np.ndarray:
+        """The step of every frame of the grain dump, from its TIMESTEP lines."""
+        return frame_steps(self.dir / DUMP)
+
+    def universe(self):
+        """The grain dump as an MDAnalysis Universe, its topology (IDs, types) from the dump.
+
+        - Positions are MDAnalysis's: float32 and relative to the box's lower corner
+          ``run.origin`` = (xlo, ylo) (MDAnalysis's LAMMPS reader shifts them so). Add
+          ``run.origin`` for the deck's frame, in which the bottom wall's centres lie at y = 0.
+        - ``ts.time`` is the simulated time, step × dt in (d/g)^1/2 (MDAnalysis alone would
+          count frames); ``ts.data["step"]`` is the step.
+        - ``u.atoms.masses`` are each species' masses (the data file's density is a placeholder).
+        - velocities are (vx, vy, 0); ``ts.forces`` is (fx, fy, 0), the total force on each atom;
+          ``ts.data["omegaz"]``, ``["radius"]`` and ``["mass"]`` hold the spin, radius and mass.
+
+        ``u.granflow_run`` is this RunDir: ``u.granflow_run.params``, its typed parameters, are what
+        an analysis reads (one route, the one ``run.params`` is).
+        A dump whose last frame is cut short is refused.
+        """
+        # MDAnalysis takes about a second to import: only here, so that a run's start never pays it
+        import MDAnalysis as mda
+
+        check_complete(self.dir / DUMP)
+        record = self.record
+        # the topology (IDs and types) from the dump itself: it holds every disk, but not the
+        # stick-slip stage that the data file also holds
+        u = mda.Universe(str(self.dir / DUMP), format="LAMMPSDUMP", topology_format="LAMMPSDUMP",
+                         additional_columns=list(EXTRA_COLUMNS), dt=record["params"]["dt"], to_guess=())
+        species = record["species"]
+        u.add_TopologyAttr("masses", [float(species[str(t)]["m"]) for t in u.atoms.types.astype(int)])
+        u.trajectory.add_transformations(_time_and_forces(record["params"]["dt"]))
+        u.granflow_run = self
+        return u
+
+
+def _sha256(data: bytes) -> str:
+    return hashlib.sha256(data).hexdigest()
+
+
+def _steps_print(steps: np.ndarray) -> dict:
+    """How many records, the first and last step (None when there is none) and a hash of them."""
+    steps = np.asarray(steps, dtype=np.int64)
+    return dict(n=len(steps), first=int(steps[0]) if len(steps) else None,
+                last=int(steps[-1]) if len(steps) else None, sha256=_sha256(steps.tobytes()))
+
+
+def _time_and_forces(dt: float):
+    """An MDAnalysis on-the-fly transformation: the frame's simulated time and forces."""
+    def transform(ts):
+        ts.data["time"] = ts.data["step"] * dt
+        ts.has_forces = True
+        ts.forces = np.column_stack([ts.data["fx"], ts.data["fy"], np.zeros(ts.n_atoms)])
+        return ts
+    return transform
+
+
+def read_series(path: Path) -> pd.DataFrame:
+    """A time series file: see :meth:`RunDir.series`."""
+    path = Path(path)
+    if not path.exists():
+        raise SeriesError(f"{path}: no time series here; has the run finished?")
+    headers = {line for line in path.read_text().splitlines() if line.startswith("# TimeStep")}
+    if len(headers) != 1:
+        raise SeriesError(f"{path}: expected one column header '# TimeStep ...', found {len(headers)}")
+    names = [SERIES_NAMES.get(c, c.removeprefix("v_")) for c in headers.pop()[2:].split()]
+    frame = pd.read_csv(path, sep=r"\s+", comment="#", names=names)
+    if frame.isna().any().any() or not frame.step.is_monotonic_increasing:
+        raise SeriesError(f"{path}: a line is incomplete or out of order")
+    return frame
+
+
+def read_contacts(path: Path) -> dict[int, np.ndarray]:
+    """The contact dump (a LAMMPS local dump): ``{step: (id1, id2, fn_x, fn_y, ft_x, ft_y)}``,
+    touching contacts only (LAMMPS also lists neighbours within the cutoff that do not touch,
+    with zero force)."""
+    frames: dict[int, np.ndarray] = {}
+    with open(path) as f:
+        while line := f.readline():
+            if not line.startswith("ITEM: TIMESTEP"):
+                raise RunDirError(f"{path}: not a LAMMPS local dump")
+            step = int(f.readline())
+            f.readline()
+            n = int(f.readline())
+            for _ in range(5):  # box bounds and the column header
+                f.readline()
+            rows = [f.readline() for _ in range(n)]
+            if n and (not rows[-1].endswith("\n") or len(rows[-1].split()) != 6):
+                raise RunDirError(f"{path}: the frame at step {step} is cut short ({n} contacts announced); "
+                                  "the dump is truncated or corrupt")
+            a = np.loadtxt(rows, ndmin=2) if n else np.zeros((0, 6))
+            touching = np.any(a[:, 2:] != 0.0, axis=1)
+            frames[step] = a[touching]
+    return frames
+
+
+def frame_steps(path: Path) -> np.ndarray:
+    """The step of every frame of a dump, from its TIMESTEP lines: MDAnalysis would parse every
+    frame to give them, which took 40% of a Couette run's analysis."""
+    with open(path, "rb") as f:
+        return np.array([int(s) for s in re.findall(rb"ITEM: TIMESTEP\n(\d+)\n", f.read())], dtype=int)
+
+
+def check_complete(path: Path, tail: int = 1 << 22) -> None:
+    """Refuse a dump whose last frame is cut short: MDAnalysis reads such a frame without a
+    word, with atoms missing."""
+    if not Path(path).exists():
+        raise RunDirError(f"{path}: no dump here; has the run finished?")
+    with open(path, "rb") as f:
+        f.seek(0, 2)
+        size = f.tell()
+        if size == 0:  # no frame at all (a settle-only run dumps none): nothing is cut short
+            return
+        f.seek(max(0, size - tail))
+        chunk = f.read()
+    start = chunk.rfind(b"ITEM: TIMESTEP\n")
+    lines = chunk[start:].split(b"\n") if start >= 0 else []
+    try:
+        n = int(lines[3])
+        complete = (chunk.endswith(b"\n") and len(lines) - 1 == 9 + n
+                    and len(lines[-2].split()) == len(lines[8].split()) - 2)
+    except (IndexError, ValueError):
+        complete = False
+    if not complete:
+        raise RunDirError(f"{path}: the last frame is cut short; the dump is truncated or corrupt")

@@ -1,0 +1,161 @@
+"""The angles table: the chute's theta_m (raised angles, extrapolated to a zero ramp rate) and
+theta_r (fixed angles), with the stress route to theta_r at the Couette cell's phase boundary
+beside them, each against the paper's value.
+
+A study across two geometries: the chute's angles and the Couette cell's stress route answer the
+same question of the paper, the angle of repose.
+"""
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from .. import paper
+from ..geometries.chute.analysis import (
+    MOTION_CEASES,
+    PILE_SHEARS,
+    SHEAR_CEASES,
+    SURFACE_MOVES,
+    THRESHOLDS,
+    V_C,
+    base_layer,
+)
+from ..rundir import RunDir
+
+
+def at_zero_rate(group: pd.DataFrame, key: str) -> dict:
+    """A ramp's angle at zero ramp rate: a straight line through every run's angle (at v_c)
+    against its rate, read at rate 0. Its error has three parts, in quadrature: the line's
+    standard error at 0 from the scatter of the realisations about it; the extrapolation itself
+    (from the slowest rate to 0), a systematic error, since the line's form is assumed; and half
+    the spread over the thresholds, run by run. With one rate, the mean at that rate, and the
+    spread of its realisations."""
+    rates = group.rate.abs().to_numpy()
+    main = np.array([a[f"{V_C:g}"] for a in group[key]], float)
+    ok = np.isfinite(main)
+    rates, main = rates[ok], main[ok]
+    thresholds = [0.5 * (max(v) - min(v)) for a in group[key] if len(v := [x for x in a.values() if math.isfinite(x)])]
+    if len(main) == 0:
+        return dict(value=math.nan, error=math.nan, stat_error=math.nan, sys_error=math.nan, n=len(group))
+    slowest = main[rates == rates.min()].mean()
+    if len(set(rates)) >= 2:
+        if len(main) > 2:
+            (_, value), cov = np.polyfit(rates, main, 1, cov=True)
+            stat = float(np.sqrt(cov[1, 1]))
+        else:
+            (_, value), stat = np.polyfit(rates, main, 1), math.nan
+        extrapolation = float(abs(value - slowest))
+    else:
+        value, extrapolation = float(main.mean()), 0.0
+        stat = float(main.std(ddof=1) / np.sqrt(len(main))) if len(main) > 1 else math.nan
+    threshold = float(np.mean(thresholds)) if thresholds else 0.0
+    parts = [x for x in (stat, extrapolation, threshold) if math.isfinite(x)]
+    by_rate = pd.Series(main).groupby(rates)
+    detail = "; ".join(f"{r:+.3g} deg/(d/g)^1/2: {m.mean():.2f}"
+                       + (f" ± {m.std(ddof=1) / np.sqrt(len(m)):.2f} (n = {len(m)})"
+                                                                   if len(m) > 1 else "")
+                       for r, m in sorted(by_rate, reverse=True))
+    detail += (f"; at rate 0: {value:.2f} (statistical {stat:.2f}, extrapolation {extrapolation:.2f}, "
+               f"thresholds {threshold:.2f})")
+    return dict(value=float(value), error=float(np.sqrt(np.sum(np.square(parts)))), stat_error=stat,
+                sys_error=math.hypot(extrapolation, threshold), n=len(group), detail=detail,
+                realisations=int(by_rate.size().min()))
+
+
+def bracket(group: pd.DataFrame, key: str) -> dict:
+    """theta_r from fixed angles: between the highest angle that stops and the lowest that keeps
+    going, at v_c = 0.1; the uncertainty is half that gap, widened to the bracket's spread over
+    the thresholds. Angles that contradict each other (a stop above a flow) widen it too. With no
+    stop, ``lowest_tried`` bounds theta_r from above."""
+    def split(v):  # the runs that go on, and the angles that stop, at threshold v
+        on = group[[m[f"{v:g}"] for m in group[key]]]
+        return on.sort_values("theta"), sorted(group[[not m[f"{v:g}"] for m in group[key]]].theta)
+
+    def bounds(v):
+        on, stopped = split(v)
+        return (max(stopped) if stopped else math.nan, on.theta.min() if len(on) else math.nan)
+    lo, hi = bounds(V_C)
+    every = [b for v in THRESHOLDS for b in bounds(v) if math.isfinite(b)]
+    value = 0.5 * (lo + hi)
+    error = 0.5 * (max(every) - min(every)) if every else math.nan
+    going, stops = split(V_C)
+    detail = (f"stops at {', '.join(f'{t:g}' for t in stops) or 'none'}; "
+              f"goes on at {', '.join(f'{t:g}' for t in going.theta) or 'none'}")
+    if not stops:
+        detail = f"below {going.theta.min():g} degrees (the lowest tried): " + detail
+    ratio, locks = math.nan, None
+    if len(going):
+        # is the slowest flow still dying out? its V_x and the trend of V_x over the second half
+        r = going.iloc[0]
+        detail += (f"; at {r.theta:g}: V_x = {r.Vx_final:.2f}, dV_x/dt = {r.Vx_slope:+.4f} ± {r.Vx_slope_err:.4f} "
+                   f"(gd)^1/2 per (d/g)^1/2")
+        # does the slowest flow shear down to the wall, or slide on it as a plug?
+        base = base_layer(going.iloc[0])
+        ratio, locks = base["base_ratio"], base["base_locks"]
+    return dict(value=value, error=error, n=len(group), detail=detail,
+                lowest_tried=float(going.theta.min()) if not stops and len(going) else math.nan,
+                base_ratio=ratio, base_locks=locks)
+
+
+#: the angles table
+TABLE = "angles.csv"
+
+PAPER = {**{("theta_m", e): (paper.THETA_M, paper.THETA_M_ERR) for e in paper.THETA_R_CHUTE},
+         **{("theta_r", e): v for e, v in paper.THETA_R_CHUTE.items()}}
+#: the columns of the angles table: what, by which protocol and criterion, on which wall or at
+#: which state point (the summary selects rows by these values), and the result
+ANGLE_COLUMNS = ["quantity", "e", "protocol", "criterion", "d_w", "wall_gap", "U", "P_ext", "run", "route",
+                 "value", "error", "stat_error", "sys_error", "n", "realisations", "lowest_tried", "base_ratio",
+                 "base_locks", "detail", "paper", "paper_error", "agrees"]
+STRESS_AT_BOUNDARY = "P_xy/P_yy at the phase boundary"
+
+
+def angles_table(chute_runs: list[Path], couette_runs: list[Path]) -> pd.DataFrame:
+    """theta_m and theta_r for each e and route, with uncertainties and the paper's values.
+
+    Ramps: extrapolated to a zero ramp rate, see ``at_zero_rate``. Fixed angles: see ``bracket``.
+    Stress route: tan theta_r = P_xy/P_yy at the Couette phase boundary, from every analysed
+    Couette run that has one, with its error."""
+    rows = []
+    runs = [RunDir(r) for r in chute_runs]
+    summaries = [run.summary() | dict(wall_gap=run.derived["wall_gap"]) for run in runs]
+    ramps = [r for r in summaries if "kind" in r]
+    for (kind, e, d_w, gap), group in (pd.DataFrame(ramps).groupby(["kind", "e", "d_w", "wall_gap"]) if ramps else []):
+        protocol = "raise" if kind == "theta_m" else "lower"
+        criteria = [("angles", SURFACE_MOVES if kind == "theta_m" else MOTION_CEASES)]
+        if kind == "theta_m":
+            criteria.append(("angles_pile_shears", PILE_SHEARS))
+        for key, criterion in criteria:
+            rows.append(dict(quantity=kind, e=e, protocol=protocol, criterion=criterion, d_w=d_w, wall_gap=gap,
+                             route=f"chute, {'raised' if kind == 'theta_m' else 'lowered'}: {criterion}, "
+                                   "extrapolated to a zero ramp rate",
+                             **at_zero_rate(group, key), paper=PAPER[(kind, e)][0], paper_error=PAPER[(kind, e)][1]))
+    fixed = pd.DataFrame([r for r in summaries if "moving" in r])
+    for (e, d_w, gap), group in fixed.groupby(["e", "d_w", "wall_gap"]) if not fixed.empty else []:
+        for criterion, key in ((MOTION_CEASES, "moving"), (SHEAR_CEASES, "shearing")):
+            rows.append(dict(quantity="theta_r", e=e, protocol="fixed", criterion=criterion, d_w=d_w, wall_gap=gap,
+                             route=f"chute, fixed angles, {criterion}; wall d_w = {d_w:g}, gaps {gap:.2g} d",
+                             **bracket(group, key), paper=PAPER[("theta_r", e)][0],
+                             paper_error=PAPER[("theta_r", e)][1]))
+    for run in map(RunDir, couette_runs):
+        th = run.summary().get("theta_r_b_deg") or {}
+        if th.get("value") is None or not math.isfinite(th["value"]):
+            continue
+        p = run.params
+        known = p.e == paper.THETA_R_STRESS_E
+        rows.append(dict(quantity="theta_r", e=p.e, protocol="couette", criterion=STRESS_AT_BOUNDARY,
+                         d_w=p.d_w, wall_gap=run.derived["wall_gap"], U=p.U, P_ext=p.P_ext, run=run.dir.name,
+                         route=f"stress at the Couette boundary, U = {p.U:g}, P_ext = {p.P_ext:g}",
+                         value=th["value"], error=th["error"], n=1, detail=run.dir.name,
+                         paper=paper.THETA_R_STRESS if known else None,
+                         paper_error=paper.THETA_R_STRESS_ERR if known else None))
+    t = pd.DataFrame(rows, columns=ANGLE_COLUMNS)
+    if not t.empty:
+        diff = (t.value - t.paper).abs()
+        bound = np.maximum(t.error.fillna(0), t.paper_error.fillna(0))
+        # no verdict without a paper value or without our measurement
+        t["agrees"] = np.where(t.paper.isna() | t.value.isna(), None, diff <= bound)
+    return t

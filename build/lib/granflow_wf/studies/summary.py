@@ -1,0 +1,144 @@
+"""The study against the paper: each of its numbers next to ours, with a verdict a referee accepts.
+
+Gathers every geometry's rows (``compare.py`` in each geometry's folder) and the rows that cut
+across geometries (where stick-slip ends against the Couette cell's flat region; the
+polydispersity study's), from what the other reductions wrote: the tables, the validation of the
+collisions, and the runs of Figs. 1, 3 and 4. Writes ``summary.csv``, one row a comparison, and
+``summary.md`` rendered from it. Which rows of the tables are compared follows from the runs that
+the config's ``figures`` names: the Fig. 4 system's wall, shear and load, the U of Figs. 1(a, b),
+and the wall of Fig. 1(c). The verdicts are ``analysis.verdicts``'. Nothing is left out because
+it disagrees.
+"""
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import asdict
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from .. import atomic, paper
+from ..analysis.verdicts import Row, finite, interval, markdown, pm, statement
+from ..geometries.chute import compare as chute
+from ..geometries.collision import compare as collision
+from ..geometries.couette import compare as couette
+from ..geometries.couette.analysis import top_grips
+from ..geometries.couette.rheology import TABLES
+from ..geometries.stickslip import compare as stickslip
+from ..geometries.stickslip.analysis import TRANSITION
+from ..rundir import RunDir
+from . import angles, polydisperse
+from .polydisperse import PEAK_Z
+
+
+def _stickslip_edge(transition: pd.DataFrame, U_pre: float, k_sp: float, curve: dict | None,
+                    stress: pd.DataFrame) -> list[Row]:
+    """Where stick-slip ends against where the constant-U curve of the same cell turns flat: the
+    paper has stick-slip for U_sp in the decreasing region and uniform sliding in the flat one.
+    Both are brackets between two tried speeds; the claim holds when they overlap. Only the runs
+    of the Fig. 3 cell's start (U_pre) and spring (k_sp) count: the others probe the drive."""
+    what = "Fig. 3 cell: stick-slip where P_xy(U) decreases, uniform sliding where it is flat"
+    words = "stick-slip below the flat region, uniform sliding in it"
+    t = transition[(transition.U_pre == U_pre) & (transition.k_sp == k_sp)].sort_values("U_sp")
+    sticks = (t.stick_slip_runs / t.realisations >= 0.5).to_numpy()
+    if curve is None or not sticks.any() or sticks.all() or not finite(curve["edge"]):
+        return [statement(what, words, "no constant-U curve of the cell, or no end of stick-slip in the speeds tried",
+                          None, "")]
+    last = int(np.nonzero(sticks)[0].max())
+    lo, hi = float(t.U_sp.iloc[last]), float(t.U_sp.iloc[last + 1]) if last + 1 < len(t) else math.inf
+    e_lo, e_hi = curve["edge_below"], curve["edge"]
+    at = stress[(stress.e == curve["e"]) & (stress.P_ext == curve["P_ext"]) & (stress.d_w == curve["d_w"])
+                & (stress.U == e_hi)]
+    ours = (f"stick-slip up to U_sp = {lo:g}, none at {hi:g}; P_xy ∝ U^α with |α| < {paper.FLAT_EXPONENT:g} "
+            f"from U = {e_hi:g} up, not from {e_lo:g}")
+    if "reach" in t and last + 1 < len(t) and finite(t.reach.iloc[last]) and finite(t.reach.iloc[last + 1]):
+        # what ends it: the sliding wall comes to rest only by a fluctuation of its velocity
+        ours += (f"; to rest the sliding wall must slow by {t.reach.iloc[last]:.1f} σ of its velocity at {lo:g}, "
+                 f"by {t.reach.iloc[last + 1]:.1f} σ at {hi:g}")
+    overlap = max(lo, e_lo if finite(e_lo) else -math.inf) < min(hi, e_hi)
+    return [statement(what, words, ours, bool(overlap), "the end of stick-slip, (U_sp where it sticks, where it "
+                      "does not], overlaps the start of the flat region, (U below it, U in it]",
+                      preconditions=couette.walls(at.iloc[0]) if len(at) else [])]
+
+
+def build(tables: Path, collisions: Path, fig4: Path, fig1: list[Path], fig1c: list[Path],
+          fig3: list[Path]) -> list[Row]:
+    """The rows, from the tables' directory, the collisions table and the runs of the figures."""
+    tables, fig4 = Path(tables), RunDir(fig4)
+    stress = pd.read_csv(tables / TABLES["stress"])
+    rheology = json.loads((tables / TABLES["summary"]).read_text())
+    rows = collision.rows(pd.read_csv(collisions))
+    fig1_U = [RunDir(d).params.U for d in fig1]
+    rows += couette.rows(fig4, fig1_U, stress, rheology, pd.read_csv(tables / TABLES["flow"]))
+    rows.append(couette.pxx_enhancement(fig4.summary(), pd.read_csv(fig4.output("profiles_paper"))))
+    if fig3:
+        run = RunDir(fig3[0])
+        s, cell = run.summary(), run.params
+        t = pd.read_csv(tables / TRANSITION)
+        rows += stickslip.rows(t[(t.U_sp == s["U_sp"]) & (t.U_pre == s["U_pre"]) & (t.k_sp == s["k_sp"])].iloc[0])
+        curves = [c for c in rheology["curves"] if (c["e"], c["P_ext"], c["d_w"]) == (cell.e, cell.P_ext, cell.d_w)]
+        rows += _stickslip_edge(t, s["U_pre"], s["k_sp"], curves[0] if curves else None, stress)
+    if (tables / angles.TABLE).exists():
+        rows += chute.rows(pd.read_csv(tables / angles.TABLE), RunDir(fig1c[0]) if fig1c else None)
+        rows += couette.stress_route(fig4, stress)
+    if (tables / polydisperse.TABLE).exists():
+        rows += _polydisperse(pd.read_csv(tables / polydisperse.TABLE))
+    return rows
+
+
+def _polydisperse(table: pd.DataFrame) -> list[Row]:
+    """Beyond the paper: its two claims about crystals, at the widest size spread δ_max against
+    δ = 0 (the polydispersity study). Without a crystal there is no static assembly for the
+    bottom wall to hold, so the Couette row's preconditions are the top wall's grip and
+    steadiness; the chute's, that its base locks under the slowest flow."""
+    mono, wide = table[table.delta == 0], table[table.delta == table.delta.max()]
+    if mono.empty or wide.empty or wide.delta.iloc[0] == 0:
+        return []
+    m, w = mono.iloc[0], wide.iloc[0]
+    rows = []
+    if finite(m.get("pxx_enhancement")) and finite(w.get("pxx_enhancement")):
+        pre = [(f"δ = {r.delta:g}: top wall grips (top slip {r.top_slip / r.U:.2f} U)", top_grips(r.top_slip, r.U))
+               for r in (m, w)]
+        pre += [(f"δ = {r.delta:g}: steady {r.steady}", r.steady.split("/")[0] == r.steady.split("/")[1])
+                for r in (m, w)]
+        ours = (f"P_xx/P_yy peak over its median − 1: {pm(w.pxx_enhancement, w.pxx_enhancement_err)} at "
+                f"δ = {w.delta:g}, against {pm(m.pxx_enhancement, m.pxx_enhancement_err)} at δ = 0; the peak stands "
+                f"{w.pxx_peak_z_min:.1f}–{w.pxx_peak_z_max:.1f} block errors above the median at δ = {w.delta:g}, "
+                f"{m.pxx_peak_z_min:.0f}–{m.pxx_peak_z_max:.0f} at δ = 0")
+        rows.append(statement("beyond the paper: the P_xx enhancement disappears with polydispersity (Fig. 4 point)",
+                              "not observed in polydisperse assemblies", ours,
+                              bool(w.pxx_peak_z_max < PEAK_Z <= m.pxx_peak_z_min),
+                              f"no realisation at δ = {w.delta:g} has a peak {PEAK_Z:g} block errors above the bulk's "
+                              "median, and every one at δ = 0 has", pre, "realisations", int(w.realisations)))
+    if finite(m.get("theta_gap")) and finite(w.get("theta_gap")):
+        shrink, err = m.theta_gap - w.theta_gap, math.hypot(m.theta_gap_err, w.theta_gap_err)
+        pre = [(f"δ = {r.delta:g}: the chute base locks under the slowest flow", r.theta_r_base_locks in (True, "True"))
+               for r in (m, w)]
+        rows.append(interval("beyond the paper: θ_m − θ_r shrinks with polydispersity (degrees)",
+                             "crystals' static yield well above their dynamic yield", shrink, err, 0.0, math.inf,
+                             error_kind="ramps extrapolated to rate 0, brackets of fixed angles", preconditions=pre,
+                             region="(0, ∞): smaller at the widest spread",
+                             note=f"θ_m − θ_r = {pm(w.theta_gap, w.theta_gap_err, 1)} at δ = {w.delta:g} "
+                                  f"(θ_m {pm(w.theta_m, w.theta_m_err, 1)}, θ_r {pm(w.theta_r, w.theta_r_err, 1)}), "
+                                  f"{pm(m.theta_gap, m.theta_gap_err, 1)} at δ = 0 "
+                                  f"(θ_m {pm(m.theta_m, m.theta_m_err, 1)}, "
+                                  f"θ_r {pm(m.theta_r, m.theta_r_err, 1)})"))
+    return rows
+
+
+def write(out_md: Path, tables: list[Path], collisions: Path, fig4: list[Path], fig1: list[Path],
+          fig1c: list[Path], fig3: list[Path], title: str = "granflow against Thompson & Grest (1991)") -> list[Row]:
+    """summary.csv and summary.md rendered from it, from the workflow's inputs: files of the
+    tables and files inside the figures' runs (fig1c and fig3 may be empty, in a profile
+    without a chute or stick-slip)."""
+    def runs(files):
+        return [Path(f).parent for f in files]
+
+    rows = build(Path(tables[0]).parent, collisions, runs(fig4)[0], runs(fig1), runs(fig1c), runs(fig3))
+    csv = Path(out_md).with_suffix(".csv")
+    atomic.to_csv(pd.DataFrame([asdict(r) for r in rows]), csv)
+    atomic.write_text(Path(out_md), markdown(pd.read_csv(csv, keep_default_na=False, na_values=[""]), title))
+    return rows
+

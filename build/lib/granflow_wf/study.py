@@ -1,0 +1,259 @@
+"""The study as the config defines it: every run of the chosen profile, as validated params.
+
+``config/config.yaml`` names a profile (``paper`` or ``smoke``). A profile has ``runs``: for each
+geometry, ``fixed`` settings and a ``sweep`` of lists whose product gives the runs; and
+``validation``: state points to run on both engines, once a seed. Every run is parsed by its
+params class here, before Snakemake starts any job, so a bad value stops the study with a
+message that names the profile, the geometry and the key.
+"""
+from __future__ import annotations
+
+import itertools
+import math
+import os
+import re
+from pathlib import Path
+
+import yaml
+
+from .geometries import GEOMETRIES, geometry_class
+from .params import ParamError, Params, deck_engine
+
+#: the shape of the config (each value is checked by its geometry's class): package data, so that
+#: an installed granflow validates a config as a checkout does
+SCHEMA = Path(__file__).resolve().parent / "config.schema.yaml"
+
+
+def validate(config: dict) -> None:
+    """Check the config's shape against the schema, whose list of geometries is the registry's;
+    the first error names where in the config it is."""
+    import jsonschema
+
+    schema = yaml.safe_load(SCHEMA.read_text())
+    schema["$defs"]["geometry"]["enum"] = list(GEOMETRIES)
+    schema["$defs"]["ranks"]["maximum"] = max_ranks(config)
+    errors = sorted(jsonschema.Draft202012Validator(schema).iter_errors(config), key=lambda e: list(e.absolute_path))
+    if errors:
+        where = "/".join(str(k) for k in errors[0].absolute_path) or "the top level"
+        raise ParamError(f"config, at {where}: {errors[0].message}")
+    # JSON numbers include NaN and the infinities, which no minimum refuses
+    for where, value in _numbers(config):
+        if not math.isfinite(value):
+            raise ParamError(f"config, at {where}: {value!r} is not a finite number")
+
+
+#: what YAML 1.1 (PyYAML, Snakemake's reader) turns into a number that nobody wrote: 0150 is
+#: octal 104, 0x1F is 31, 1:30 is sexagesimal 90, 1_000 drops its underscore
+_YAML11_NUMBER = re.compile(r"[-+]?(0[0-7_]+|0o[0-7_]+|0x[0-9a-fA-F_]+|0b[01_]+|[0-9][0-9_]*(:[0-5]?[0-9])+(\.[0-9_]*)?"
+                            r"|[0-9]*_[0-9_]*(\.[0-9_]*)?)")
+
+
+def check_yaml_numbers(paths: list) -> None:
+    """Refuse a config file with an unquoted number in a YAML 1.1 form (octal, hex, binary,
+    sexagesimal, underscores): YAML reads it as another number than the one it looks like,
+    without a word."""
+    for path in paths:
+        try:
+            tree = yaml.compose(Path(path).read_text(), Loader=yaml.SafeLoader)
+        except (OSError, yaml.YAMLError):
+            continue  # Snakemake has read it; its own errors say what is wrong
+        for where, text in _plain_scalars(tree):
+            if _YAML11_NUMBER.fullmatch(text):
+                raise ParamError(f"config file {path}, at {where}: {text!r} would be read as the number "
+                                 f"{yaml.safe_load(text)!r}; write the number in decimal (or quote it if it is text)")
+
+
+def _plain_scalars(node, where: str = ""):
+    """(path, text) of every unquoted scalar under a composed YAML node."""
+    if isinstance(node, yaml.MappingNode):
+        for key, value in node.value:
+            yield from _plain_scalars(value, f"{where}/{key.value}" if where else str(key.value))
+    elif isinstance(node, yaml.SequenceNode):
+        for k, value in enumerate(node.value):
+            yield from _plain_scalars(value, f"{where}/{k}")
+    elif isinstance(node, yaml.ScalarNode) and node.style is None:
+        yield where, node.value
+
+
+def max_ranks(config: dict) -> int:
+    """The most MPI ranks a run may ask for: the config's ``max_ranks``, or this machine's cores."""
+    return int(config.get("max_ranks") or os.cpu_count() or 1)
+
+
+def _numbers(x, where: str = ""):
+    if isinstance(x, dict):
+        for k, v in x.items():
+            yield from _numbers(v, f"{where}/{k}" if where else str(k))
+    elif isinstance(x, list):
+        for k, v in enumerate(x):
+            yield from _numbers(v, f"{where}/{k}")
+    elif isinstance(x, float):
+        yield where, x
+
+
+def _profile(config: dict) -> tuple[str, dict]:
+    """The profile's name and its entries; a profile that ``extends`` another takes that one's
+    entries where it gives none of its own."""
+    name = config["profile"]
+    profiles = config["profiles"]
+    if name not in profiles:
+        raise ParamError(f"profile = {name!r} is not defined: choose one of {', '.join(profiles)}")
+    spec, seen = dict(profiles[name]), [name]
+    while "extends" in spec:
+        base = spec.pop("extends")
+        if base not in profiles or base in seen:
+            raise ParamError(f"config profile {seen[-1]!r}: extends = {base!r} is not allowed: it must name another "
+                             f"profile ({', '.join(p for p in profiles if p not in seen)}), and no profile may extend "
+                             "itself")
+        seen.append(base)
+        spec = {**profiles[base], **spec}
+    return name, spec
+
+
+def _parse(cls, settings: dict, where: str) -> Params:
+    try:
+        return cls.parse(settings)
+    except ParamError as err:
+        raise ParamError(f"config {where}: {err}") from None
+
+
+def engine(config: dict) -> str:
+    """The engine of the whole study (``engine:`` beside ``profile:``): lammps unless told; a
+    block's ``fixed`` or ``sweep`` may still choose another for its runs."""
+    return config.get("engine", "lammps")
+
+
+def root(config: dict) -> str:
+    """Where a profile writes: ``results/PROFILE``, or ``results/PROFILE-ENGINE`` for a study on
+    another engine, so that its runs never mix with LAMMPS's."""
+    return f"results/{config['profile']}" + ("" if engine(config) == "lammps" else f"-{engine(config)}")
+
+
+def _expand(config: dict, section: str = "runs"):
+    """Every run of the profile's ``section`` (``runs``, or a side study's) as (key, params,
+    block), in the config's order."""
+    profile, spec = _profile(config)
+    study_engine = {} if engine(config) == "lammps" else {"engine": engine(config)}
+    seen: set[str] = set()
+    for geometry, blocks in (spec.get(section) or {}).items():
+        cls = geometry_class(geometry)
+        # a geometry holds one block of fixed settings and sweeps, or a list of them
+        for g in blocks if isinstance(blocks, list) else [blocks]:
+            sweep = g.get("sweep") or {}
+            # the study's engine is a default: a block's fixed or sweep overrides it
+            fixed = {**{k: v for k, v in study_engine.items() if k not in sweep}, **(g.get("fixed") or {})}
+            if both := sorted(set(fixed) & set(sweep)):
+                raise ParamError(f"config profile {profile!r}, {geometry}: {', '.join(both)} is both fixed and swept; "
+                                 "give it in one of the two")
+            keys = tuple(sweep)
+            # a profile's realisations are the least that each of its blocks gets
+            realisations = max(int(g.get("realisations", 1)), int(spec.get("realisations", 1)))
+            if realisations > 1 and ("seed" in sweep):
+                raise ParamError(f"config profile {profile!r}, {geometry}: realisations and a sweep of seed both "
+                                 "choose the seeds; give one of the two")
+            for combo in itertools.product(*(sweep[k] for k in keys)):
+                base = _parse(cls, {**fixed, **dict(zip(keys, combo))}, f"profile {profile!r}, {geometry}")
+                for p in realisations_of(base, realisations):
+                    # the first realisation keeps the block's seed and its name; the others add theirs
+                    extra = keys + (("seed",) if p.seed != base.seed else ())
+                    # a side study's runs share their state points, and often a study run's name:
+                    # its names carry a hash of every field that is not a default
+                    name = p.name(extra=extra) if section == "runs" else f"{section}_{p.unique_name()}"
+                    key = f"{geometry}/{name}"
+                    if key in seen:
+                        raise ParamError(f"config profile {profile!r}, {geometry}: two runs are both named {key}; "
+                                         "sweep the key that tells them apart, so that it joins the name")
+                    seen.add(key)
+                    yield key, p, g
+
+
+def realisations_of(p: Params, n: int) -> list[Params]:
+    """``n`` independent realisations of a state point: the seeds p.seed, p.seed + 1, ...; each
+    starts from its own initial velocities and so, through its own settling, its own packing."""
+    return [p.replace(seed=p.seed + k) for k in range(n)]
+
+
+def runs(config: dict) -> dict[str, Params]:
+    """``{"couette/e0.92_P24_U10": Couette(...), ...}`` for the config's profile."""
+    return {key: p for key, p, _ in _expand(config)}
+
+
+#: the side studies, each a section of a profile shaped like ``runs`` whose runs only its own
+#: table and figure read: the wall study (``walls``: each wall design at the state points where
+#: the walls are judged) and the polydispersity study (``polydisperse``: grains of unequal size)
+SIDE_STUDIES = ("walls", "polydisperse")
+
+
+def side_study(config: dict, section: str) -> dict[str, Params]:
+    """A side study's runs. A run with the same settings as one of the study's keeps the study's
+    name, so that it is simulated once and read by both (the polydispersity study's δ = 0 runs
+    are the paper's)."""
+    own = {p: key for key, p in runs(config).items()}
+    return {own.get(p, key): p for key, p, _ in _expand(config, section)}
+
+
+def ranks(config: dict) -> dict[str, int]:
+    """The MPI ranks of each run: its block's ``ranks``, 1 by default."""
+    return {key: int(block.get("ranks", 1)) for section in (*SIDE_STUDIES, "runs")
+            for key, _, block in _expand(config, section)}
+
+
+def packing_key(p: Params) -> str:
+    return f"{p.geometry}/{p.packing_name()}"
+
+
+def packings(runs: dict[str, Params]) -> dict[str, Params]:
+    """The settled packings the runs share, each a settle-only run done once: runs that differ
+    only in what happens after the settling (U, the stage, the angles) start from the same one."""
+    return {packing_key(p): p.packing() for p in runs.values()}
+
+
+#: the engines of a validation block unless it names them: LAMMPS and the reference DEM
+VALIDATION_ENGINES = ("lammps", "reference")
+
+
+def validation(config: dict) -> dict[str, dict]:
+    """``{"couette": {"runs": {"lammps/seed1": Couette(...), ...}, "t_steady": 10.0, ...}}``: each
+    seed on each of the block's ``engines``. The reference DEM runs a LAMMPS deck's directory."""
+    profile, spec = _profile(config)
+    out = {}
+    for geometry, v in (spec.get("validation") or {}).items():
+        cls = geometry_class(geometry)
+        where = f"profile {profile!r}, validation {geometry}"
+        base = _parse(cls, v.get("fixed") or {}, where)
+        engines = tuple(v.get("engines", VALIDATION_ENGINES))
+        runs = {f"{e}/seed{s}": _parse(cls, {**(v.get("fixed") or {}), "seed": s,
+                                            "engine": deck_engine(e)}, where)
+                for e in engines for s in v["seeds"]}
+        out[geometry] = dict(runs=runs, t_steady=float(v["t_steady"]), errors=v["errors"], base=base)
+    return out
+
+
+def mpi_check(config: dict) -> dict:
+    """The state point run once for each number of MPI ranks, from one shared packing, to show
+    that the ranks change the trajectory but not the statistics: ``{"runs": {key: params},
+    "ranks": {key: n}, "t_steady": ..., "base": params}`` (empty runs if the profile has none)."""
+    profile, spec = _profile(config)
+    check = spec.get("mpi_check")
+    if not check:
+        return dict(runs={}, ranks={}, t_steady=0.0, base=None)
+    geometry = check["geometry"]
+    base = _parse(geometry_class(geometry), check.get("fixed") or {}, f"profile {profile!r}, mpi_check")
+    keys = {f"{geometry}/{base.name(extra=('N', 'L'))}_ranks{n}": n for n in check["ranks"]}
+    return dict(runs={k: base for k in keys}, ranks=keys, t_steady=float(check["t_steady"]), base=base)
+
+
+def figures(config: dict) -> dict:
+    """The runs each figure shows (a name or a list of names), checked to be runs of the profile,
+    and the selections of the figures that show a set of runs (a mapping)."""
+    profile, spec = _profile(config)
+    figs = spec.get("figures") or {}
+    known = runs(config)
+    for fig, names in figs.items():
+        if isinstance(names, dict):
+            continue
+        for name in [names] if isinstance(names, str) else names:
+            if name not in known:
+                raise ParamError(f"config profile {profile!r}, figures: {fig} = {name!r} is not one of the runs: "
+                                 f"{', '.join(known)}")
+    return figs
