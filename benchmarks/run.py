@@ -48,6 +48,7 @@ sys.path.insert(0, str(Path(__file__).parent))
 from deck_overhead import bare, settle_end, shear_rate  # noqa: E402
 
 from granflow_wf import engine, geometries, params, render  # noqa: E402
+from granflow_wf.rundir import RunDir  # noqa: E402
 
 #: grains per d of cell length in the paper's cell (750 in L = 30)
 GRAINS_PER_LENGTH = 25
@@ -183,9 +184,6 @@ def chute_gravity(repeats: int, t_run: float) -> list[tuple]:
 
 def analysis_cost(t_shear: float, t_dump: float) -> list[tuple]:
     """Simulate one 750-grain run with its dumps, then reduce it; MDAnalysis reads its dump."""
-    from granflow_wf.analysis import couette
-    from granflow_wf.rundir import RunDir
-
     p = geometries.Couette.parse({"U": 10, "t_settle": 5, "t_shear": t_shear, "t_dump": t_dump})
     work = render.render(p, Path(tempfile.mkdtemp()))
     sim = engine.run(work, screen=False)["wall_seconds"]
@@ -197,7 +195,7 @@ def analysis_cost(t_shear: float, t_dump: float) -> list[tuple]:
     read = time.perf_counter() - start
     size = (work / "dump.lammpstrj").stat().st_size / 1e6
     start = time.perf_counter()
-    couette.write(run)
+    p.analysis().write(run)
     reduce = time.perf_counter() - start
     return [("MDAnalysis: read the grain dump", f"{len(u.trajectory) / read:,.0f} frames/s", "",
              f"{size / read:.1f} MB/s ({len(u.trajectory)} frames, {size:.1f} MB)"),

@@ -27,7 +27,7 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from granflow_wf import engine, render, stopping, study
+from granflow_wf import engine, geometries, render, stopping, study
 from granflow_wf.analysis import wall
 from granflow_wf.rundir import RunDir
 
@@ -39,8 +39,6 @@ OUT_OF_REACH = 1e-12
 def sweep(fast: bool) -> dict[str, object]:
     """The runs priced: the study's Fig. 2 sweep at P_ext = 24 (both e), one realisation each."""
     if fast:
-        from granflow_wf import geometries
-
         cell = dict(N=150, L=15, d_w=2, t_settle=2, t_shear=20, t_dump=0.5)
         return {f"couette/e0.92_P24_U{u:g}": geometries.Couette.parse({**cell, "U": u}) for u in (2, 10)}
     config = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())
