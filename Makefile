@@ -6,7 +6,7 @@ PYTHON ?= python3
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.granflow-installed
 
-.PHONY: study smoke test install liggghts
+.PHONY: study smoke test test-slow install liggghts
 
 # LIGGGHTS 3.8, the second engine, from Debian's packages (it has no PyPI wheel); sudo unless root
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
@@ -33,6 +33,11 @@ study: liggghts $(STAMP)
 smoke: liggghts $(STAMP)
 	$(BIN)/snakemake -j2 --config profile=smoke
 
-## the test suite; the long validation runs are in the study (snakemake validation)
+## the test suite on both cores, a test file to a worker (its module fixtures are computed once);
+## the long validation runs are in the study (snakemake validation) and in test-slow
 test: liggghts $(STAMP)
-	$(BIN)/python -m pytest --durations=20
+	$(BIN)/python -m pytest -n 2 --dist loadfile --durations=20
+
+## the slow statistical cross-checks (the reference DEM against LAMMPS and LIGGGHTS in a small cell)
+test-slow: liggghts $(STAMP)
+	$(BIN)/python -m pytest -n 2 --dist loadfile -m slow --durations=20

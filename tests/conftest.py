@@ -1,3 +1,6 @@
+import sys
+from pathlib import Path
+
 import pytest
 
 from granflow_wf import geometries, params
@@ -18,6 +21,17 @@ def run_collision(tmp_path):
 
 #: the MD engines that every physics test runs on
 MD_ENGINES = list(params.DECK_ENGINES)
+ROOT = Path(__file__).resolve().parent.parent
+
+
+@pytest.fixture
+def snakemake(tmp_path):
+    """The command that runs Snakemake on the repository's workflow and a copy of its config,
+    working in the test's tmp dir: what it writes, and what the repository's own results (a smoke
+    run) would change in a plan, stay out of each other's way."""
+    (tmp_path / "config").mkdir(exist_ok=True)
+    (tmp_path / "config" / "config.yaml").write_bytes((ROOT / "config" / "config.yaml").read_bytes())
+    return [sys.executable, "-m", "snakemake", "--directory", str(tmp_path), "--snakefile", str(ROOT / "Snakefile")]
 
 
 def run_on_engine(request, tmp_path_factory, cls, settings, name):

@@ -93,15 +93,14 @@ def test_every_figure_is_drawn_under_the_one_lock():
                                                                  if not hasattr(f, "__wrapped__")]
 
 
-def test_the_slurm_profile_gives_one_rank_runs_no_launcher_and_mpi_runs_srun(monkeypatch):
+def test_the_slurm_profile_gives_one_rank_runs_no_launcher_and_mpi_runs_srun(snakemake):
     # a dry run through the profile: its resource expressions must come out as values, not text
     import os
     from pathlib import Path
 
     root = Path(__file__).resolve().parent.parent
     env = {**os.environ, "GRANFLOW_SLURM_ACCOUNT": "", "GRANFLOW_SLURM_PARTITION": ""}
-    out = subprocess.run([sys.executable, "-m", "snakemake", "--directory", str(root),
-                          "--snakefile", str(root / "Snakefile"), "--profile", str(root / "workflow/profiles/slurm"),
+    out = subprocess.run(snakemake + ["--profile", str(root / "workflow/profiles/slurm"),
                           "-n", "--forceall", "--cores", "2",
                           "--config", "profile=smoke", "max_ranks=2"], capture_output=True, text=True, env=env)
     assert out.returncode == 0, out.stderr[-2000:]

@@ -48,15 +48,14 @@ def test_command_line_attempt_runs_nothing(tmp_path, payload):
     assert not (tmp_path / "run").exists()  # nothing was written either
 
 
-def test_config_attempt_stops_the_study_and_runs_nothing(tmp_path):
+def test_config_attempt_stops_the_study_and_runs_nothing(tmp_path, snakemake):
     marker = tmp_path / "marker"
     config = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())
     config["profiles"]["smoke"]["runs"]["couette"]["fixed"]["t_dump"] = f"0.05\nshell touch {marker}"
     bad = tmp_path / "bad.yaml"
     bad.write_text(yaml.safe_dump(config))
-    out = subprocess.run([sys.executable, "-m", "snakemake", "-j1", "--directory", str(ROOT), "--snakefile",
-                          str(ROOT / "Snakefile"), "--configfile", str(bad), "--config", "profile=smoke",
-                          "--nolock", "-n"], capture_output=True, text=True)
+    out = subprocess.run(snakemake + ["-j1", "--configfile", str(bad), "--config", "profile=smoke", "--nolock", "-n"],
+                         capture_output=True, text=True)
     assert out.returncode != 0
     assert "t_dump = " in out.stdout + out.stderr
     assert not marker.exists()

@@ -3,7 +3,11 @@ engines are compared statistically: steady-state wall stresses, wall spacing and
 profile must agree within the bound that any row exceeds by chance with 1% probability
 (stats.critical_z: Student's t with Welch's degrees of freedom, Bonferroni). The errors come from six independent
 seeds an engine: the blocks of a single run of this small cell underestimate them (slow modes
-of the flowing layer; one seed gave 3.4 sigma at one bin while six seeds agree to 1.1 sigma)."""
+of the flowing layer; one seed gave 3.4 sigma at one bin while six seeds agree to 1.1 sigma).
+
+Slow (three minutes, most of them the reference DEM's six runs): `make test-slow` runs it. The
+study checks the same pair in its own validation (`snakemake validation`: LAMMPS, LIGGGHTS and
+the reference DEM at the paper profile's state point, in results/paper/validation/)."""
 import pytest
 
 from granflow_wf.geometries.couette import Couette
@@ -12,6 +16,8 @@ from granflow_wf.studies import validation
 SMALL = dict(N=60, L=10, M_w=10, U=5, P_ext=24, t_settle=5, t_shear=15, t_dump=0.2)
 SEEDS = [1, 2, 3, 4, 5, 6]
 T_STEADY = 3.0  # shear time discarded before averaging
+
+pytestmark = pytest.mark.slow
 
 
 @pytest.fixture(scope="module")

@@ -239,7 +239,8 @@ def test_a_yaml_11_number_in_a_config_file_stops_snakemake_naming_it(tmp_path, t
     # the smoke profile's couette cell: N: 150 becomes the YAML 1.1 form
     bad.write_text(config.replace("fixed: {N: 150, L: 15,", f"fixed: {{N: {text}, L: 15,", 1))
     assert bad.read_text() != config
-    out = subprocess.run([sys.executable, "-m", "snakemake", "-n", "--directory", str(root), "--snakefile",
+    # planned in a directory of its own: the repository's results (a smoke run) would change the plan
+    out = subprocess.run([sys.executable, "-m", "snakemake", "-n", "--directory", str(tmp_path), "--snakefile",
                           str(root / "Snakefile"), "--configfile", str(bad), "--config", "profile=smoke"],
                          capture_output=True, text=True)
     assert out.returncode != 0
@@ -281,17 +282,13 @@ def test_keys_alone_lists_the_geometries(capsys):
     assert listed == set(geometries.GEOMETRIES)
 
 
-def test_a_config_without_fig4_plans_a_study_without_its_summary(tmp_path):
-    from pathlib import Path
-
-    root = Path(__file__).resolve().parent.parent
-    config = yaml.safe_load((root / "config" / "config.yaml").read_text())
+def test_a_config_without_fig4_plans_a_study_without_its_summary(tmp_path, snakemake):
+    config = yaml.safe_load((tmp_path / "config" / "config.yaml").read_text())
     del config["profiles"]["smoke"]["figures"]["fig4"]
     bad = tmp_path / "nofig4.yaml"
     bad.write_text(yaml.safe_dump(config))
-    out = subprocess.run([sys.executable, "-m", "snakemake", "-n", "--directory", str(root), "--snakefile",
-                          str(root / "Snakefile"), "--configfile", str(bad), "--replace-workflow-config",
-                          "--config", "profile=smoke"], capture_output=True, text=True)
+    out = subprocess.run(snakemake + ["-n", "--configfile", str(bad), "--replace-workflow-config",
+                                      "--config", "profile=smoke"], capture_output=True, text=True)
     assert out.returncode == 0, out.stderr[-2000:]
     assert "rule summary:" not in out.stdout and "rule simulate:" in out.stdout
 

@@ -9,9 +9,12 @@
 # packages when they are missing, and starts their daemons). It works in a copy of the tracked
 # files in a temporary directory (kept for a look when KEEP=1), and stops the daemons it started
 # when it ends.
-#  1. the whole smoke DAG through `snakemake --profile workflow/profiles/slurm`: every run in a
-#     SLURM job (check.py: the job ids in the runs' records, sacct, the 2-rank MPI run under
-#     srun, the outputs identical to the local run's);
+#  1. a part of the smoke DAG through `snakemake --profile workflow/profiles/slurm`, 66 of its
+#     163 jobs: the MPI check, the validation on three engines, the collisions (one grouped job)
+#     and the Couette stress curves with their runs and packings. It checks the executor, not the
+#     physics, which the local smoke run has checked: every run in a SLURM job (check.py: the job
+#     ids in the runs' records, sacct, the time limits, the 2-rank MPI run under srun, the
+#     outputs identical to the local run's);
 #  2. a simulation killed at its time limit: Snakemake reports it with its SLURM log and its own
 #     log, finishes the rest, resubmits it with more time, and the new job resumes the run from
 #     its restart file (kill_and_resume.py).
@@ -45,8 +48,10 @@ export GRANFLOW_SLURM_ACCOUNT=local GRANFLOW_SLURM_PARTITION=debug
 SLURM=("$REPO/.venv/bin/snakemake" --profile workflow/profiles/slurm --cores 2
        --slurm-init-seconds-before-status-checks 5)
 
-say "1. the smoke profile through SLURM"
-"${SLURM[@]}" --config profile=smoke max_ranks=2 > "$WORK/smoke.log" 2>&1 || { tail -40 "$WORK/smoke.log"; exit 1; }
+say "1. a part of the smoke profile through SLURM"
+TARGETS=(results/smoke/validation/mpi.md results/smoke/validation/couette.md
+         results/smoke/validation/collisions.md results/smoke/tables/stress_vs_U.csv)
+"${SLURM[@]}" "${TARGETS[@]}" --config profile=smoke max_ranks=2 > "$WORK/smoke.log" 2>&1 || { tail -40 "$WORK/smoke.log"; exit 1; }
 "$PY" "$HERE/check.py" "$WORK/results/smoke" "$LOCAL"
 say "1 passed at $((SECONDS - start)) s"
 
