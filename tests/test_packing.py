@@ -51,6 +51,12 @@ def test_a_packing_of_other_fields_is_refused_naming_them(tmp_path):
     unfinished = render.render(geometries.Couette.parse({**SMALL, "U": 5}).packing(), tmp_path / "unfinished")
     with pytest.raises(engine.RunError, match="has not finished"):
         engine.run(run, screen=False, packing=unfinished)
+    # the e = 0.82 packing's params.json edited after its run to claim e = 0.92: refused, by name
+    edited = json.loads((pack / "params.json").read_text())
+    edited["params"]["e"] = 0.92
+    (pack / "params.json").write_text(json.dumps(edited))
+    with pytest.raises(engine.RunError, match=r"packing .* cannot be used: .*params.json changed after the run"):
+        engine.run(run, screen=False, packing=pack)
 
 
 def test_two_mpi_ranks_run_the_same_deck_through_the_same_engine(tmp_path, capfd):

@@ -8,7 +8,7 @@ import shutil
 from dataclasses import dataclass
 from pathlib import Path
 
-from ..rundir import DECK_HASH, DUMPS, PACKING_STATE, RESTARTS, RESUME_DECK, RunDir
+from ..rundir import DECK_HASH, DUMPS, PACKING_STATE, RESTARTS, RESUME_DECK, RunDir, RunDirError
 from .checksums import checksum_holds, write_checksum
 from .errors import RunError
 from .probe import restart_step
@@ -49,6 +49,11 @@ def _start_from_packing(run: RunDir, packing: Path) -> Restart:
     if not packing.is_done():
         raise RunError(run.dir, f"the packing {packing.dir} has not finished: run it first "
                                 f"(granflow run {packing.dir})", record["params"])
+    try:
+        # its render files and outputs as its run left them (a hand-edited params.json is refused)
+        finished = packing.verify()
+    except RunDirError as err:
+        raise RunError(run.dir, f"the packing {packing.dir} cannot be used: {err}", record["params"]) from None
     theirs = packing.record
     mine = json.loads(json.dumps(run.params.packing().as_dict()))
     if theirs["geometry"] != record["geometry"] or theirs["params"] != mine:
@@ -63,10 +68,10 @@ def _start_from_packing(run: RunDir, packing: Path) -> Restart:
     for name in run.geometry.SERIES:
         if (packing / name).exists():
             shutil.copyfile(packing / name, run / name)
-    step = restart_step(run / RESTARTS[0], run.dialect)
-    if step is None:
-        raise RunError(run.dir, f"LAMMPS cannot read {packing / PACKING_STATE}", record["params"])
-    return Restart(RESTARTS[0], step)
+    # the deck writes its final restart as its last command, at the step its record gives: read
+    # there rather than by a probe's child process (about 1.5 s a run); the checksum above says
+    # that the file is the one that run wrote
+    return Restart(RESTARTS[0], int(finished["steps"]))
 
 
 def _series_step(line: bytes, f) -> int | None:
