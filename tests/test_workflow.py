@@ -1,7 +1,6 @@
 """The Snakemake DAG: lint-clean, a real DAG for both profiles, bad config stopped up front."""
 import json
 import subprocess
-import sys
 from pathlib import Path
 
 import pytest
