@@ -6,7 +6,7 @@ PYTHON ?= python3
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.granflow-installed
 
-.PHONY: study smoke test test-slow install liggghts
+.PHONY: study beyond smoke test test-slow install liggghts
 
 # LIGGGHTS 3.8, the second engine, from Debian's packages (it has no PyPI wheel); sudo unless root
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
@@ -29,9 +29,13 @@ install: liggghts $(STAMP)
 study: liggghts $(STAMP)
 	$(BIN)/snakemake -j2
 
-## the same DAG on tiny cells, in about a minute
+## beyond the paper: the side studies (walls, polydispersity) and the MPI check
+beyond: liggghts $(STAMP)
+	$(BIN)/snakemake -j2 beyond
+
+## the same DAG on tiny cells, the paper's study and beyond it, in minutes
 smoke: liggghts $(STAMP)
-	$(BIN)/snakemake -j2 --config profile=smoke
+	$(BIN)/snakemake -j2 --config profile=smoke -- all beyond
 
 ## the test suite on both cores, a test file to a worker (its module fixtures are computed once);
 ## the long validation runs are in the study (snakemake validation) and in test-slow

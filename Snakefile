@@ -32,16 +32,28 @@ report: "workflow/report/workflow.rst"
 # file declares its own)
 localrules:
     all,
+    beyond,
 
 
+# the paper's study: its runs analysed, its figures and tables, the checks of the engines and of
+# Eq. (1), and the summary against the paper
 rule all:
     input:
-        all_analyses(),
+        study_analyses(),
         TARGETS,
-        all_side_studies(),
         VALIDATION_TARGETS,
         rules.summary.output if "fig4" in FIGURES else [],
     default_target: True
+
+
+# beyond the paper (`snakemake -j2 beyond`): the side studies' tables and figures, the MPI check,
+# and the rows of the side studies against the paper's claims
+rule beyond:
+    input:
+        [analysis_outputs(key) for runs in SIDE_STUDIES.values() for key in runs],
+        all_side_studies(),
+        BEYOND_TARGETS,
+        rules.summary_beyond.output if SIDE_STUDIES["polydisperse"] else [],
 
 
 rule validation:

@@ -25,19 +25,26 @@ def test_lint_is_clean(snakemake):
 
 @pytest.mark.parametrize("profile", ["paper", "smoke"])
 def test_dry_run_shows_render_simulate_chains(profile, snakemake):
-    out = subprocess.run(snakemake + ["-n", "--forceall", "--config", f"profile={profile}"],
-                         capture_output=True, text=True)
-    assert out.returncode == 0, out.stderr
     config = dict(_config(), profile=profile)
-    runs = {k: p for side in study.SIDE_STUDIES for k, p in study.side_study(config, side).items()}
-    runs.update({**study.runs(config), **study.mpi_check(config)["runs"]})
-    for rule in ("render", "simulate", "simulate_validation", "validation_report", "mpi_check", "summary", "walls",
-                 "polydisperse"):
-        assert f"rule {rule}:" in out.stdout
-    # every run, and once each settled packing that the runs share
-    packings = study.packings(runs)
-    assert len(packings) < len(runs)
-    assert out.stdout.count("rule simulate:") == len(runs) + len(packings)
+    study_runs = {**study.runs(config)}
+    side = {k: p for s in study.SIDE_STUDIES for k, p in study.side_study(config, s).items()}
+    side.update(study.mpi_check(config)["runs"])
+    # the default target is the paper's study; `beyond` adds the side studies and the MPI check
+    for targets, runs, rules, not_rules in (
+            ([], study_runs, ("render", "simulate", "simulate_validation", "validation_report", "summary"),
+             ("walls", "polydisperse", "mpi_check", "summary_beyond")),
+            (["all", "beyond"], {**study_runs, **side}, ("walls", "polydisperse", "mpi_check", "summary_beyond"), ())):
+        out = subprocess.run(snakemake + ["-n", "--forceall", "--config", f"profile={profile}", "--", *targets],
+                             capture_output=True, text=True)
+        assert out.returncode == 0, out.stderr
+        for rule in rules:
+            assert f"rule {rule}:" in out.stdout, (targets, rule)
+        for rule in not_rules:
+            assert f"rule {rule}:" not in out.stdout, (targets, rule)
+        # every run, and once each settled packing that the runs share
+        packings = study.packings(runs)
+        assert len(packings) < len(runs)
+        assert out.stdout.count("rule simulate:") == len(runs) + len(packings), targets
 
 
 def test_engine_in_the_config_selects_the_engine_of_the_study_or_of_a_block():

@@ -117,7 +117,7 @@ def shown(value, error) -> str:
     return f"{value:.{digits}f} ± {error:.{digits}f}"
 
 
-def markdown(table: pd.DataFrame, title: str) -> str:
+def markdown(table: pd.DataFrame, title: str, source: str = "summary.csv") -> str:
     """summary.md from summary.csv's table."""
     words = ("error_kind", "test", "preconditions", "note")
 
@@ -142,7 +142,8 @@ def markdown(table: pd.DataFrame, title: str) -> str:
              f"{INTERVAL:.0%} interval inside the region it allows agrees, outside it disagrees, across its edge is in "
              "tension. A row whose preconditions fail (✗: a wall slides, a run is not steady) is not comparable. "
              "The error column says where our error comes from: the spread of independent realisations (n of them), "
-             "blocks of one run, a bracket of angles, or an exact number. Generated from summary.csv.",
+             "blocks of one run, a bracket of angles, or an exact number. "
+             f"Generated from {source}.",
              "", "| what | paper | ours | error from | z | verdict | test | preconditions |",
              "|---|---|---|---|---|---|---|---|"]
     for r in rows:

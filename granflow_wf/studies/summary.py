@@ -1,10 +1,11 @@
 """The study against the paper: each of its numbers next to ours, with a verdict a referee accepts.
 
 Gathers every geometry's rows (``compare.py`` in each geometry's folder) and the rows that cut
-across geometries (where stick-slip ends against the Couette cell's flat region; the
-polydispersity study's), from what the other reductions wrote: the tables, the validation of the
-collisions, and the runs of Figs. 1, 3 and 4. Writes ``summary.csv``, one row a comparison, and
-``summary.md`` rendered from it. Which rows of the tables are compared follows from the runs that
+across geometries (where stick-slip ends against the Couette cell's flat region), from what the
+other reductions wrote: the tables, the validation of the collisions, and the runs of Figs. 1, 3
+and 4. Writes ``summary.csv``, one row a comparison, and
+``summary.md`` rendered from it; the side studies' rows (the polydispersity study's) go to
+``beyond.md`` (``write_beyond``). Which rows of the tables are compared follows from the runs that
 the config's ``figures`` names: the Fig. 4 system's wall, shear and load, the U of Figs. 1(a, b),
 and the wall of Fig. 1(c). The verdicts are ``analysis.verdicts``'. Nothing is left out because
 it disagrees.
@@ -29,7 +30,7 @@ from ..geometries.couette.rheology import TABLES
 from ..geometries.stickslip import compare as stickslip
 from ..geometries.stickslip.analysis import TRANSITION
 from ..rundir import RunDir
-from . import angles, polydisperse
+from . import angles
 from .polydisperse import PEAK_Z
 
 
@@ -83,8 +84,6 @@ def build(tables: Path, collisions: Path, fig4: Path, fig1: list[Path], fig1c: l
     if (tables / angles.TABLE).exists():
         rows += chute.rows(pd.read_csv(tables / angles.TABLE), RunDir(fig1c[0]) if fig1c else None)
         rows += couette.stress_route(fig4, stress)
-    if (tables / polydisperse.TABLE).exists():
-        rows += _polydisperse(pd.read_csv(tables / polydisperse.TABLE))
     return rows
 
 
@@ -137,8 +136,23 @@ def write(out_md: Path, tables: list[Path], collisions: Path, fig4: list[Path], 
         return [Path(f).parent for f in files]
 
     rows = build(Path(tables[0]).parent, collisions, runs(fig4)[0], runs(fig1), runs(fig1c), runs(fig3))
-    csv = Path(out_md).with_suffix(".csv")
-    atomic.to_csv(pd.DataFrame([asdict(r) for r in rows]), csv)
-    atomic.write_text(Path(out_md), markdown(pd.read_csv(csv, keep_default_na=False, na_values=[""]), title))
+    _write(rows, Path(out_md), title)
     return rows
+
+
+def write_beyond(out_md: Path, polydisperse_table: Path,
+                 title: str = "granflow beyond Thompson & Grest (1991): the paper's claims in other cells",
+                 ) -> list[Row]:
+    """beyond.csv and beyond.md: the rows of the side studies (`snakemake beyond`) against the
+    paper's claims, apart from the summary of the paper's own study."""
+    rows = _polydisperse(pd.read_csv(polydisperse_table))
+    _write(rows, Path(out_md), title)
+    return rows
+
+
+def _write(rows: list[Row], out_md: Path, title: str) -> None:
+    """The rows as a CSV beside ``out_md``, and the markdown rendered from that CSV."""
+    csv = out_md.with_suffix(".csv")
+    atomic.to_csv(pd.DataFrame([asdict(r) for r in rows]), csv)
+    atomic.write_text(out_md, markdown(pd.read_csv(csv, keep_default_na=False, na_values=[""]), title, csv.name))
 

@@ -116,15 +116,18 @@ def side_summaries(section):
     return [summary_of(key) for key in SIDE_STUDIES[section]]
 
 
-def all_analyses():
-    """Every run's analysis, whatever its geometry: a new geometry's runs are analysed too."""
-    return [f for key in RUNS for f in analysis_outputs(key)]
+def study_analyses():
+    """Every analysis of the study's runs, whatever their geometry: a new geometry's runs are
+    analysed too (the side studies' and the MPI check's belong to `beyond`)."""
+    return [f for key in STUDY_RUNS for f in analysis_outputs(key)]
 
 
 #: the figures and tables of the study: each geometry's rules.smk, and each study's rules, add theirs
 TARGETS = []
 #: the checks of the engines and of Eq. (1) (`snakemake validation`): the rules that make them add them
 VALIDATION_TARGETS = []
+#: what `snakemake beyond` makes besides the side studies (the MPI check)
+BEYOND_TARGETS = []
 
 
 def all_side_studies():

@@ -4,14 +4,13 @@
 
 localrules:
     summary,
+    summary_beyond,
 
 
 rule summary:
     input:
         tables=rules.stress_curves.output,
         angles=[f"{ROOT}/tables/{ANGLES}"] if study_runs("chute") else [],
-        # the beyond-the-paper rows of the polydispersity study
-        polydisperse=rules.polydisperse.output.table if SIDE_STUDIES["polydisperse"] else [],
         collisions=rules.validation_collisions.output.csv,
         # the runs of the figures, whose state points and walls select the rows compared
         fig4=[analysis_outputs(FIGURES["fig4"])] if "fig4" in FIGURES else [],
@@ -29,3 +28,18 @@ rule summary:
         from granflow_wf.studies import summary
 
         summary.write(output.md, input.tables, input.collisions, input.fig4, input.fig1, input.fig1c, input.fig3)
+
+
+# the side studies against the paper's claims (`snakemake beyond`), apart from the paper's study
+rule summary_beyond:
+    input:
+        polydisperse=rules.polydisperse.output.table,
+    output:
+        md=report(f"{ROOT}/beyond.md", caption="../report/summary.rst", category="0. Summary"),
+        csv=f"{ROOT}/beyond.csv",
+    log:
+        f"{ROOT}/logs/summary_beyond.log",
+    run:
+        from granflow_wf.studies import summary
+
+        summary.write_beyond(output.md, input.polydisperse)

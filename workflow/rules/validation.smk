@@ -82,5 +82,5 @@ rule mpi_check:
         validation.ranks_report(MPI_CHECK, [os.path.dirname(f) for f in input], output.table)
 
 
-VALIDATION_TARGETS.extend([f"{ROOT}/validation/{geometry}.md" for geometry in VALIDATION]
-                          + ([f"{ROOT}/validation/mpi.md"] if MPI_CHECK["runs"] else []))
+VALIDATION_TARGETS.extend([f"{ROOT}/validation/{geometry}.md" for geometry in VALIDATION])
+BEYOND_TARGETS.extend([f"{ROOT}/validation/mpi.md"] if MPI_CHECK["runs"] else [])
