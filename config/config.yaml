@@ -10,6 +10,8 @@ profile: paper
 
 profiles:
   paper:
+    # the time step of every run, in units of the paper's dt (t_col/44 at e = 0.92)
+    dt_factor: 2
     runs:
       couette:
         # Every Couette cell has the walls the wall study chose (docs/results.md, "The walls"): a
@@ -244,6 +246,15 @@ profiles:
       fixed: {N: 7500, L: 300, d_w: 2, e: 0.92, P_ext: 24, U: 10, t_settle: 20, t_shear: 100, t_dump: 1}
       ranks: [1, 2]
       t_steady: 15
+    # the time step: the Fig. 4 point at the paper's dt and at the profile's dt_factor times it,
+    # two seeds each, compared on the wall stresses, h and the V_x profile (validation/dt.md, a
+    # row of the summary); the profile keeps its step only if they agree
+    dt_check:
+      geometry: couette
+      fixed: {<<: *fig2, e: 0.92, P_ext: 24, U: 33.5, t_shear: 120}
+      seeds: [1, 2]
+      t_steady: 60
+      errors: blocks
     figures:
       fig4: couette/e0.92_P24_U33.5
       fig1: [couette/e0.92_P24_U5, couette/e0.92_P24_U33.5]
@@ -274,6 +285,8 @@ profiles:
           e: [0.82]
           theta_end: [10, 11, 12, 13]
   smoke:
+    # twice the paper's time step, with its check (dt_check) as the study's would be
+    dt_factor: 2
     runs:
       couette:
         fixed: &smoke_couette {N: 150, L: 15, d_w: 2, t_settle: 2, t_shear: 3, t_dump: 0.05, t_restart: 1}
@@ -333,6 +346,11 @@ profiles:
       geometry: couette
       fixed: {N: 150, L: 15, d_w: 2, t_settle: 2, t_shear: 3, t_dump: 0.05, t_restart: 1}
       ranks: [1, 2]
+      t_steady: 1
+    dt_check:
+      geometry: couette
+      fixed: {N: 150, L: 15, d_w: 2, e: 0.92, P_ext: 24, U: 10, t_settle: 2, t_shear: 4, t_dump: 0.1}
+      seeds: [1, 2]
       t_steady: 1
     figures:
       fig4: couette/e0.92_P24_U10

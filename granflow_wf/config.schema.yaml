@@ -78,6 +78,36 @@ properties:
           type: integer
           minimum: 1
           description: the least number of independent realisations of every state point of the profile's runs
+        dt_factor:
+          type: number
+          minimum: 1
+          maximum: 4.4
+          description: >
+            the time step of the profile's runs in units of the paper's (1.12e-4 (d/g)^1/2, t_col/44
+            at e = 0.92); a block's own dt wins. Anything but 1 needs a dt_check, whose table says
+            whether the numbers hold at the larger step. granflow_wf.params refuses a step above
+            t_col/10.
+        dt_check:
+          description: >
+            one state point run at the paper's dt and at dt_factor times it, each over seeds,
+            compared as statistics (validation/dt.md; a row of the summary)
+          type: object
+          additionalProperties: false
+          required: [geometry, fixed, seeds, t_steady]
+          properties:
+            # compared on the Couette cell's wall stresses, h and V_x profile
+            geometry: {enum: [couette]}
+            fixed: {$ref: "#/$defs/settings"}
+            seeds:
+              type: array
+              minItems: 1
+              maxItems: 20
+              uniqueItems: true
+              items: {type: integer, minimum: 1}
+            t_steady: {type: number, minimum: 0}
+            errors:
+              enum: [seeds, blocks]
+              description: where each set's error comes from (default blocks)
         runs: {$ref: "#/$defs/runs"}
         walls:
           description: >

@@ -16,6 +16,7 @@ from pathlib import Path
 
 import yaml
 
+from . import model
 from .geometries import GEOMETRIES, geometry_class
 from .params import ParamError, Params, deck_engine
 
@@ -134,6 +135,8 @@ def _expand(config: dict, section: str = "runs"):
     block), in the config's order."""
     profile, spec = _profile(config)
     study_engine = {} if engine(config) == "lammps" else {"engine": engine(config)}
+    # the profile's time step is a default too (a block's own dt wins)
+    study_engine.update(time_step(spec))
     seen: set[str] = set()
     for geometry, blocks in (spec.get(section) or {}).items():
         cls = geometry_class(geometry)
@@ -165,6 +168,13 @@ def _expand(config: dict, section: str = "runs"):
                                          "sweep the key that tells them apart, so that it joins the name")
                     seen.add(key)
                     yield key, p, g
+
+
+def time_step(spec: dict, factor: float | None = None) -> dict:
+    """The settings of a profile's time step: ``dt_factor`` times the paper's dt (none when it
+    is 1, so that a run at the paper's dt keeps its name and its deck)."""
+    factor = float(spec.get("dt_factor", 1)) if factor is None else factor
+    return {} if factor == 1 else {"dt": model.DT_PAPER * factor}
 
 
 def realisations_of(p: Params, n: int) -> list[Params]:
@@ -241,6 +251,33 @@ def mpi_check(config: dict) -> dict:
     base = _parse(geometry_class(geometry), check.get("fixed") or {}, f"profile {profile!r}, mpi_check")
     keys = {f"{geometry}/{base.name(extra=('N', 'L'))}_ranks{n}": n for n in check["ranks"]}
     return dict(runs={k: base for k in keys}, ranks=keys, t_steady=float(check["t_steady"]), base=base)
+
+
+def dt_check(config: dict) -> dict:
+    """The profile's own check of its time step: one state point at the paper's dt and at the
+    profile's (``dt_factor`` times it), each over ``seeds``, compared as statistics (a larger
+    step changes the trajectory, and must not change the numbers): ``{"runs": {key: params},
+    "dt": {key: factor}, "t_steady": ..., "errors": ..., "factor": ..., "base": params}``; no
+    runs when the profile has no check or runs at the paper's dt."""
+    profile, spec = _profile(config)
+    check, factor = spec.get("dt_check"), float(spec.get("dt_factor", 1))
+    if factor != 1 and not check:
+        raise ParamError(f"config profile {profile!r}: dt_factor = {factor:g} needs a dt_check, the state point whose "
+                         "numbers are compared at the paper's dt and at the profile's")
+    if factor == 1:
+        return dict(runs={}, dt={}, t_steady=0.0, errors="blocks", factor=factor, base=None)
+    geometry = check["geometry"]
+    where = f"profile {profile!r}, dt_check"
+    base = _parse(geometry_class(geometry), check.get("fixed") or {}, where)
+    runs, dt = {}, {}
+    for f in (1.0, factor):
+        for seed in check["seeds"]:
+            p = _parse(geometry_class(geometry), {**(check.get("fixed") or {}), **time_step(spec, f), "seed": seed},
+                       where)
+            key = f"{geometry}/{base.name(extra=('N', 'L'))}_dt{f:g}_seed{seed}"
+            runs[key], dt[key] = p, f
+    return dict(runs=runs, dt=dt, t_steady=float(check["t_steady"]), errors=check.get("errors", "blocks"),
+                factor=factor, base=base)
 
 
 def figures(config: dict) -> dict:

@@ -24,7 +24,7 @@ pytestmark = pytest.mark.slow
 def comparison(tmp_path_factory):
     p = Couette.parse(SMALL)
     dirs = validation.run_ensemble(p, SEEDS, tmp_path_factory.mktemp("small_couette"))
-    table, _ = validation.compare_couette(p, dirs, T_STEADY)
+    table, _ = validation.compare_couette(dirs, T_STEADY)
     print("\n" + validation.markdown(table, "Small Couette cell, LAMMPS against the reference"))
     return table
 
@@ -46,6 +46,6 @@ def test_liggghts_agrees_with_lammps_in_the_same_small_cell(tmp_path):
     # initial trajectories (LIGGGHTS's torque arm is r - delta/2), the same statistics
     p = Couette.parse(SMALL)
     dirs = validation.run_ensemble(p, SEEDS, tmp_path, engines=("lammps", "liggghts"))
-    table, _ = validation.compare_couette(p, dirs, T_STEADY)
+    table, _ = validation.compare_couette(dirs, T_STEADY)
     print("\n" + validation.markdown(table, "Small Couette cell, LAMMPS against LIGGGHTS", ("lammps", "liggghts")))
     assert table.agree.all(), table.to_string()

@@ -112,3 +112,13 @@ def test_stick_slip_ends_where_the_curve_turns_flat_or_not():
     row, = summary._stickslip_edge(transition, 10.0, 20.0, dict(curve, edge_below=1.0, edge=2.0), stress)
     assert row.verdict == verdicts.DISAGREES  # (0.6, 0.8] against (1, 2]
     assert "top wall grips" in row.preconditions
+
+
+def test_the_time_step_row_holds_only_if_every_number_of_the_dt_check_agrees():
+    table = pd.DataFrame({"quantity": ["Pxy_top", "h", "V_x(y=3.00)"], "sigmas": [0.4, 1.1, 0.2],
+                          "critical": [3.0, 3.0, 3.0], "agree": [True, True, True]})
+    row = summary.time_step(table, 2)
+    assert row.verdict == verdicts.AGREES and "3 of 3 numbers agree at 2 dt" in row.ours
+    table.loc[1, ["sigmas", "agree"]] = [4.2, False]
+    row = summary.time_step(table, 2)
+    assert row.verdict == verdicts.DISAGREES and "differ: h" in row.ours and "4.2 σ" in row.ours

@@ -26,7 +26,8 @@ def test_lint_is_clean(snakemake):
 @pytest.mark.parametrize("profile", ["paper", "smoke"])
 def test_dry_run_shows_render_simulate_chains(profile, snakemake):
     config = dict(_config(), profile=profile)
-    study_runs = {**study.runs(config)}
+    # the study's runs, and its time-step check's at the paper's dt and at the profile's
+    study_runs = {**study.runs(config), **study.dt_check(config)["runs"]}
     side = {k: p for s in study.SIDE_STUDIES for k, p in study.side_study(config, s).items()}
     side.update(study.mpi_check(config)["runs"])
     # the default target is the paper's study; `beyond` adds the side studies and the MPI check
@@ -205,3 +206,25 @@ def test_every_run_reads_back_from_the_settings_its_render_job_passes(profile):
     assert runs
     for key, p in runs.items():
         assert type(p).parse(p.settings()) == p, key
+
+
+def test_a_profile_runs_at_its_dt_factor_only_with_its_dt_check():
+    from granflow_wf import model
+
+    config = dict(_config(), profile="smoke")
+    smoke = config["profiles"]["smoke"]
+    factor = smoke["dt_factor"]
+    assert factor != 1
+    # every run at the profile's step, unless its block gives its own
+    assert {p.dt for p in study.runs(config).values()} == {model.DT_PAPER * factor}
+    smoke["runs"]["couette"]["fixed"]["dt"] = model.DT_PAPER
+    assert {p.dt for k, p in study.runs(config).items() if k.startswith("couette/")} == {model.DT_PAPER}
+    # the check: its state point at the paper's dt and at the profile's, each over its seeds
+    check = study.dt_check(config)
+    assert sorted(p.dt for p in check["runs"].values()) == sorted([model.DT_PAPER, model.DT_PAPER * factor] * 2)
+    assert {check["dt"][k] for k in check["runs"]} == {1.0, factor}
+    assert len({study.packing_key(p) for p in check["runs"].values()}) == 4  # the seeds and steps settle apart
+    # a larger step without its check is refused, naming both keys
+    del smoke["dt_check"]
+    with pytest.raises(ParamError, match="dt_factor = 2 needs a dt_check"):
+        study.dt_check(config)

@@ -20,7 +20,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from .. import atomic, paper
+from .. import atomic, model, paper
 from ..analysis.verdicts import Row, finite, interval, markdown, pm, statement
 from ..geometries.chute import compare as chute
 from ..geometries.collision import compare as collision
@@ -127,15 +127,35 @@ def _polydisperse(table: pd.DataFrame) -> list[Row]:
     return rows
 
 
+def time_step(table: pd.DataFrame, factor: float) -> Row:
+    """The study's time step against the paper's: the dt check's table (validation/dt.csv),
+    whose rows each compare one number of one state point at both steps."""
+    bad = table[~table.agree.astype(bool)]
+    ours = (f"{len(table) - len(bad)} of {len(table)} numbers agree at {factor:g} dt and at the paper's dt (wall "
+            f"stresses, h, V_x profile; largest difference {table.sigmas.max():.1f} σ against a bound of "
+            f"{table.critical.min():.1f})")
+    if len(bad):
+        ours += "; differ: " + ", ".join(bad.quantity)
+    return statement(f"the model: the study's time step, {factor:g} times the paper's dt",
+                     f"Δt = {model.DT_PAPER:g} (d/g)^1/2, Gear; \"an accurate simulation typically requires "
+                     "Δt ~ t_col/50\"", ours, bool(len(bad) == 0),
+                     "every number of the dt check within the bound that any row exceeds by chance with 1% "
+                     "probability (validation/dt.md)")
+
+
 def write(out_md: Path, tables: list[Path], collisions: Path, fig4: list[Path], fig1: list[Path],
-          fig1c: list[Path], fig3: list[Path], title: str = "granflow against Thompson & Grest (1991)") -> list[Row]:
+          fig1c: list[Path], fig3: list[Path], dt: list[Path] = (), dt_factor: float = 1.0,
+          title: str = "granflow against Thompson & Grest (1991)") -> list[Row]:
     """summary.csv and summary.md rendered from it, from the workflow's inputs: files of the
     tables and files inside the figures' runs (fig1c and fig3 may be empty, in a profile
-    without a chute or stick-slip)."""
+    without a chute or stick-slip), and the dt check's table when the study runs at a step other
+    than the paper's."""
     def runs(files):
         return [Path(f).parent for f in files]
 
     rows = build(Path(tables[0]).parent, collisions, runs(fig4)[0], runs(fig1), runs(fig1c), runs(fig3))
+    if dt:
+        rows.insert(len(collision.rows(pd.read_csv(collisions))), time_step(pd.read_csv(dt[0]), dt_factor))
     _write(rows, Path(out_md), title)
     return rows
 

@@ -56,11 +56,13 @@ def run_ensemble(p: Couette, seeds: list[int], out: Path, workers: int = 2,
     return dirs
 
 
-def run_means(p: Couette, d: Path, t_steady: float, bin_width: float) -> dict[str, tuple]:
+def run_means(d: Path, t_steady: float, bin_width: float) -> dict[str, tuple]:
     """Steady-state (mean, block standard error) of one run: the wall quantities, and the V_x
-    and nu profiles."""
-    t0 = p.t_settle + t_steady
+    and nu profiles. The run's own parameters give its times (its dt may differ from the other
+    set's)."""
     run = RunDir(d)
+    p = run.params
+    t0 = p.t_settle + t_steady
     out = dict(wall.summary(run.series(), t0))
     start = int(np.searchsorted(run.frame_steps() * p.dt, t0))
     prof = PlanarProfiles(run.universe(), bin_width=bin_width, stress=False).run(start=start).results
@@ -78,12 +80,12 @@ def _combine(per_run: list[tuple], errors: str):
     return x.mean(axis=0), np.sqrt((e**2).sum(axis=0)) / len(x)
 
 
-def compare_couette(p: Couette, dirs: dict[str, list[Path]], t_steady: float, bin_width: float = 1.0,
+def compare_couette(dirs: dict[str, list[Path]], t_steady: float, bin_width: float = 1.0,
                     errors: str = "seeds") -> tuple[pd.DataFrame, dict]:
-    """One row per quantity: the mean of each of the two sets of runs (the engines, or the
-    numbers of MPI ranks; ``dirs`` in that order) with its standard error, and the difference in
-    combined errors. Also returns each set's combined profiles."""
-    means = {k: [run_means(p, d, t_steady, bin_width) for d in ds] for k, ds in dirs.items()}
+    """One row per quantity: the mean of each of the two sets of runs (the engines, the numbers
+    of MPI ranks, or the time steps; ``dirs`` in that order) with its standard error, and the
+    difference in combined errors. Also returns each set's combined profiles."""
+    means = {k: [run_means(d, t_steady, bin_width) for d in ds] for k, ds in dirs.items()}
     comb = {k: {q: _combine([m[q] for m in ms], errors) for q in ms[0]} for k, ms in means.items()}
     (la, a), (lb, b) = comb.items()
 
@@ -125,7 +127,7 @@ def report(spec: dict, run_dirs: list[str], table_path: str) -> None:
     sections, tables, comb = [], [], {}
     for a, b in PAIRS:
         if a in dirs and b in dirs:
-            table, c = compare_couette(p, {a: dirs[a], b: dirs[b]}, spec["t_steady"], errors=spec["errors"])
+            table, c = compare_couette({a: dirs[a], b: dirs[b]}, spec["t_steady"], errors=spec["errors"])
             comb.update(c)
             sections.append(markdown(table, f"Couette cell, {a} against {b}: {head}", (a, b)))
             tables.append(table.rename(columns={a: "first", f"{a}_err": "first_err", b: "second",
@@ -144,12 +146,33 @@ def ranks_report(check: dict, run_dirs: list[str], table_path: str) -> None:
                 for n in sorted(check["ranks"].values())}
     (n1, d1), (n2, d2) = by_ranks.items()
     labels = (f"ranks{n1}", f"ranks{n2}")
-    table, _ = compare_couette(check["base"], dict(zip(labels, (d1, d2))), check["t_steady"], errors="blocks")
+    table, _ = compare_couette(dict(zip(labels, (d1, d2))), check["t_steady"], errors="blocks")
     p = check["base"]
     speeds = {n: RunDir(d[0]).result()["steps_per_second"] for n, d in by_ranks.items()}
     title = (f"Couette cell on {n1} and {n2} MPI ranks, the same packing: N = {p.N}, L = {p.L:g}, U = {p.U:g}, "
              f"P_ext = {p.P_ext:g}, e = {p.e:g}; {p.t_shear - check['t_steady']:g} (d/g)^1/2 of steady shear, "
              f"errors from blocks. Speed: " + ", ".join(f"{n} rank(s) {v:,.0f} steps/s" for n, v in speeds.items()))
+    table_path = Path(table_path)
+    atomic.write_text(table_path, markdown(table, title, labels))
+    atomic.to_csv(table, table_path.with_suffix(".csv"))
+
+
+def dt_report(check: dict, run_dirs: list[str], table_path: str) -> None:
+    """The time-step check: one state point at the paper's dt and at the profile's, compared as
+    statistics (a larger step changes the trajectory; it must not change the numbers). The
+    table says, for each quantity, whether the two agree; the study keeps its step only if every
+    row does."""
+    factor = {key.split("/", 1)[1]: f for key, f in check["dt"].items()}
+    by_dt = {f: sorted(Path(d) for d in run_dirs if factor[Path(d).name] == f) for f in sorted(set(factor.values()))}
+    labels = tuple(f"dt{f:g}" for f in by_dt)
+    table, _ = compare_couette(dict(zip(labels, by_dt.values())), check["t_steady"], errors=check["errors"])
+    p = check["base"]
+    speeds = {f: np.mean([RunDir(d).result()["wall_seconds"] for d in ds]) for f, ds in by_dt.items()}
+    title = (f"Couette cell at the paper's dt ({p.dt:g}) and at {check['factor']:g} times it: N = {p.N}, "
+             f"L = {p.L:g}, U = {p.U:g}, P_ext = {p.P_ext:g}, e = {p.e:g}; {len(by_dt[1.0])} seeds a step, "
+             f"{p.t_shear - check['t_steady']:g} (d/g)^1/2 of steady shear each, errors from {check['errors']}. "
+             f"{'Every row agrees' if table.agree.all() else 'NOT every row agrees'}. Mean wall time a run: "
+             + ", ".join(f"{f:g} dt {s:.0f} s" for f, s in speeds.items()))
     table_path = Path(table_path)
     atomic.write_text(table_path, markdown(table, title, labels))
     atomic.to_csv(table, table_path.with_suffix(".csv"))

@@ -17,7 +17,10 @@ STUDY_RUNS = study.runs(config)
 # the side studies' runs (the walls, grains of unequal size): simulated and analysed like the
 # others, read only by their own tables
 SIDE_STUDIES = {section: study.side_study(config, section) for section in study.SIDE_STUDIES}
-RUNS = {**{k: p for runs in SIDE_STUDIES.values() for k, p in runs.items()}, **STUDY_RUNS, **MPI_CHECK["runs"]}
+# the time-step check: one state point at the paper's dt and at the profile's
+DT_CHECK = study.dt_check(config)
+RUNS = {**{k: p for runs in SIDE_STUDIES.values() for k, p in runs.items()}, **STUDY_RUNS, **MPI_CHECK["runs"],
+        **DT_CHECK["runs"]}
 RANKS = {**study.ranks(config), **MPI_CHECK["ranks"]}
 # one settled packing per set of fields that runs share before their drive starts
 PACKINGS = study.packings(RUNS)

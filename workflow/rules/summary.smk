@@ -19,6 +19,8 @@ rule summary:
         fig3=[summary_of(name) for name in FIGURES.get("fig3", [])[:1]],
         # Fig. 3's row pools the slips of its state point's realisations
         stickslip=rules.stickslip_transition.output.table if FIGURES.get("fig3") else [],
+        # the study's own time step, when it is not the paper's
+        dt=rules.dt_check.output.csv if DT_CHECK["runs"] else [],
     output:
         md=report(f"{ROOT}/summary.md", caption="../report/summary.rst", category="0. Summary"),
         csv=f"{ROOT}/summary.csv",
@@ -27,7 +29,8 @@ rule summary:
     run:
         from granflow_wf.studies import summary
 
-        summary.write(output.md, input.tables, input.collisions, input.fig4, input.fig1, input.fig1c, input.fig3)
+        summary.write(output.md, input.tables, input.collisions, input.fig4, input.fig1, input.fig1c, input.fig3,
+                      input.dt, DT_CHECK["factor"])
 
 
 # the side studies against the paper's claims (`snakemake beyond`), apart from the paper's study

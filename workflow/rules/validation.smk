@@ -1,7 +1,8 @@
 # The engines against each other (granflow_wf.studies.validation): LAMMPS's deck on LAMMPS and on
 # the reference DEM (the same run directory), the LIGGGHTS deck of the same state point on
 # LIGGGHTS, once a seed; then a table of each pair and a figure in results/PROFILE/validation/.
-# And the MPI check: one state point on 1 and on 2 ranks.
+# And the MPI check: one state point on 1 and on 2 ranks; and the time-step check: one state point
+# at the paper's dt and at the profile's.
 
 
 localrules:
@@ -9,6 +10,7 @@ localrules:
     render_validation,
     validation_report,
     mpi_check,
+    dt_check,
 
 
 
@@ -82,5 +84,21 @@ rule mpi_check:
         validation.ranks_report(MPI_CHECK, [os.path.dirname(f) for f in input], output.table)
 
 
+rule dt_check:
+    input:
+        [summary_of(key) for key in DT_CHECK["runs"]],
+    output:
+        table=f"{ROOT}/validation/dt.md",
+        csv=report(f"{ROOT}/validation/dt.csv", caption="../report/dt.rst", category="4. Validation"),
+    log:
+        f"{ROOT}/logs/validation/dt.log",
+    run:
+        from granflow_wf.studies import validation
+
+        validation.dt_report(DT_CHECK, [os.path.dirname(f) for f in input], output.table)
+
+
 VALIDATION_TARGETS.extend([f"{ROOT}/validation/{geometry}.md" for geometry in VALIDATION])
+# the study's own time step holds only with its check
+VALIDATION_TARGETS.extend([f"{ROOT}/validation/dt.md"] if DT_CHECK["runs"] else [])
 BEYOND_TARGETS.extend([f"{ROOT}/validation/mpi.md"] if MPI_CHECK["runs"] else [])
