@@ -95,6 +95,7 @@ def test_every_figure_is_drawn_under_the_one_lock():
 
 def test_the_slurm_profile_gives_one_rank_runs_no_launcher_and_mpi_runs_srun(snakemake):
     # a dry run through the profile: its resource expressions must come out as values, not text
+    # (the MPI check's two-rank run is in the target `beyond`)
     import os
     from pathlib import Path
 
@@ -102,7 +103,8 @@ def test_the_slurm_profile_gives_one_rank_runs_no_launcher_and_mpi_runs_srun(sna
     env = {**os.environ, "GRANFLOW_SLURM_ACCOUNT": "", "GRANFLOW_SLURM_PARTITION": ""}
     out = subprocess.run(snakemake + ["--profile", str(root / "workflow/profiles/slurm"),
                           "-n", "--forceall", "--cores", "2",
-                          "--config", "profile=smoke", "max_ranks=2"], capture_output=True, text=True, env=env)
+                          "--config", "profile=smoke", "max_ranks=2", "--", "all", "beyond"],
+                         capture_output=True, text=True, env=env)
     assert out.returncode == 0, out.stderr[-2000:]
     runs = [line for line in out.stdout.splitlines() if "granflow_wf.cli run" in line and "--ranks" in line]
     assert runs and all("--ranks 1 --mpi ''" in line or "--ranks 2 --mpi 'srun --mpi=pmi2'" in line
