@@ -20,7 +20,7 @@ rule summary:
         # Fig. 3's row pools the slips of its state point's realisations
         stickslip=rules.stickslip_transition.output.table if FIGURES.get("fig3") else [],
         # the study's own time step, when it is not the paper's
-        dt=rules.dt_check.output.csv if DT_CHECK["runs"] else [],
+        dt=[rules.dt_check.output.csv] if DT_CHECK["runs"] else [],
     output:
         md=report(f"{ROOT}/summary.md", caption="../report/summary.rst", category="0. Summary"),
         csv=f"{ROOT}/summary.csv",
