@@ -247,14 +247,16 @@ profiles:
       ranks: [1, 2]
       t_steady: 15
     # the time step: the Fig. 4 point at the paper's dt and at the profile's dt_factor times it,
-    # two seeds each, compared on the wall stresses, h and the V_x profile (validation/dt.md, a
-    # row of the summary); the profile keeps its step only if they agree
+    # four seeds each, compared on the wall stresses, h and the V_x profile (validation/dt.md, a
+    # row of the summary); the profile keeps its step only if they agree. Each error is the
+    # larger of the seeds' spread and the runs' block errors: in the smoke cell two seeds' h
+    # differed by 5 block errors
     dt_check:
       geometry: couette
-      fixed: {<<: *fig2, e: 0.92, P_ext: 24, U: 33.5, t_shear: 120}
-      seeds: [1, 2]
-      t_steady: 60
-      errors: blocks
+      fixed: {<<: *fig2, e: 0.92, P_ext: 24, U: 33.5, t_shear: 100}
+      seeds: [1, 2, 3, 4]
+      t_steady: 40
+      errors: larger
     figures:
       fig4: couette/e0.92_P24_U33.5
       fig1: [couette/e0.92_P24_U5, couette/e0.92_P24_U33.5]
@@ -350,8 +352,9 @@ profiles:
     dt_check:
       geometry: couette
       fixed: {N: 150, L: 15, d_w: 2, e: 0.92, P_ext: 24, U: 10, t_settle: 2, t_shear: 4, t_dump: 0.1}
-      seeds: [1, 2]
+      seeds: [1, 2, 3, 4]
       t_steady: 1
+      errors: larger
     figures:
       fig4: couette/e0.92_P24_U10
       fig1: [couette/e0.92_P24_U5, couette/e0.92_P24_U10]

@@ -106,8 +106,10 @@ properties:
               items: {type: integer, minimum: 1}
             t_steady: {type: number, minimum: 0}
             errors:
-              enum: [seeds, blocks]
-              description: where each set's error comes from (default blocks)
+              enum: [seeds, blocks, larger]
+              description: >
+                where each set's error comes from (default blocks): the spread of the seeds, the
+                block errors of each run combined, or the larger of the two, quantity by quantity
         runs: {$ref: "#/$defs/runs"}
         walls:
           description: >
@@ -191,7 +193,7 @@ properties:
                 uniqueItems: true
                 items: {enum: [lammps, liggghts, reference]}
               errors:
-                enum: [seeds, blocks]
+                enum: [seeds, blocks, larger]
                 description: >
-                  error bars from the spread of the seeds (many short runs), or from the block
-                  averages of each run combined (a few long runs)
+                  error bars from the spread of the seeds (many short runs), from the block
+                  averages of each run combined (a few long runs), or the larger of the two

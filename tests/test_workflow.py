@@ -221,9 +221,11 @@ def test_a_profile_runs_at_its_dt_factor_only_with_its_dt_check():
     assert {p.dt for k, p in study.runs(config).items() if k.startswith("couette/")} == {model.DT_PAPER}
     # the check: its state point at the paper's dt and at the profile's, each over its seeds
     check = study.dt_check(config)
-    assert sorted(p.dt for p in check["runs"].values()) == sorted([model.DT_PAPER, model.DT_PAPER * factor] * 2)
+    n = len(smoke["dt_check"]["seeds"])
+    assert sorted(p.dt for p in check["runs"].values()) == sorted([model.DT_PAPER, model.DT_PAPER * factor] * n)
     assert {check["dt"][k] for k in check["runs"]} == {1.0, factor}
-    assert len({study.packing_key(p) for p in check["runs"].values()}) == 4  # the seeds and steps settle apart
+    # the seeds and steps settle apart
+    assert len({study.packing_key(p) for p in check["runs"].values()}) == 2 * n
     # a larger step without its check is refused, naming both keys
     del smoke["dt_check"]
     with pytest.raises(ParamError, match="dt_factor = 2 needs a dt_check"):

@@ -71,13 +71,21 @@ def run_means(d: Path, t_steady: float, bin_width: float) -> dict[str, tuple]:
 
 
 def _combine(per_run: list[tuple], errors: str):
-    """Mean over runs; its error from the spread of the runs ("seeds") or from their block
-    errors ("blocks", for a few long runs)."""
+    """Mean over runs, its error and the number of samples that error comes from: the spread of
+    the runs ("seeds"), their block errors combined ("blocks", for a few long runs), or the
+    larger of the two ("larger": realisations can differ by more than one run's block errors
+    say, and a few seeds can spread by less than the time series fluctuates)."""
     x = np.array([m for m, _ in per_run], float)
-    if errors == "seeds":
-        return x.mean(axis=0), x.std(axis=0, ddof=1) / np.sqrt(len(x))
     e = np.array([s for _, s in per_run], float)
-    return x.mean(axis=0), np.sqrt((e**2).sum(axis=0)) / len(x)
+    n = len(x)
+    seeds = x.std(axis=0, ddof=1) / np.sqrt(n) if n > 1 else np.full_like(x[0], np.nan)
+    blocks = np.sqrt((e**2).sum(axis=0)) / n
+    if errors == "seeds":
+        return x.mean(axis=0), seeds, np.full_like(seeds, n)
+    if errors == "blocks":
+        return x.mean(axis=0), blocks, np.full_like(blocks, stats.N_BLOCKS)
+    larger = seeds > blocks
+    return x.mean(axis=0), np.where(larger, seeds, blocks), np.where(larger, n, stats.N_BLOCKS)
 
 
 def compare_couette(dirs: dict[str, list[Path]], t_steady: float, bin_width: float = 1.0,
@@ -90,22 +98,23 @@ def compare_couette(dirs: dict[str, list[Path]], t_steady: float, bin_width: flo
     (la, a), (lb, b) = comb.items()
 
     def _row(name, x, y):
-        x, y = (float(x[0]), float(x[1])), (float(y[0]), float(y[1]))
+        x, y = [float(v) for v in x], [float(v) for v in y]
         diff = x[0] - y[0]
         sigma = float(np.hypot(x[1], y[1]))
         return {"quantity": name, la: x[0], f"{la}_err": x[1], lb: y[0], f"{lb}_err": y[1], "difference": diff,
-                "sigmas": abs(diff) / sigma if sigma > 0 else np.inf}
+                "sigmas": abs(diff) / sigma if sigma > 0 else np.inf, "n_a": x[2], "n_b": y[2]}
 
     rows = [_row(q, a[q], b[q]) for q in WALL_QUANTITIES]
     y = a["y"][0]
     # bins that hold grains in both engines
     ok = np.isfinite(a["V_x"][0]) & np.isfinite(b["V_x"][0]) & inside_packing(a["nu"][0]) & inside_packing(b["nu"][0])
     for i in np.nonzero(ok)[0]:
-        rows.append(_row(f"V_x(y={y[i]:.2f})", (a["V_x"][0][i], a["V_x"][1][i]), (b["V_x"][0][i], b["V_x"][1][i])))
+        rows.append(_row(f"V_x(y={y[i]:.2f})", [v[i] for v in a["V_x"]], [v[i] for v in b["V_x"]]))
     table = pd.DataFrame(rows)
-    # agreement: no more than a 1% chance that any row of the table differs this much by chance
-    n = [len(ds) if errors == "seeds" else stats.N_BLOCKS for ds in dirs.values()]
-    table["dof"] = stats.welch_dof(table[f"{la}_err"], n[0], table[f"{lb}_err"], n[1])
+    # agreement: no more than a 1% chance that any row of the table differs this much by chance;
+    # each error's degrees of freedom from the samples it came from (seeds or blocks)
+    table["dof"] = stats.welch_dof(table[f"{la}_err"], table.n_a, table[f"{lb}_err"], table.n_b)
+    table = table.drop(columns=["n_a", "n_b"])
     table["critical"] = [stats.critical_z(len(table), dof) for dof in table.dof]
     table["agree"] = table.sigmas <= table.critical
     return table, comb
