@@ -25,6 +25,9 @@ from ..params import deck_engine
 from ..rundir import PARAMS_FILE, RunDir
 
 WALL_QUANTITIES = ("Pxy_top", "Pxy_bottom", "Pyy_top", "h")
+#: the numbers the study reports of a Couette run (its summary.json, each with its block error):
+#: Fig. 4's y_b, shear rate and flowing layers, the dilatancy, and theta_r by momentum balance
+HEADLINE = ("y_b", "gamma_c", "flowing_layers", "dilatancy", "theta_r_balance_deg")
 
 
 def _run_one(job: tuple[str, str]) -> str:
@@ -56,18 +59,28 @@ def run_ensemble(p: Couette, seeds: list[int], out: Path, workers: int = 2,
     return dirs
 
 
-def run_means(d: Path, t_steady: float, bin_width: float) -> dict[str, tuple]:
+def run_means(d: Path, t_steady: float, bin_width: float, headline: bool = False) -> dict[str, tuple]:
     """Steady-state (mean, block standard error) of one run: the wall quantities, and the V_x
-    and nu profiles. The run's own parameters give its times (its dt may differ from the other
-    set's)."""
+    and nu profiles; with ``headline``, also the HEADLINE numbers its analysis reported (NaN
+    where it found none, e.g. no static crystal for y_b, or wrote none). The run's own parameters give its
+    times (its dt may differ from the other set's)."""
     run = RunDir(d)
     p = run.params
     t0 = p.t_settle + t_steady
     out = dict(wall.summary(run.series(), t0))
+    if headline:
+        reported = run.summary()
+        out.update({q: tuple(np.nan if (reported.get(q) or {}).get(k) is None else reported[q][k]
+                             for k in ("value", "error")) for q in HEADLINE})
     start = int(np.searchsorted(run.frame_steps() * p.dt, t0))
     prof = PlanarProfiles(run.universe(), bin_width=bin_width, stress=False).run(start=start).results
     out.update(y=(prof.y, 0 * prof.y), V_x=(prof.V_x, prof.V_x_err), nu=(prof.nu, prof.nu_err))
     return out
+
+
+#: what each ``errors`` setting means, as the tables say it
+ERRORS = {"seeds": "from the seeds' spread", "blocks": "from the runs' block errors",
+          "larger": "the larger of the seeds' spread and the runs' block errors"}
 
 
 def _combine(per_run: list[tuple], errors: str):
@@ -89,11 +102,11 @@ def _combine(per_run: list[tuple], errors: str):
 
 
 def compare_couette(dirs: dict[str, list[Path]], t_steady: float, bin_width: float = 1.0,
-                    errors: str = "seeds") -> tuple[pd.DataFrame, dict]:
+                    errors: str = "seeds", headline: bool = False) -> tuple[pd.DataFrame, dict]:
     """One row per quantity: the mean of each of the two sets of runs (the engines, the numbers
     of MPI ranks, or the time steps; ``dirs`` in that order) with its standard error, and the
     difference in combined errors. Also returns each set's combined profiles."""
-    means = {k: [run_means(d, t_steady, bin_width) for d in ds] for k, ds in dirs.items()}
+    means = {k: [run_means(d, t_steady, bin_width, headline) for d in ds] for k, ds in dirs.items()}
     comb = {k: {q: _combine([m[q] for m in ms], errors) for q in ms[0]} for k, ms in means.items()}
     (la, a), (lb, b) = comb.items()
 
@@ -105,6 +118,8 @@ def compare_couette(dirs: dict[str, list[Path]], t_steady: float, bin_width: flo
                 "sigmas": abs(diff) / sigma if sigma > 0 else np.inf, "n_a": x[2], "n_b": y[2]}
 
     rows = [_row(q, a[q], b[q]) for q in WALL_QUANTITIES]
+    # the reported numbers that both sets found (a y_b needs a static crystal in every run)
+    rows += [_row(q, a[q], b[q]) for q in HEADLINE if q in a and np.isfinite([a[q][0], b[q][0]]).all()]
     y = a["y"][0]
     # bins that hold grains in both engines
     ok = np.isfinite(a["V_x"][0]) & np.isfinite(b["V_x"][0]) & inside_packing(a["nu"][0]) & inside_packing(b["nu"][0])
@@ -131,8 +146,8 @@ def report(spec: dict, run_dirs: list[str], table_path: str) -> None:
     dirs = {k: v for k, v in dirs.items() if v}
     p = spec["base"]
     head = (f"N = {p.N}, L = {p.L:g}, U = {p.U:g}, P_ext = {p.P_ext:g}, e = {p.e:g}; {len(next(iter(dirs.values())))} "
-            f"seeds an engine, {p.t_shear - spec['t_steady']:g} (d/g)^1/2 of steady shear each, errors from "
-            f"{spec['errors']}")
+            f"seeds an engine, {p.t_shear - spec['t_steady']:g} (d/g)^1/2 of steady shear each, errors "
+            f"{ERRORS[spec['errors']]}")
     sections, tables, comb = [], [], {}
     for a, b in PAIRS:
         if a in dirs and b in dirs:
@@ -174,14 +189,16 @@ def dt_report(check: dict, run_dirs: list[str], table_path: str) -> None:
     factor = {key.split("/", 1)[1]: f for key, f in check["dt"].items()}
     by_dt = {f: sorted(Path(d) for d in run_dirs if factor[Path(d).name] == f) for f in sorted(set(factor.values()))}
     labels = tuple(f"dt{f:g}" for f in by_dt)
-    table, _ = compare_couette(dict(zip(labels, by_dt.values())), check["t_steady"], errors=check["errors"])
+    table, _ = compare_couette(dict(zip(labels, by_dt.values())), check["t_steady"], errors=check["errors"],
+                               headline=True)
     p = check["base"]
     speeds = {f: np.mean([RunDir(d).result()["wall_seconds"] for d in ds]) for f, ds in by_dt.items()}
     title = (f"Couette cell at the paper's dt ({p.dt:g}) and at {check['factor']:g} times it: N = {p.N}, "
              f"L = {p.L:g}, U = {p.U:g}, P_ext = {p.P_ext:g}, e = {p.e:g}; {len(by_dt[1.0])} seeds a step, "
-             f"{p.t_shear - check['t_steady']:g} (d/g)^1/2 of steady shear each, errors from {check['errors']}. "
+             f"{p.t_shear - check['t_steady']:g} (d/g)^1/2 of steady shear each (the reported numbers over "
+             f"the steady part their analysis found), errors {ERRORS[check['errors']]}. "
              f"{'Every row agrees' if table.agree.all() else 'NOT every row agrees'}. Mean wall time a run: "
-             + ", ".join(f"{f:g} dt {s:.0f} s" for f, s in speeds.items()))
+             + ", ".join(f"{f:g} dt {s:.3g} s" for f, s in speeds.items()))
     table_path = Path(table_path)
     atomic.write_text(table_path, markdown(table, title, labels))
     atomic.to_csv(table, table_path.with_suffix(".csv"))
