@@ -108,25 +108,6 @@ profiles:
           sweep:
             U_sp: [0.45]
             U_pre: [0]
-        # the drive's own part: does where stick-slip ends move with the spring? A stiffer one
-        # (k_sp = 80) reloads four times faster, so 80 of drive after the pre-shear hold many
-        # slips; a softer one (5) four times slower, so 280 (its period of 73-96 at 0.3-0.45
-        # still leaves fewer than the five slips the stick-slip rule counts). An oscillator of the
-        # wall's mass alone would end at a U_sp that scales as k_sp^-1/2; one that ends when the
-        # packing has no time to reorder during a stick, as k_sp^-1; the paper's edge of the flat
-        # region does not depend on k_sp at all
-        - fixed: &drive {<<: *walls, e: 0.82, P_ext: 21, t_settle: 20, t_dump: 1, t_pre: 20, t_shear: 100}
-          realisations: 3
-          sweep:
-            k_sp: [80]
-            U_sp: [0.45, 0.6, 0.8, 1]
-            U_pre: [10]
-        - fixed: {<<: *drive, t_shear: 300}
-          realisations: 3
-          sweep:
-            k_sp: [5]
-            U_sp: [0.3, 0.45, 0.6, 0.8, 1]
-            U_pre: [10]
       chute:
         # theta_m: the settled crystal on the touching d_w = 1 wall (Fig. 5 caption), theta
         # raised from 26 degrees at 0.2, 0.1 and 0.05 degree per (d/g)^1/2, extrapolated to a
@@ -155,6 +136,29 @@ profiles:
           sweep:
             e: [0.92, 0.82]
             theta_end: [12, 13, 14, 15, 16, 17, 18, 19, 20, 21, 24]
+    # beyond the paper (make beyond): the spring scan, the stick-slip cell of Fig. 3 with other
+    # springs; its table and figure (tables/spring.csv) draw the study's k_sp = 20 runs beside them
+    spring:
+      stickslip:
+        # the drive's own part: does where stick-slip ends move with the spring? A stiffer one
+        # (k_sp = 80) reloads four times faster, so 80 of drive after the pre-shear hold many
+        # slips; a softer one (5) four times slower, so 280 (its period of 73-96 at 0.3-0.45
+        # still leaves fewer than the five slips the stick-slip rule counts). An oscillator of the
+        # wall's mass alone would end at a U_sp that scales as k_sp^-1/2; one that ends when the
+        # packing has no time to reorder during a stick, as k_sp^-1; the paper's edge of the flat
+        # region does not depend on k_sp at all
+        - fixed: &drive {<<: *walls, e: 0.82, P_ext: 21, t_settle: 20, t_dump: 1, t_pre: 20, t_shear: 100}
+          realisations: 3
+          sweep:
+            k_sp: [80]
+            U_sp: [0.45, 0.6, 0.8, 1]
+            U_pre: [10]
+        - fixed: {<<: *drive, t_shear: 300}
+          realisations: 3
+          sweep:
+            k_sp: [5]
+            U_sp: [0.3, 0.45, 0.6, 0.8, 1]
+            U_pre: [10]
     # the wall study (docs/results.md, "The walls"): each wall design at Couette state points
     # and chute angles, 3 realisations each, judged on slip alone (analysis/walls.py). 30 (d/g)^1/2
     # of shear and 40 at a fixed angle: the slips settle within the transients of the runs above
@@ -323,6 +327,12 @@ profiles:
         fixed: {N: 80, R: 8, t_settle: 6, t_run: 30, t_dump: 0.2, t_restart: 5}
         sweep:
           omega: [0.1]
+    spring:
+      stickslip:
+        fixed: {N: 60, L: 10, M_w: 10, t_settle: 1, t_shear: 6, t_pre: 2, t_dump: 1, t_restart: 1, k_sp: 80}
+        sweep:
+          U_sp: [0.45, 2]
+          U_pre: [5]
     walls:
       couette:
         - fixed: {N: 150, L: 15, d_w: 2, t_settle: 2, t_shear: 3, t_dump: 0.05}

@@ -116,6 +116,11 @@ properties:
             the wall study: runs like `runs`, each wall design at the state points where the
             walls are judged; its table and figure read them, nothing else does
           $ref: "#/$defs/runs"
+        spring:
+          description: >
+            the spring scan: stick-slip runs like `runs` with other springs (k_sp); its table and
+            figure draw them beside the study's own stick-slip runs
+          $ref: "#/$defs/runs"
         polydisperse:
           description: >
             the polydispersity study: runs like `runs` with grains of unequal size, at the Fig. 4

@@ -190,8 +190,9 @@ def runs(config: dict) -> dict[str, Params]:
 
 #: the side studies, each a section of a profile shaped like ``runs`` whose runs only its own
 #: table and figure read: the wall study (``walls``: each wall design at the state points where
-#: the walls are judged) and the polydispersity study (``polydisperse``: grains of unequal size)
-SIDE_STUDIES = ("walls", "polydisperse")
+#: the walls are judged), the polydispersity study (``polydisperse``: grains of unequal size) and
+#: the spring scan (``spring``: the stick-slip cell with other springs)
+SIDE_STUDIES = ("walls", "polydisperse", "spring")
 
 
 def side_study(config: dict, section: str) -> dict[str, Params]:

@@ -230,3 +230,14 @@ def test_a_profile_runs_at_its_dt_factor_only_with_its_dt_check():
     del smoke["dt_check"]
     with pytest.raises(ParamError, match="dt_factor = 2 needs a dt_check"):
         study.dt_check(config)
+
+
+def test_the_study_drives_fig3s_spring_and_the_spring_scan_is_beyond():
+    # the paper's stick-slip cell has k_sp = 20 mg/d; the other springs are the side study's,
+    # whose table draws the study's runs beside its own
+    config = dict(_config(), profile="paper")
+    study_springs = {p.k_sp for p in study.runs(config).values() if p.geometry == "stickslip"}
+    scan = study.side_study(config, "spring")
+    assert study_springs == {20}
+    assert scan and {p.k_sp for p in scan.values()} == {5, 80}
+    assert all(p.geometry == "stickslip" for p in scan.values())

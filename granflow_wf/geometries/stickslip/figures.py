@@ -65,6 +65,12 @@ def _protocol(run_dir: Path) -> str:
 REACH_DRAWN = 8.0
 
 
+def transition(run_dirs: list[str], table_path: str, figure_path: str) -> None:
+    """The transition's table (``stickslip.write_transition``) and its figure, from these runs
+    (each once)."""
+    stickslip_transition(stickslip.write_transition(sorted(set(run_dirs)), table_path), figure_path)
+
+
 @plotting.one_at_a_time
 def stickslip_transition(table: pd.DataFrame, path: Path) -> None:
     """Stick-slip against the stage velocity, a curve a spring stiffness and start: (a) the

@@ -1,11 +1,13 @@
 # The stick-slip cell's figures and table: Fig. 3 from the runs the config's `figures` names, and
-# the transition (stick-slip against U_sp) from every stick-slip run of the study.
+# the transition (stick-slip against U_sp) from every stick-slip run of the study; the spring
+# scan's (a side study, `beyond`) from its runs beside the study's.
 from granflow_wf.geometries.stickslip.analysis import TRANSITION
 
 
 localrules:
     fig3,
     stickslip_transition,
+    spring,
 
 
 
@@ -32,10 +34,24 @@ rule stickslip_transition:
     log:
         f"{ROOT}/logs/tables/stickslip_transition.log",
     run:
-        from granflow_wf.geometries.stickslip import analysis, figures
+        from granflow_wf.geometries.stickslip import figures
 
-        table = analysis.write_transition([os.path.dirname(f) for f in input], output.table)
-        figures.stickslip_transition(table, output.figure)
+        figures.transition([os.path.dirname(f) for f in input], output.table, output.figure)
+
+
+# the same table and figure, a curve a spring (the side study's tables/spring.csv, figures/spring.png)
+rule spring:
+    input:
+        lambda wildcards: study_summaries("stickslip") + side_summaries("spring"),
+    output:
+        table=report(f"{ROOT}/tables/spring.csv", caption="report/spring.rst", category="5. Tables"),
+        figure=report(f"{ROOT}/figures/spring.png", caption="report/spring.rst", category="2. Stick-slip"),
+    log:
+        f"{ROOT}/logs/tables/spring.log",
+    run:
+        from granflow_wf.geometries.stickslip import figures
+
+        figures.transition([os.path.dirname(f) for f in input], output.table, output.figure)
 
 
 TARGETS.extend(([f"{ROOT}/figures/fig3.png"] if "fig3" in FIGURES else [])
