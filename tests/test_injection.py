@@ -11,7 +11,7 @@ from pathlib import Path
 import pytest
 import yaml
 
-from granflow_wf import geometries, params
+from granflow_wf import geometries, params, study
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -87,3 +87,18 @@ def test_run_names_are_safe_directory_names():
     for cls in geometries.GEOMETRIES.values():
         name = cls.parse({}).name(extra=("tangential",))
         assert "/" not in name and ".." not in name and name.replace("_", "").replace(".", "").isalnum()
+
+
+def test_a_launcher_from_the_command_line_reaches_granflow_as_one_argument(tmp_path, snakemake):
+    # the simulate rule's MPI launcher is a resource that anyone may set: pasted into its shell
+    # command between quotes, a quote in it would end them and run what follows
+    marker = tmp_path / "marker"
+    config = dict(yaml.safe_load((ROOT / "config" / "config.yaml").read_text()), profile="smoke")
+    packing = next(iter(study.packings(study.runs(config))))
+    target = f"results/smoke/packings/{packing}/run.json"
+    out = subprocess.run(snakemake + ["-j1", "--config", "profile=smoke", "--set-resources",
+                                      f"simulate:mpi=mpiexec'; touch {marker}; echo '", "--", target],
+                         capture_output=True, text=True)
+    assert out.returncode == 0, out.stderr[-2000:]
+    assert (tmp_path / target).exists()
+    assert not marker.exists()

@@ -39,6 +39,9 @@ rule simulate:
         # the interpreter that runs Snakemake has granflow installed: no PATH needed
         python=sys.executable,
         packing=lambda wildcards, input: f"--packing {os.path.dirname(input.packing[0])}" if input.packing else "",
+        # the launcher is a resource that a user or a profile sets (--set-resources): quoted for
+        # the shell, it stays one argument whatever it holds (an empty one, for one rank, too)
+        mpi=lambda wildcards, resources: shlex.quote(resources.mpi),
     log:
         f"{ROOT}/logs/simulate/{{kind}}/{{geometry}}/{{name}}.log",
     # the job's own wall and CPU time (its MPI ranks included), for benchmarks/study_breakdown.py
@@ -57,4 +60,4 @@ rule simulate:
     shell:
         # LAMMPS runs in its own process; its progress lines go to the log
         "'{params.python}' -m granflow_wf.cli run $(dirname {input.deck}) {params.packing}"
-        " --ranks {resources.tasks} --mpi '{resources.mpi}' > {log} 2>&1"
+        " --ranks {resources.tasks} --mpi {params.mpi} > {log} 2>&1"
