@@ -1,8 +1,10 @@
 """The summary against the paper: verdicts that can fail, and every row the paper gives."""
+import json
 import math
 
 import pandas as pd
 
+from granflow_wf import geometries, render
 from granflow_wf.analysis import verdicts
 from granflow_wf.geometries.chute import compare as chute_compare
 from granflow_wf.geometries.couette import compare as couette_compare
@@ -122,3 +124,19 @@ def test_the_time_step_row_holds_only_if_every_number_of_the_dt_check_agrees():
     table.loc[1, ["sigmas", "agree"]] = [4.2, False]
     row = summary.time_step(table, 2)
     assert row.verdict == verdicts.DISAGREES and "differ: h" in row.ours and "4.2 σ" in row.ours
+
+
+def test_the_summary_says_which_revisions_rendered_its_runs(tmp_path):
+    # runs rendered by two revisions: the page says that its results mix code, and counts each
+    dirs = []
+    for i, settings in enumerate([{"U": 5}, {"U": 10}, {"U": 20}]):
+        d = render.render(geometries.Couette.parse({"N": 60, "L": 10, **settings}), tmp_path / str(i))
+        dirs.append(d)
+    rendered_at = render.git_revision()
+    record = json.loads((dirs[2] / "params.json").read_text())
+    record["versions"]["git"] = "0123456789ab"
+    (dirs[2] / "params.json").write_text(json.dumps(record))
+    one, mixed = summary.provenance(dirs[:2]), summary.provenance(dirs)
+    assert "all at one revision" in one and f"| `{rendered_at}` | couette 2 |" in one
+    assert "mix decks of different code" in mixed and "at 2 revisions" in mixed
+    assert "| `0123456789ab` | couette 1 |" in mixed

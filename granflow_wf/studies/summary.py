@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import json
 import math
+from collections import Counter
 from dataclasses import asdict
 from pathlib import Path
 
@@ -131,9 +132,11 @@ def time_step(table: pd.DataFrame, factor: float) -> Row:
     """The study's time step against the paper's: the dt check's table (validation/dt.csv),
     whose rows each compare one number of one state point at both steps."""
     bad = table[~table.agree.astype(bool)]
+    # the row nearest its own bound (each row's bound has its own degrees of freedom)
+    nearest = table.loc[(table.sigmas / table.critical).idxmax()]
     ours = (f"{len(table) - len(bad)} of {len(table)} numbers agree at {factor:g} dt and at the paper's dt (wall "
-            f"stresses, h, V_x profile; largest difference {table.sigmas.max():.1f} σ against a bound of "
-            f"{table.critical.min():.1f})")
+            f"stresses, h, the V_x profile and the analysis's reported numbers; nearest its bound: "
+            f"{nearest.quantity}, {nearest.sigmas:.1f} σ against {nearest.critical:.1f})")
     if len(bad):
         ours += "; differ: " + ", ".join(bad.quantity)
     return statement(f"the model: the study's time step, {factor:g} times the paper's dt",
@@ -143,20 +146,42 @@ def time_step(table: pd.DataFrame, factor: float) -> Row:
                      "probability (validation/dt.md)")
 
 
+def provenance(run_dirs: list[Path]) -> str:
+    """Which revisions of granflow rendered the runs (their decks, so their physics), as a
+    markdown section: one line a revision, with its runs by geometry. More than one revision
+    is said in so many words: the results then mix decks of different code."""
+    by_revision: dict[str, Counter] = {}
+    for d in run_dirs:
+        record = RunDir(Path(d)).record
+        revision = (record.get("versions") or {}).get("git", "unknown")
+        by_revision.setdefault(revision, Counter())[record["geometry"]] += 1
+    n = sum(sum(c.values()) for c in by_revision.values())
+    verdict = ("all at one revision" if len(by_revision) == 1 else
+               f"at {len(by_revision)} revisions: **these results mix decks of different code**")
+    lines = ["", "## Provenance", "",
+             f"The {n} runs behind these rows (the study's and its time-step check's) were rendered {verdict}. "
+             "The analyses, tables and this page were made at the revision that ran their rules.", "",
+             "| revision that rendered the runs | runs |", "|---|---|"]
+    for revision, count in sorted(by_revision.items(), key=lambda item: -sum(item[1].values())):
+        lines.append(f"| `{revision}` | " + ", ".join(f"{g} {k}" for g, k in sorted(count.items())) + " |")
+    return "\n".join(lines) + "\n"
+
+
 def write(out_md: Path, tables: list[Path], collisions: Path, fig4: list[Path], fig1: list[Path],
           fig1c: list[Path], fig3: list[Path], dt: list[Path] = (), dt_factor: float = 1.0,
-          title: str = "granflow against Thompson & Grest (1991)") -> list[Row]:
+          rendered: list[Path] = (), title: str = "granflow against Thompson & Grest (1991)") -> list[Row]:
     """summary.csv and summary.md rendered from it, from the workflow's inputs: files of the
     tables and files inside the figures' runs (fig1c and fig3 may be empty, in a profile
-    without a chute or stick-slip), and the dt check's table when the study runs at a step other
-    than the paper's."""
+    without a chute or stick-slip), the dt check's table when the study runs at a step other
+    than the paper's, and a file inside each run the rows rest on (``rendered``), whose
+    revisions the page lists."""
     def runs(files):
         return [Path(f).parent for f in files]
 
     rows = build(Path(tables[0]).parent, collisions, runs(fig4)[0], runs(fig1), runs(fig1c), runs(fig3))
     if dt:
         rows.insert(len(collision.rows(pd.read_csv(collisions))), time_step(pd.read_csv(dt[0]), dt_factor))
-    _write(rows, Path(out_md), title)
+    _write(rows, Path(out_md), title, provenance(runs(rendered)) if rendered else "")
     return rows
 
 
@@ -170,9 +195,11 @@ def write_beyond(out_md: Path, polydisperse_table: Path,
     return rows
 
 
-def _write(rows: list[Row], out_md: Path, title: str) -> None:
-    """The rows as a CSV beside ``out_md``, and the markdown rendered from that CSV."""
+def _write(rows: list[Row], out_md: Path, title: str, appendix: str = "") -> None:
+    """The rows as a CSV beside ``out_md``, and the markdown rendered from that CSV (then
+    ``appendix``)."""
     csv = out_md.with_suffix(".csv")
     atomic.to_csv(pd.DataFrame([asdict(r) for r in rows]), csv)
-    atomic.write_text(out_md, markdown(pd.read_csv(csv, keep_default_na=False, na_values=[""]), title, csv.name))
+    atomic.write_text(out_md, markdown(pd.read_csv(csv, keep_default_na=False, na_values=[""]), title, csv.name)
+                      + appendix)
 

@@ -21,6 +21,8 @@ rule summary:
         stickslip=rules.stickslip_transition.output.table if FIGURES.get("fig3") else [],
         # the study's own time step, when it is not the paper's
         dt=[rules.dt_check.output.csv] if DT_CHECK["runs"] else [],
+        # the runs behind the rows, whose revisions the page lists
+        rendered=[f"{ROOT}/runs/{key}/params.json" for key in {**STUDY_RUNS, **DT_CHECK["runs"]}],
     output:
         md=report(f"{ROOT}/summary.md", caption="../report/summary.rst", category="0. Summary"),
         csv=f"{ROOT}/summary.csv",
@@ -30,7 +32,7 @@ rule summary:
         from granflow_wf.studies import summary
 
         summary.write(output.md, input.tables, input.collisions, input.fig4, input.fig1, input.fig1c, input.fig3,
-                      input.dt, DT_CHECK["factor"])
+                      input.dt, DT_CHECK["factor"], input.rendered)
 
 
 # the side studies against the paper's claims (`snakemake beyond`), apart from the paper's study
