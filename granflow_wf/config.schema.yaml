@@ -33,9 +33,11 @@ $defs:
         description: >
           independent realisations of each of the block's state points (seeds seed, seed + 1, ...,
           each with its own settled packing); the tables give their mean and the standard error
-          from their spread
+          from their spread; at most 100 (the precise profile asks for 9; a typo of a million
+          would plan a million runs a state point before anything is checked)
         type: integer
         minimum: 1
+        maximum: 100
   runs:
     description: for each geometry, a block of runs or a list of them
     type: object
@@ -77,7 +79,8 @@ properties:
         realisations:
           type: integer
           minimum: 1
-          description: the least number of independent realisations of every state point of the profile's runs
+          maximum: 100
+          description: the least number of independent realisations of every state point of the profile's runs (at most 100)
         dt_factor:
           type: number
           minimum: 1

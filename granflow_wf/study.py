@@ -27,16 +27,18 @@ SCHEMA = Path(__file__).resolve().parent / "config.schema.yaml"
 
 def validate(config: dict) -> None:
     """Check the config's shape against the schema, whose list of geometries is the registry's;
-    the first error names where in the config it is."""
+    the error it reports names where in the config it is."""
     import jsonschema
 
     schema = yaml.safe_load(SCHEMA.read_text())
     schema["$defs"]["geometry"]["enum"] = list(GEOMETRIES)
     schema["$defs"]["ranks"]["maximum"] = max_ranks(config)
-    errors = sorted(jsonschema.Draft202012Validator(schema).iter_errors(config), key=lambda e: list(e.absolute_path))
-    if errors:
-        where = "/".join(str(k) for k in errors[0].absolute_path) or "the top level"
-        raise ParamError(f"config, at {where}: {errors[0].message}")
+    # the most relevant error, from inside a oneOf (a block, or a list of blocks) when there is
+    # one: the schema's "is not valid under any of the given schemas" would name no key
+    error = jsonschema.exceptions.best_match(jsonschema.Draft202012Validator(schema).iter_errors(config))
+    if error is not None:
+        where = "/".join(str(k) for k in error.absolute_path) or "the top level"
+        raise ParamError(f"config, at {where}: {error.message}")
     # JSON numbers include NaN and the infinities, which no minimum refuses
     for where, value in _numbers(config):
         if not math.isfinite(value):

@@ -137,6 +137,6 @@ def test_the_summary_says_which_revisions_rendered_its_runs(tmp_path):
     record["versions"]["git"] = "0123456789ab"
     (dirs[2] / "params.json").write_text(json.dumps(record))
     one, mixed = summary.provenance(dirs[:2]), summary.provenance(dirs)
-    assert "all at one revision" in one and f"| `{rendered_at}` | couette 2 |" in one
-    assert "mix decks of different code" in mixed and "at 2 revisions" in mixed
+    assert "all rendered at one revision" in one and f"| `{rendered_at}` | couette 2 |" in one
+    assert "mix decks of different code" in mixed and "rendered at 2 revisions" in mixed
     assert "| `0123456789ab` | couette 1 |" in mixed

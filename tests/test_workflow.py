@@ -167,3 +167,12 @@ def test_the_study_drives_fig3s_spring_and_the_spring_scan_is_beyond():
     assert study_springs == {20}
     assert scan and {p.k_sp for p in scan.values()} == {5, 80}
     assert all(p.geometry == "stickslip" for p in scan.values())
+
+
+def test_a_million_realisations_is_refused_before_any_run_is_planned():
+    # the schema's bound, checked before the runs are expanded (a million would hang the plan)
+    config = _config()
+    config["profiles"]["paper"]["runs"]["couette"][0]["realisations"] = 1_000_000
+    with pytest.raises(ParamError, match=r"^config, at profiles/paper/runs/couette/0/realisations: 1000000 is "
+                                         r"greater than the maximum of 100$"):
+        study.validate(config)

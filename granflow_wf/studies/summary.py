@@ -156,10 +156,10 @@ def provenance(run_dirs: list[Path]) -> str:
         revision = (record.get("versions") or {}).get("git", "unknown")
         by_revision.setdefault(revision, Counter())[record["geometry"]] += 1
     n = sum(sum(c.values()) for c in by_revision.values())
-    verdict = ("all at one revision" if len(by_revision) == 1 else
-               f"at {len(by_revision)} revisions: **these results mix decks of different code**")
+    verdict = ("all rendered at one revision" if len(by_revision) == 1 else
+               f"rendered at {len(by_revision)} revisions: **these results mix decks of different code**")
     lines = ["", "## Provenance", "",
-             f"The {n} runs behind these rows (the study's and its time-step check's) were rendered {verdict}. "
+             f"The {n} runs behind these rows (the study's and its time-step check's) were {verdict}. "
              "The analyses, tables and this page were made at the revision that ran their rules.", "",
              "| revision that rendered the runs | runs |", "|---|---|"]
     for revision, count in sorted(by_revision.items(), key=lambda item: -sum(item[1].values())):
