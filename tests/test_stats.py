@@ -49,7 +49,7 @@ def test_the_larger_error_keeps_false_alarms_rare_when_realisations_differ_more_
         z = np.abs(ma - mb) / np.hypot(ea, eb)
         alarms[errors] = np.mean(z > np.array([stats.critical_z(1, f) for f in dof]))
     assert alarms["blocks"] > 0.5, alarms
-    assert alarms["larger"] < 0.02, alarms
+    assert alarms["larger"] < 0.02, alarms  # 1% within binomial scatter (sd 0.16% over 4000 trials)
     # and where the runs agree with their blocks, the larger error is the blocks' (more dof)
     same = [(np.full(3, 1.0) + 1e-3 * i, np.full(3, block)) for i in range(runs)]
     _, err, n = validation._combine(same, "larger")

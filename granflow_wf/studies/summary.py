@@ -66,12 +66,13 @@ def _stickslip_edge(transition: pd.DataFrame, U_pre: float, k_sp: float, curve: 
 
 
 def build(tables: Path, collisions: Path, fig4: Path, fig1: list[Path], fig1c: list[Path],
-          fig3: list[Path]) -> list[Row]:
-    """The rows, from the tables' directory, the collisions table and the runs of the figures."""
+          fig3: list[Path], model_rows: list[Row] = ()) -> list[Row]:
+    """The rows, from the tables' directory, the collisions table and the runs of the figures;
+    ``model_rows`` (checks of the model, such as the time step) follow the collisions'."""
     tables, fig4 = Path(tables), RunDir(fig4)
     stress = pd.read_csv(tables / TABLES["stress"])
     rheology = json.loads((tables / TABLES["summary"]).read_text())
-    rows = collision.rows(pd.read_csv(collisions))
+    rows = collision.rows(pd.read_csv(collisions)) + list(model_rows)
     fig1_U = [RunDir(d).params.U for d in fig1]
     rows += couette.rows(fig4, fig1_U, stress, rheology, pd.read_csv(tables / TABLES["flow"]))
     rows.append(couette.pxx_enhancement(fig4.summary(), pd.read_csv(fig4.output("profiles_paper"))))
@@ -178,9 +179,8 @@ def write(out_md: Path, tables: list[Path], collisions: Path, fig4: list[Path], 
     def runs(files):
         return [Path(f).parent for f in files]
 
-    rows = build(Path(tables[0]).parent, collisions, runs(fig4)[0], runs(fig1), runs(fig1c), runs(fig3))
-    if dt:
-        rows.insert(len(collision.rows(pd.read_csv(collisions))), time_step(pd.read_csv(dt[0]), dt_factor))
+    step = [time_step(pd.read_csv(dt[0]), dt_factor)] if dt else []
+    rows = build(Path(tables[0]).parent, collisions, runs(fig4)[0], runs(fig1), runs(fig1c), runs(fig3), step)
     _write(rows, Path(out_md), title, provenance(runs(rendered)) if rendered else "")
     return rows
 
