@@ -7,8 +7,9 @@ the spread of the block means over the square root of their number.
 from __future__ import annotations
 
 import numpy as np
-from emcee import autocorr as _autocorr
-from scipy import stats as _scipy_stats
+
+# emcee and scipy.stats are imported where they are used: the runner imports this module for the
+# stopping rule, and the two took 0.75 s of every render and simulate job's start (importtime)
 
 #: blocks per series unless told otherwise: enough for a spread, few enough to be long
 N_BLOCKS = 10
@@ -47,7 +48,9 @@ def correlated_sem(x: np.ndarray) -> dict[str, float]:
     x = np.asarray(x, float)
     if len(x) < 2:
         raise TooShort(f"{len(x)} samples have no spread")
-    tau = max(1.0, float(_autocorr.integrated_time(x, c=5, tol=0, has_walkers=False)[0]))
+    from emcee import autocorr
+
+    tau = max(1.0, float(autocorr.integrated_time(x, c=5, tol=0, has_walkers=False)[0]))
     n_eff = len(x) / tau
     return dict(mean=float(x.mean()), sem=float(x.std(ddof=1) / np.sqrt(n_eff)), tau=tau, n_eff=n_eff,
                 trusted=bool(len(x) >= MIN_TAUS * tau))
@@ -69,7 +72,9 @@ def critical_z(n_compared: int, dof: float = N_BLOCKS - 1, alpha: float = 0.01) 
     uncertain, so the ratio follows Student's t with ``dof`` degrees of freedom (n - 1 for one
     error; :func:`welch_dof` for two), not a Gaussian; Bonferroni over the comparisons. A flat
     3 over 17 bins with 10 blocks would raise a false alarm 23% of the time."""
-    return float(_scipy_stats.t.isf(alpha / (2 * n_compared), dof))
+    from scipy import stats
+
+    return float(stats.t.isf(alpha / (2 * n_compared), dof))
 
 
 def welch_dof(sa, na: int, sb, nb: int):

@@ -18,7 +18,6 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.spatial import cKDTree
 
 from .. import model
 
@@ -95,6 +94,10 @@ class ContactModel:
         return dx
 
     def _build(self, x: np.ndarray) -> None:
+        # imported here: every LAMMPS job's runner imports this module, and scipy.spatial took a
+        # quarter of a second of each one's start
+        from scipy.spatial import cKDTree
+
         pts = x.copy()
         if self.L is not None:
             pts[:, 0] %= self.L
