@@ -39,21 +39,51 @@ def test_a_claim_is_an_interval_test():
     assert verdicts.interval("f", "flat", 0.3, 0.1, -0.5, 0.5, dof=2).verdict == verdicts.TENSION
 
 
-def test_the_markdown_counts_verdicts_and_keeps_its_table_whole(tmp_path):
+def test_the_markdown_counts_verdicts_by_kind_and_keeps_its_table_whole(tmp_path):
     from dataclasses import asdict
 
     import pandas as pd
 
     rows = [verdicts.compare("a", 1.0, 0.1, 1.0, 0.1), verdicts.compare("b |x|", 3.0, 0.1, 1.0, 0.1),
-            verdicts.statement("c", "yes", "—", None, "t")]
+            verdicts.statement("c", "yes", "—", None, "t"),
+            verdicts.compare("d", 1.0, 0.1, 1.0, 0.1, kind=verdicts.MODEL),
+            verdicts.interval("e", "grows", 1.0, 0.1, 0.0, math.inf, preconditions=[("steady", False)])]
     table = pd.DataFrame([asdict(r) for r in rows])
     assert list(table.columns[:11]) == ["what", "paper", "paper_error", "ours", "ours_error", "error_kind",
                                         "realisations", "z", "verdict", "test", "preconditions"]
     text = verdicts.markdown(table, "t")
-    assert "3 comparisons: 1 agrees, 0 tension, 1 disagrees, 0 not comparable, 1 no result." in text
-    # a | inside a cell is escaped, so every row has the header's eight columns
+    # a check of the model is not counted with the paper's numbers, nor a claim with them
+    assert "- the paper's number: 2 rows, 1 agrees, 1 disagrees\n" in text
+    assert "- the paper's claim: 2 rows, 1 not comparable, 1 no result\n" in text
+    assert "- model check: 1 row, 1 agrees\n" in text
+    # what the not comparable row would be: its own column, and counted
+    assert "- the 1 not comparable row, without its preconditions: 1 agrees\n" in text
+    assert "| **not comparable** | agrees |" in text
+    # a | inside a cell is escaped, so every row has the header's eleven columns
     lines = [line for line in text.splitlines() if line.startswith("| ")]
-    assert all(line.replace("\\|", "").count("|") == 9 for line in lines)
+    assert len(lines) == 6 and all(line.replace("\\|", "").count("|") == 12 for line in lines)
+
+
+def test_a_reading_error_is_half_the_last_digit_and_its_sensitivity_is_shown():
+    from granflow_wf import paper
+
+    assert paper.half_last_digit("1.7") == 0.05 and paper.half_last_digit("15") == 0.5
+    assert math.isclose(paper.half_last_digit("0.92"), 0.005)
+    assert paper.GAMMA_C_ERR == 0.05 and paper.THETA_R_STRESS_ERR == 0.5
+    # 1.38 +- 0.09 against 1.7: z = 3.1 with half the last digit, 1.7 with 10% of the value
+    row = verdicts.compare("g", 1.38, 0.09, paper.GAMMA_C, paper.GAMMA_C_ERR,
+                           sensitivity_err=paper.READING_SENSITIVITY * paper.GAMMA_C)
+    assert row.verdict == verdicts.DISAGREES and row.sensitivity.startswith(verdicts.AGREES)
+    assert verdicts.compare("g", 1.38, 0.09, 1.7, 0.05).sensitivity == ""
+
+
+def test_a_curves_preconditions_name_the_one_that_fails_and_where():
+    points = pd.DataFrame(dict(U=[7.5, 10.0, 15.0], V_static_max_abs=[0.0, 0.0, 0.0], top_slip_max=[0.1, 0.1, 0.1],
+                               steady=[True, True, False]))
+    held = couette_compare.walls_over(points)
+    assert [ok for _, ok in held] == [True, True, False]
+    assert held[2][0] == "steady at U = 7.5–15 (not at U = 15)"
+    assert verdicts.interval("f", "flat", 0.1, 0.1, -0.5, 0.5, preconditions=held).unconditioned == verdicts.AGREES
 
 
 def test_the_pxx_row_reads_the_papers_smoothed_profile_near_the_boundary():

@@ -8,8 +8,13 @@ follows from one of three tests.
   **disagrees**; across its edge: **tension** (``interval``);
 - a claim tested by counting, without an error bar: it holds, or it does not (``statement``).
 
-A row whose preconditions fail (a wall slides, a run is not steady) is **not comparable**; one
-without our number is **no result**. ``markdown`` renders a table of rows.
+A row whose preconditions fail (a wall slides, a run is not steady) is **not comparable**, and
+keeps the verdict it would have without them (``unconditioned``), so that a precondition can
+neither hide an agreement nor a disagreement; one without our number is **no result**. Where the
+paper's error is a reading error (paper.py's rule), the row also gives its verdict at the
+sensitivity error (``sensitivity``). Each row is of one ``kind``: a check of the model, one of
+the paper's numbers, one of its claims, or beyond the paper; ``markdown`` counts the verdicts of
+each kind apart and renders a table of rows.
 """
 from __future__ import annotations
 
@@ -19,12 +24,18 @@ from dataclasses import dataclass
 import pandas as pd
 from scipy import stats as _scipy_stats
 
+from .. import paper
+
 AGREES, TENSION, DISAGREES, NOT_COMPARABLE, MISSING = "agrees", "tension", "disagrees", "not comparable", "no result"
 VERDICTS = (AGREES, TENSION, DISAGREES, NOT_COMPARABLE, MISSING)
 #: z = |Δ| / σ_c up to which a number agrees, and beyond which it disagrees
 AGREE_Z, DISAGREE_Z = 2.0, 3.0
 #: the coverage of the interval that a claim's test asks for
 INTERVAL = 0.90
+#: what a row compares: counted apart, since a check of the model or a row beyond the paper says
+#: nothing of whether the paper's results are reproduced
+MODEL, NUMBER, CLAIM, BEYOND = "model check", "the paper's number", "the paper's claim", "beyond the paper"
+KINDS = (MODEL, NUMBER, CLAIM, BEYOND)
 
 
 @dataclass
@@ -44,6 +55,11 @@ class Row:
     preconditions: str = ""
     #: words beside our number: what it is, or why it is missing
     note: str = ""
+    kind: str = NUMBER
+    #: the verdict without the preconditions (the same as ``verdict`` when they hold)
+    unconditioned: str = ""
+    #: the verdict at the paper's sensitivity error, for a reading error; empty otherwise
+    sensitivity: str = ""
 
 
 def verdict_of(z: float) -> str:
@@ -60,43 +76,58 @@ def checked(preconditions: list[tuple[str, bool]]) -> tuple[str, bool]:
     return text, all(ok for _, ok in preconditions)
 
 
+def _z(value: float, error: float, ref: float, ref_err: float) -> float:
+    sigma = math.hypot(error, ref_err)
+    return abs(value - ref) / sigma if sigma > 0 else (0.0 if value == ref else math.inf)
+
+
 def compare(what: str, value, error, ref: float, ref_err: float, *, error_kind: str = "",
-            realisations: int | None = None, preconditions: list[tuple[str, bool]] = (), note: str = "") -> Row:
-    """A number against the paper's, by z = |Δ| / σ_c."""
+            realisations: int | None = None, preconditions: list[tuple[str, bool]] = (), note: str = "",
+            kind: str = NUMBER, sensitivity_err: float | None = None) -> Row:
+    """A number against the paper's, by z = |Δ| / σ_c. ``sensitivity_err``: a second paper's
+    error (for a reading error, paper.READING_SENSITIVITY of the value), whose verdict the row
+    gives beside its own."""
     pre, ok = checked(list(preconditions))
     if not finite(value):
-        return Row(what, ref, ref_err, None, None, error_kind, realisations, None, MISSING, "", pre, note)
+        return Row(what, ref, ref_err, None, None, error_kind, realisations, None, MISSING, "", pre, note, kind,
+                   MISSING)
     error = float(error) if finite(error) else 0.0
-    sigma = math.hypot(error, ref_err)
-    z = abs(value - ref) / sigma if sigma > 0 else (0.0 if value == ref else math.inf)
+    z = _z(value, error, ref, ref_err)
     test = f"|Δ| = {abs(value - ref):.3g} = {z:.1f} σ_c (z ≤ {AGREE_Z:g} agrees, > {DISAGREE_Z:g} disagrees)"
+    sensitivity = ""
+    if sensitivity_err is not None:
+        z_s = _z(value, error, ref, sensitivity_err)
+        sensitivity = f"{verdict_of(z_s)} (z = {z_s:.1f} with σ_paper = {sensitivity_err:.3g})"
     return Row(what, ref, ref_err, float(value), error, error_kind, realisations, z,
-               verdict_of(z) if ok else NOT_COMPARABLE, test, pre, note)
+               verdict_of(z) if ok else NOT_COMPARABLE, test, pre, note, kind, verdict_of(z), sensitivity)
 
 
 def interval(what: str, paper_words: str, value, error, lo: float, hi: float, *, dof: float = math.inf,
              error_kind: str = "", realisations: int | None = None, preconditions: list[tuple[str, bool]] = (),
-             region: str = "", note: str = "") -> Row:
+             region: str = "", note: str = "", kind: str = CLAIM) -> Row:
     """A claim as an interval test: ours ± t σ (INTERVAL coverage, ``dof`` degrees of freedom)
     inside [lo, hi] agrees, entirely outside disagrees, across an edge is in tension."""
     pre, ok = checked(list(preconditions))
     if not finite(value):
-        return Row(what, paper_words, None, None, None, error_kind, realisations, None, MISSING, region, pre, note)
+        return Row(what, paper_words, None, None, None, error_kind, realisations, None, MISSING, region, pre, note,
+                   kind, MISSING)
     error = float(error) if finite(error) else 0.0
     half = float(_scipy_stats.t.ppf(0.5 + INTERVAL / 2, dof)) * error
     a, b = value - half, value + half
     verdict = AGREES if lo <= a and b <= hi else DISAGREES if b < lo or a > hi else TENSION
     test = f"{INTERVAL:.0%} interval [{a:.3g}, {b:.3g}] against {region or f'[{lo:g}, {hi:g}]'}"
     return Row(what, paper_words, None, float(value), error, error_kind, realisations, None,
-               verdict if ok else NOT_COMPARABLE, test, pre, note)
+               verdict if ok else NOT_COMPARABLE, test, pre, note, kind, verdict)
 
 
 def statement(what: str, paper_words: str, ours: str, holds: bool | None, test: str,
-              preconditions: list[tuple[str, bool]] = (), error_kind: str = "", realisations: int | None = None) -> Row:
+              preconditions: list[tuple[str, bool]] = (), error_kind: str = "", realisations: int | None = None,
+              kind: str = CLAIM) -> Row:
     """A claim tested by counting (no error bar): it holds, or it does not."""
     pre, ok = checked(list(preconditions))
-    verdict = MISSING if holds is None else NOT_COMPARABLE if not ok else AGREES if holds else DISAGREES
-    return Row(what, paper_words, None, ours, None, error_kind, realisations, None, verdict, test, pre)
+    verdict = MISSING if holds is None else AGREES if holds else DISAGREES
+    return Row(what, paper_words, None, ours, None, error_kind, realisations, None,
+               verdict if ok or verdict == MISSING else NOT_COMPARABLE, test, pre, "", kind, verdict)
 
 
 def pm(value, error, digits=2) -> str:
@@ -119,7 +150,7 @@ def shown(value, error) -> str:
 
 def markdown(table: pd.DataFrame, title: str, source: str = "summary.csv") -> str:
     """summary.md from summary.csv's table."""
-    words = ("error_kind", "test", "preconditions", "note")
+    words = ("error_kind", "test", "preconditions", "note", "kind", "unconditioned", "sensitivity")
 
     def cell(key, v):
         if isinstance(v, float) and math.isnan(v):
@@ -132,25 +163,39 @@ def markdown(table: pd.DataFrame, title: str, source: str = "summary.csv") -> st
         return int(v) if key == "realisations" and v is not None else v
 
     rows = [Row(**{k: cell(k, v) for k, v in r.items()}) for r in table.to_dict("records")]
-    counts = {v: sum(r.verdict == v for r in rows) for v in VERDICTS}
-    lines = [f"# {title}", "",
-             f"{len(rows)} comparisons: " + ", ".join(f"{counts[v]} {v}" for v in VERDICTS) + ".", "",
-             "A number: z = |ours − paper| / σ_c, σ_c = sqrt(σ_paper² + σ_ours²); it agrees for "
-             f"z ≤ {AGREE_Z:g}, is in tension up to {DISAGREE_Z:g} and disagrees beyond. σ_paper is the paper's "
-             "stated uncertainty, or a reading "
-             "error declared in `granflow_wf/paper.py` where it writes \"about\". A claim: our "
-             f"{INTERVAL:.0%} interval inside the region it allows agrees, outside it disagrees, across its edge is in "
-             "tension. A row whose preconditions fail (✗: a wall slides, a run is not steady) is not comparable. "
-             "The error column says where our error comes from: the spread of independent realisations (n of them), "
-             "blocks of one run, a bracket of angles, or an exact number. "
-             f"Generated from {source}.",
-             "", "| what | paper | ours | error from | z | verdict | test | preconditions |",
-             "|---|---|---|---|---|---|---|---|"]
+
+    def counted(of: list[Row], key: str = "verdict") -> str:
+        return ", ".join(f"{n} {v}" for v in VERDICTS if (n := sum(getattr(r, key) == v for r in of)))
+
+    hidden = [r for r in rows if r.verdict == NOT_COMPARABLE]
+    lines = [f"# {title}", "", f"{len(rows)} comparisons, counted by what they compare:", ""]
+    for kind in KINDS:
+        if of := [r for r in rows if r.kind == kind]:
+            lines.append(f"- {kind}: {len(of)} row{'s' * (len(of) > 1)}, {counted(of)}")
+    if hidden:
+        rows_are = "rows, without their" if len(hidden) > 1 else "row, without its"
+        lines.append(f"- the {len(hidden)} not comparable {rows_are} preconditions: {counted(hidden, 'unconditioned')}")
+    lines += ["",
+              "A number: z = |ours − paper| / σ_c, σ_c = sqrt(σ_paper² + σ_ours²); it agrees for "
+              f"z ≤ {AGREE_Z:g}, is in tension up to {DISAGREE_Z:g} and disagrees beyond. σ_paper is the paper's "
+              "stated uncertainty; where it writes \"about\" (≈), a reading error of half a unit of the last digit it "
+              "quotes (`granflow_wf/paper.py`), and the verdict with a reading error of "
+              f"{paper.READING_SENSITIVITY:.0%} of the value beside it (sensitivity). A claim: our "
+              f"{INTERVAL:.0%} interval inside the region it allows agrees, outside it disagrees, across its edge "
+              "is in tension. A row whose preconditions fail (✗: a wall slides, a run is not steady) is not "
+              "comparable; the column after its verdict gives the verdict it would have without them. "
+              "The error column says where our error comes from: the spread of independent realisations (n of them), "
+              "blocks of one run, a bracket of angles, or an exact number. "
+              f"Generated from {source}.",
+              "", "| what | kind | paper | ours | error from | z | verdict | without preconditions | "
+                  f"σ_paper {paper.READING_SENSITIVITY:.0%} | test | preconditions |",
+              "|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         ours = shown(r.ours, r.ours_error) + (f" ({r.note})" if r.note else "")
-        counted = r.realisations and r.error_kind.startswith("realisations")
-        kind = r.error_kind + (f", n = {r.realisations}" if counted else "")
-        cells = (r.what, shown(r.paper, r.paper_error), ours, kind, "" if r.z is None else f"{r.z:.1f}",
-                 f"**{r.verdict}**", r.test or "", r.preconditions or "")
+        counted_n = r.realisations and r.error_kind.startswith("realisations")
+        kind = r.error_kind + (f", n = {r.realisations}" if counted_n else "")
+        cells = (r.what, r.kind, shown(r.paper, r.paper_error), ours, kind, "" if r.z is None else f"{r.z:.1f}",
+                 f"**{r.verdict}**", r.unconditioned if r.verdict == NOT_COMPARABLE else "", r.sensitivity,
+                 r.test or "", r.preconditions or "")
         lines.append("| " + " | ".join(str(c).replace("|", "\\|") for c in cells) + " |")
     return "\n".join(lines) + "\n"

@@ -22,7 +22,7 @@ import numpy as np
 import pandas as pd
 
 from .. import atomic, model, paper
-from ..analysis.verdicts import Row, finite, interval, markdown, pm, statement
+from ..analysis.verdicts import BEYOND, MODEL, Row, finite, interval, markdown, pm, statement
 from ..geometries.chute import compare as chute
 from ..geometries.collision import compare as collision
 from ..geometries.couette import compare as couette
@@ -108,19 +108,20 @@ def _polydisperse(table: pd.DataFrame) -> list[Row]:
                 f"δ = {w.delta:g}, against {pm(m.pxx_enhancement, m.pxx_enhancement_err)} at δ = 0; the peak stands "
                 f"{w.pxx_peak_z_min:.1f}–{w.pxx_peak_z_max:.1f} block errors above the median at δ = {w.delta:g}, "
                 f"{m.pxx_peak_z_min:.0f}–{m.pxx_peak_z_max:.0f} at δ = 0")
-        rows.append(statement("beyond the paper: the P_xx enhancement disappears with polydispersity (Fig. 4 point)",
+        rows.append(statement("the P_xx enhancement disappears with polydispersity (Fig. 4 point)",
                               "not observed in polydisperse assemblies", ours,
                               bool(w.pxx_peak_z_max < PEAK_Z <= m.pxx_peak_z_min),
                               f"no realisation at δ = {w.delta:g} has a peak {PEAK_Z:g} block errors above the bulk's "
-                              "median, and every one at δ = 0 has", pre, "realisations", int(w.realisations)))
+                              "median, and every one at δ = 0 has", pre, "realisations", int(w.realisations),
+                              kind=BEYOND))
     if finite(m.get("theta_gap")) and finite(w.get("theta_gap")):
         shrink, err = m.theta_gap - w.theta_gap, math.hypot(m.theta_gap_err, w.theta_gap_err)
         pre = [(f"δ = {r.delta:g}: the chute base locks under the slowest flow", r.theta_r_base_locks in (True, "True"))
                for r in (m, w)]
-        rows.append(interval("beyond the paper: θ_m − θ_r shrinks with polydispersity (degrees)",
+        rows.append(interval("θ_m − θ_r shrinks with polydispersity (degrees)",
                              "crystals' static yield well above their dynamic yield", shrink, err, 0.0, math.inf,
                              error_kind="ramps extrapolated to rate 0, brackets of fixed angles", preconditions=pre,
-                             region="(0, ∞): smaller at the widest spread",
+                             region="(0, ∞): smaller at the widest spread", kind=BEYOND,
                              note=f"θ_m − θ_r = {pm(w.theta_gap, w.theta_gap_err, 1)} at δ = {w.delta:g} "
                                   f"(θ_m {pm(w.theta_m, w.theta_m_err, 1)}, θ_r {pm(w.theta_r, w.theta_r_err, 1)}), "
                                   f"{pm(m.theta_gap, m.theta_gap_err, 1)} at δ = 0 "
@@ -140,11 +141,11 @@ def time_step(table: pd.DataFrame, factor: float) -> Row:
             f"{nearest.quantity}, {nearest.sigmas:.1f} σ against {nearest.critical:.1f})")
     if len(bad):
         ours += "; differ: " + ", ".join(bad.quantity)
-    return statement(f"the model: the study's time step, {factor:g} times the paper's dt",
+    return statement(f"the study's time step, {factor:g} times the paper's dt",
                      f"Δt = {model.DT_PAPER:g} (d/g)^1/2, Gear; \"an accurate simulation typically requires "
                      "Δt ~ t_col/50\"", ours, bool(len(bad) == 0),
                      "every number of the dt check within the bound that any row exceeds by chance with 1% "
-                     "probability (validation/dt.md)")
+                     "probability (validation/dt.md)", kind=MODEL)
 
 
 def provenance(run_dirs: list[Path]) -> str:

@@ -38,7 +38,8 @@ def rows(angles: pd.DataFrame, fig1c: RunDir | None) -> list[Row]:
                 out.append(Row(what, r.paper, r.paper_error, r.lowest_tried, None, "upper bound", 1, z,
                                 verdict_of(z) if ok else NOT_COMPARABLE,
                                 f"ours < {r.lowest_tried:g}, {z:.1f} σ_paper below the paper's value", pre,
-                                note=f"below {r.lowest_tried:g} degrees, the lowest angle tried"))
+                                note=f"below {r.lowest_tried:g} degrees, the lowest angle tried",
+                                unconditioned=verdict_of(z)))
             else:
                 out.append(compare(what, r.value, r.error, r.paper, r.paper_error, error_kind="bracket", realisations=1,
                                     preconditions=base))

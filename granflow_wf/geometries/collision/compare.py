@@ -5,7 +5,7 @@ from __future__ import annotations
 import pandas as pd
 
 from ... import paper
-from ...analysis.verdicts import Row, compare
+from ...analysis.verdicts import MODEL, Row, compare
 
 
 def rows(collisions: pd.DataFrame) -> list[Row]:
@@ -16,5 +16,5 @@ def rows(collisions: pd.DataFrame) -> list[Row]:
         r = head_on[head_on.e == e]
         value = float(r.e_lammps.iloc[0]) if len(r) else None
         out.append(compare(f"restitution of γ_n = {gamma_n:g}, head-on (LAMMPS, paper's dt)", value, None, e,
-                            paper.RESTITUTION_ERR, error_kind="exact"))
+                            paper.RESTITUTION_ERR, error_kind="exact", kind=MODEL))
     return out

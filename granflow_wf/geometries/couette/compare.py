@@ -11,7 +11,7 @@ import pandas as pd
 
 from ... import paper
 from ...analysis.profiles import inside_packing
-from ...analysis.verdicts import Row, compare, finite, interval, statement
+from ...analysis.verdicts import BEYOND, Row, compare, finite, interval, statement
 from ...rundir import RunDir
 from .analysis import bottom_holds, top_grips
 from .rheology import STATE
@@ -24,6 +24,18 @@ def walls(row) -> list[tuple[str, bool]]:
     return [(f"bottom wall holds at U = {U:g} (|V_static| ≤ {v:.3f})", bottom_holds(v, U)),
             (f"top wall grips (top slip {slip / U:.2f} U)", top_grips(slip, U)),
             ("steady", bool(row.steady))]
+
+
+def walls_over(points: pd.DataFrame) -> list[tuple[str, bool]]:
+    """The preconditions of a row that rests on several state points (a curve's upper half): each
+    of ``walls``' three, over all of them, naming the U at which it fails."""
+    checks = [[ok for _, ok in walls(r)] for r in points.itertuples()]
+    span = f"U = {points.U.min():g}–{points.U.max():g}"
+    out = []
+    for i, name in enumerate(("bottom wall holds", "top wall grips", "steady")):
+        failing = [f"{r.U:g}" for r, ok in zip(points.itertuples(), checks) if not ok[i]]
+        out.append((f"{name} at {span}" + (f" (not at U = {', '.join(failing)})" if failing else ""), not failing))
+    return out
 
 
 def state(stress: pd.DataFrame, p) -> pd.Series | None:
@@ -57,7 +69,7 @@ def boundary_rows(at4) -> list[Row]:
     lo, hi = paper.FLOWING_LAYERS
     return [compare("critical shear rate γ̇_c, Fig. 4 system ((g/d)^1/2)", at4.gamma_c, err, paper.GAMMA_C,
                     paper.GAMMA_C_ERR, error_kind=f"{kind} + layers fitted", realisations=n,
-                    preconditions=walls(at4),
+                    preconditions=walls(at4), sensitivity_err=paper.READING_SENSITIVITY * paper.GAMMA_C,
                     note=f"statistical {at4.gamma_c_err:.2f}, layers fitted {at4.gamma_c_sys:.2f}"),
             interval("flowing layers over the static assembly, Fig. 4 system", f"{lo}–{hi}",
                      at4.flowing_layers, at4.flowing_layers_err, lo, hi, dof=max(n - 1, 1) if n > 1 else math.inf,
@@ -90,8 +102,7 @@ def fig2_rows(curves: list[dict], stress: pd.DataFrame) -> list[Row]:
         where = f"e = {c['e']:g}, P_ext = {c['P_ext']:g}"
         curve = stress[(stress.e == c["e"]) & (stress.P_ext == c["P_ext"]) & (stress.d_w == c["d_w"])]
         upper = curve[curve.U >= c["U_lo"]]
-        held = [(f"the walls hold and grip at U = {c['U_lo']:g}–{c['U_hi']:g}",
-                 all(all(ok for _, ok in walls(r)) for r in upper.itertuples()))]
+        held = walls_over(upper)
         span = math.log(c["U_hi"] / c["U_lo"])
         alpha = math.log1p(c["relative_change"]) / span
         alpha_err = c["relative_change_err"] / ((1 + c["relative_change"]) * span)
@@ -156,8 +167,10 @@ def mu_of_I_rows(fit: dict | None) -> list[Row]:
         return []
     tan = math.tan(math.radians(paper.THETA_R_STRESS))
     tan_err = math.tan(math.radians(paper.THETA_R_STRESS + paper.THETA_R_STRESS_ERR)) - tan
-    return [compare("μ(I) fit: μ_s against tan θ_r (beyond the paper)", fit["mu_s"], fit["mu_s_err"], tan,
-                    tan_err, error_kind=f"bootstrap over {fit.get('n_runs', '?')} runs")]
+    tan_sensitivity = math.tan(math.radians(paper.THETA_R_STRESS * (1 + paper.READING_SENSITIVITY))) - tan
+    return [compare("μ(I) fit: μ_s against tan θ_r", fit["mu_s"], fit["mu_s_err"], tan,
+                    tan_err, error_kind=f"bootstrap over {fit.get('n_runs', '?')} runs", kind=BEYOND,
+                    sensitivity_err=tan_sensitivity)]
 
 
 def pxx_enhancement(fig4: dict, profile: pd.DataFrame) -> Row:
@@ -195,5 +208,6 @@ def stress_route(fig4: RunDir, stress: pd.DataFrame) -> list[Row]:
             if key in at4:
                 out.append(compare(f"θ_r, stress route, e = {fig4.params.e:g}, {where} ({how})", at4[key],
                                     at4[f"{key}_err"], paper.THETA_R_STRESS, paper.THETA_R_STRESS_ERR,
-                                    error_kind=kind, realisations=n, preconditions=walls(at4)))
+                                    error_kind=kind, realisations=n, preconditions=walls(at4),
+                                    sensitivity_err=paper.READING_SENSITIVITY * paper.THETA_R_STRESS))
     return out
