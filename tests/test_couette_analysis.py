@@ -80,3 +80,32 @@ def test_stress_at_the_boundary_is_the_wall_traction(analyzed):
 def test_analyze_refuses_an_unfinished_run(tmp_path):
     out = render.render(geometries.Couette.parse(dict(N=60, L=10)), tmp_path)
     assert cli.main(["analyze", str(out)]) == 2
+
+
+def _stationary(blocks, rng):
+    """stationarity() on a steady momentum and h (white noise) and the given blocks."""
+    import pandas as pd
+
+    t = np.linspace(20, 120, 1000)
+    series = pd.DataFrame(dict(t=t, h=20 + 0.01 * rng.standard_normal(len(t))))
+    return couette.stationarity(series, t, 2700 + rng.standard_normal(len(t)), blocks)
+
+
+def test_a_reported_number_that_drifts_between_the_halves_makes_a_run_not_steady():
+    rng = np.random.default_rng(7)
+    # gamma_c steps from 1.56 to 1.38 half way, with block errors of 0.02: the momentum, h and
+    # y_b stay level, so only the halves of gamma_c can see it
+    blocks = [dict(gamma_c=g + 0.02 * rng.standard_normal(), y_b=15 + 0.05 * rng.standard_normal())
+              for g in [1.56] * 5 + [1.38] * 5]
+    out = _stationary(blocks, rng)
+    assert out["momentum_x"]["steady"] and out["h"]["steady"] and out["y_b"]["steady"]
+    assert not out["gamma_c"]["steady"] and not out["steady"]
+    assert out["gamma_c"]["first"] == pytest.approx(1.56, abs=0.03) and out["gamma_c"]["difference"] < 0
+
+
+def test_halves_that_only_scatter_raise_few_alarms():
+    # with nothing drifting, the family of checks fails about STEADY_ALPHA of the time
+    rng = np.random.default_rng(11)
+    alarms = sum(not _stationary([{k: rng.standard_normal() for k in couette.HALVES} for _ in range(10)],
+                                 rng)["steady"] for _ in range(400))
+    assert alarms <= 12  # 1% of 400 is 4; P(binomial(400, 0.01) > 12) < 1e-3

@@ -173,12 +173,13 @@ def analyze(run: RunDir | Path, bin_width: float = 0.25) -> tuple[pd.DataFrame, 
                         "error": float(np.sqrt(np.sum((prof.V_x_err[idx] * prof.nu[idx]) ** 2)) / prof.nu[idx].sum())}
     if math.isfinite(whole["y_b"]):
         grains = u.select_atoms(build.GRAINS)
-        centres = np.concatenate([grains.positions[:, 1] + run.origin[1]
-                                  for _ in u.trajectory[first:]])
+        frames = [grains.positions[:, 1] + run.origin[1] for _ in u.trajectory[first:]]
+        centres = np.concatenate(frames)
         # the boundary's error carries over: the count at y_b -/+ its error
         n = prof.n_frames
         layers = [flowing_layers(centres, n, whole["y_b"] + k * summary["y_b"]["error"], p.L) for k in (-1, 0, 1)]
         summary["flowing_layers"] = {"value": layers[1], "error": abs(layers[0] - layers[2]) / 2}
+        _block_numbers(blocks, frames, series, t_frames[first:], p.L)
 
     if math.isfinite(whole["gamma_c"]):
         # how much the number of layers fitted moves gamma_c: a systematic error beside the
@@ -221,25 +222,62 @@ def _theta_r_balance(s: dict) -> dict:
             "P_yy_b": p_yy_b}
 
 
+def _block_numbers(blocks: list[dict], frames: list[np.ndarray], series: pd.DataFrame, t_frames: np.ndarray,
+                   L: float) -> None:
+    """The reported numbers that the blocks' profiles alone do not give, block by block (the
+    frames of a block as the profiles cut them): the flowing layers above the block's own
+    boundary, and theta_r by momentum balance from the wall series over the block's time."""
+    size = len(frames) // len(blocks)
+    for k, b in enumerate(blocks):
+        if not math.isfinite(b.get("y_b", math.nan)):
+            continue
+        mine = frames[k * size:(k + 1) * size]
+        b["flowing_layers"] = flowing_layers(np.concatenate(mine), len(mine), b["y_b"], L)
+        t0, t1 = t_frames[k * size], t_frames[(k + 1) * size - 1]
+        during = series[(series.t >= t0) & (series.t <= t1)]
+        if len(during):
+            walls = {key: {"value": float(during[key].mean()), "error": 0.0} for key in ("Pxy_top", "Pyy_top")}
+            layers = {"value": b["flowing_layers"], "error": 0.0}
+            b["theta_r_balance_deg"] = _theta_r_balance({**walls, "flowing_layers": layers})["value"]
+
+
+#: the reported numbers whose first and second halves of the steady state must agree: a slow
+#: drift of the boundary can pass the momentum's and h's slopes (one run at U = 33.5 gave
+#: gamma_c 1.56 +- 0.06 over 170 of shear and 1.38 +- 0.03 over 520, both steady by those)
+HALVES = ("gamma_c", "y_b", "flowing_layers", "theta_r_balance_deg")
+
+
 def stationarity(steady: pd.DataFrame, t_frames: np.ndarray, momentum: np.ndarray, blocks: list[dict]) -> dict:
     """Does anything drift over the averaged window? The slope of the grains' x momentum (from
-    the averaged frames, at times ``t_frames``), of h (from the series) and of y_b (block by
-    block), each with its error and as the drift over the window relative to the mean; steady
-    when each slope is within the bound that any of them exceeds by chance with probability
-    stats.STEADY_ALPHA (Student's t)."""
-    checks = {"momentum_x": (t_frames, momentum), "h": (steady.t.to_numpy(), steady.h.to_numpy())}
-    y_b = np.array([b.get("y_b", math.nan) for b in blocks], float)
-    found = np.isfinite(y_b)
-    if found.sum() >= 4:
-        # at the blocks' times (the mean time of each block of frames) that have a boundary
-        checks["y_b"] = (stats.block_means(t_frames, len(blocks))[found], y_b[found])
+    the averaged frames, at times ``t_frames``) and of h (from the series), each with its error
+    and as the drift over the window relative to the mean; and for each reported number of
+    HALVES, its mean over the first half of the blocks against the second half's. Steady when
+    each slope and each difference is within the bound that any of them exceeds by chance with
+    probability stats.STEADY_ALPHA (Student's t, Bonferroni over all of them; a difference's
+    degrees of freedom by Welch)."""
+    slopes = {"momentum_x": (t_frames, momentum), "h": (steady.t.to_numpy(), steady.h.to_numpy())}
+    halves = {}
+    for key in HALVES:
+        x = np.array([b.get(key, math.nan) for b in blocks], float)
+        parts = [h[np.isfinite(h)] for h in np.array_split(x, 2)]
+        if all(len(h) >= 2 for h in parts):
+            halves[key] = parts
+    n_checks = len(slopes) + len(halves)
     window = float(t_frames[-1] - t_frames[0])
-    bound = stats.drift_bound(len(checks))
+    bound = stats.critical_z(n_checks, dof=stats.N_BLOCKS - 2, alpha=stats.STEADY_ALPHA)
     out = {}
-    for name, (t, x) in checks.items():
+    for name, (t, x) in slopes.items():
         slope, err = stats.trend(t, x, min(stats.N_BLOCKS, len(x)))
         out[name] = dict(slope=slope, error=err, drift=slope * window / abs(float(np.mean(x))),
                          steady=bool(abs(slope) <= bound * err))
+    for name, (a, b) in halves.items():
+        sa, sb = a.std(ddof=1) / np.sqrt(len(a)), b.std(ddof=1) / np.sqrt(len(b))
+        difference, err = float(b.mean() - a.mean()), float(np.hypot(sa, sb))
+        dof = float(stats.welch_dof(sa, len(a), sb, len(b))) if err > 0 else math.inf
+        limit = stats.critical_z(n_checks, dof=dof, alpha=stats.STEADY_ALPHA)
+        out[name] = dict(first=float(a.mean()), second=float(b.mean()), difference=difference, error=err,
+                         limit=limit, drift=difference / abs(float(np.mean(np.r_[a, b]))),
+                         steady=bool(abs(difference) <= limit * err))
     out["steady"] = all(v["steady"] for v in out.values())
     out["bound"] = bound
     out["window"] = window
