@@ -77,3 +77,21 @@ def test_a_flow_curve_point_takes_its_shear_rate_from_the_layers_of_one_state(tm
     # y = 17-21: the dragged top row is left out
     assert t.loc[(11.0, "flowing"), ["gamma_dot", "n_layers"]].tolist() == pytest.approx([1.2, 2])
     assert len(t) == 5
+
+
+def test_a_state_points_error_is_the_larger_of_the_realisations_spread_and_their_block_errors():
+    from granflow_wf.analysis import stats
+
+    base = dict(e=0.92, P_ext=24.0, U=33.5, N=750, L=30.0, d_w=2.0, t_shear=520.0, run="r", gamma_c_sys=0.0,
+                V_static=0.0, top_slip=0.0, steady=True, t_steady=60.0)
+    quantities = {k: 1.0 for k in rheology.QUANTITIES} | {f"{k}_err": 0.01 for k in rheology.QUANTITIES}
+    # theta_r by momentum balance as measured: four seeds within 0.011 degree, each run's block error 0.10
+    runs = pd.DataFrame([{**base, **quantities, "seed": s, "theta_r_balance_deg": 14.26 + 0.011 * k / 3,
+                          "theta_r_balance_deg_err": 0.10, "h": 20.0 + k, "h_err": 0.01}
+                         for k, s in enumerate((1, 2, 3, 4))])
+    row = rheology.stress_vs_U(runs).iloc[0]
+    assert row.theta_r_balance_deg_err == pytest.approx(0.05)  # sqrt(4 x 0.10^2) / 4: the blocks'
+    assert row.theta_r_balance_deg_err_from == stats.FROM_BLOCKS
+    # h spread by 1 between seeds, block errors of 0.01: the spread's
+    assert row.h_err == pytest.approx(np.std([20, 21, 22, 23], ddof=1) / 2)
+    assert row.h_err_from == stats.FROM_REALISATIONS

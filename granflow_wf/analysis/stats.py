@@ -66,6 +66,26 @@ def over_realisations(x) -> tuple[float, float]:
     return float(x.mean()), float(x.std(ddof=1) / np.sqrt(len(x))) if len(x) > 1 else np.nan
 
 
+#: where an error over realisations comes from (``over_runs``): their spread, or their block errors
+FROM_REALISATIONS, FROM_BLOCKS = "realisations", "blocks"
+
+
+def over_runs(values, block_errors) -> tuple:
+    """The mean of independent runs' numbers (axis 0), its error, the samples that error rests
+    on, and where it comes from: the larger of the runs' standard error and their block errors
+    combined, sqrt(Σ e²) / n. Realisations can spread by less than each run fluctuates (four
+    seeds of one lattice gave theta_r by momentum balance to 0.011 degree, each run's block
+    error 0.10), and a few can spread by more than their block errors say (two smoke seeds' h
+    differed by 5 block errors). The samples: n runs, or the N_BLOCKS blocks of a run."""
+    x, e = np.asarray(values, float), np.asarray(block_errors, float)
+    n = len(x)
+    spread = x.std(axis=0, ddof=1) / np.sqrt(n) if n > 1 else np.full_like(x[0], np.nan)
+    blocks = np.sqrt((e**2).sum(axis=0)) / n
+    larger = spread > blocks
+    return (x.mean(axis=0), np.where(larger, spread, blocks), np.where(larger, n, N_BLOCKS),
+            np.where(larger, FROM_REALISATIONS, FROM_BLOCKS))
+
+
 def critical_z(n_compared: int, dof: float = N_BLOCKS - 1, alpha: float = 0.01) -> float:
     """The |difference| / combined error that any of ``n_compared`` comparisons exceeds by chance
     with probability ``alpha`` when nothing is wrong. An error from n blocks (or seeds) is itself

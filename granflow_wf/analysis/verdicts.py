@@ -185,7 +185,7 @@ def markdown(table: pd.DataFrame, title: str, source: str = "summary.csv") -> st
               "is in tension. A row whose preconditions fail (✗: a wall slides, a run is not steady) is not "
               "comparable; the column after its verdict gives the verdict it would have without them. "
               "The error column says where our error comes from: the spread of independent realisations (n of them), "
-              "blocks of one run, a bracket of angles, or an exact number. "
+              "their block errors where those are larger, blocks of one run, a bracket of angles, or an exact number. "
               f"Generated from {source}.",
               "", "| what | kind | paper | ours | error from | z | verdict | without preconditions | "
                   f"σ_paper {paper.READING_SENSITIVITY:.0%} | test | preconditions |",

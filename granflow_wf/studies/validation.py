@@ -91,14 +91,12 @@ def _combine(per_run: list[tuple], errors: str):
     x = np.array([m for m, _ in per_run], float)
     e = np.array([s for _, s in per_run], float)
     n = len(x)
-    seeds = x.std(axis=0, ddof=1) / np.sqrt(n) if n > 1 else np.full_like(x[0], np.nan)
-    blocks = np.sqrt((e**2).sum(axis=0)) / n
     if errors == "seeds":
+        seeds = x.std(axis=0, ddof=1) / np.sqrt(n) if n > 1 else np.full_like(x[0], np.nan)
         return x.mean(axis=0), seeds, np.full_like(seeds, n)
     if errors == "blocks":
-        return x.mean(axis=0), blocks, np.full_like(blocks, stats.N_BLOCKS)
-    larger = seeds > blocks
-    return x.mean(axis=0), np.where(larger, seeds, blocks), np.where(larger, n, stats.N_BLOCKS)
+        return x.mean(axis=0), np.sqrt((e**2).sum(axis=0)) / n, np.full_like(x[0], stats.N_BLOCKS)
+    return stats.over_runs(x, e)[:3]
 
 
 def compare_couette(dirs: dict[str, list[Path]], t_steady: float, bin_width: float = 1.0,

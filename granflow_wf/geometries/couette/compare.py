@@ -10,6 +10,7 @@ import math
 import pandas as pd
 
 from ... import paper
+from ...analysis import stats
 from ...analysis.profiles import inside_packing
 from ...analysis.verdicts import BEYOND, Row, compare, finite, interval, statement
 from ...rundir import RunDir
@@ -44,8 +45,21 @@ def state(stress: pd.DataFrame, p) -> pd.Series | None:
     return match.iloc[0] if len(match) else None
 
 
-def _kind(row) -> tuple[str, int]:
-    return row.error_kind, int(row.n_realisations)
+def _kind(row, key: str) -> tuple[str, int]:
+    """Where the error of ``key`` at a state point comes from, as a row says it, and how many
+    realisations the point has; the realisations' spread or their block errors, whichever is
+    larger (rheology.stress_vs_U)."""
+    n = int(row.n_realisations)
+    if row[f"{key}_err_from"] == stats.FROM_REALISATIONS:
+        return "realisations", n
+    return ("blocks" if n == 1 else f"block errors of {n} realisations (more than their spread)"), n
+
+
+def _dof(row, key: str) -> float:
+    """The degrees of freedom of the error of ``key``: n - 1 from n realisations, N_BLOCKS - 1
+    from blocks."""
+    n = int(row.n_realisations) if row[f"{key}_err_from"] == stats.FROM_REALISATIONS else stats.N_BLOCKS
+    return max(n - 1, 1)
 
 
 def rows(fig4: RunDir, fig1_U: list[float], stress: pd.DataFrame, rheology: dict, flow: pd.DataFrame) -> list[Row]:
@@ -63,17 +77,18 @@ def boundary_rows(at4) -> list[Row]:
     stress table, or None)."""
     if at4 is None:
         return []
-    kind, n = _kind(at4)
+    kind, n = _kind(at4, "gamma_c")
     # the statistical error and the systematic one of the number of layers fitted, in quadrature
     err = math.hypot(at4.gamma_c_err, at4.gamma_c_sys) if finite(at4.gamma_c_sys) else at4.gamma_c_err
     lo, hi = paper.FLOWING_LAYERS
+    layers_kind = _kind(at4, "flowing_layers")[0]
     return [compare("critical shear rate γ̇_c, Fig. 4 system ((g/d)^1/2)", at4.gamma_c, err, paper.GAMMA_C,
                     paper.GAMMA_C_ERR, error_kind=f"{kind} + layers fitted", realisations=n,
                     preconditions=walls(at4), sensitivity_err=paper.READING_SENSITIVITY * paper.GAMMA_C,
                     note=f"statistical {at4.gamma_c_err:.2f}, layers fitted {at4.gamma_c_sys:.2f}"),
             interval("flowing layers over the static assembly, Fig. 4 system", f"{lo}–{hi}",
-                     at4.flowing_layers, at4.flowing_layers_err, lo, hi, dof=max(n - 1, 1) if n > 1 else math.inf,
-                     error_kind=kind, realisations=n, preconditions=walls(at4))]
+                     at4.flowing_layers, at4.flowing_layers_err, lo, hi, dof=_dof(at4, "flowing_layers"),
+                     error_kind=layers_kind, realisations=n, preconditions=walls(at4))]
 
 
 def dilatancy_rows(stress: pd.DataFrame, fig1_U: list[float]) -> list[Row]:
@@ -86,9 +101,11 @@ def dilatancy_rows(stress: pd.DataFrame, fig1_U: list[float]) -> list[Row]:
         if u_lo == u_hi or not {u_lo, u_hi} <= set(h.index):
             continue
         n = int(min(h.n_realisations[u_hi], h.n_realisations[u_lo]))
+        kinds = {_kind(h.loc[u], "h")[0] for u in (u_lo, u_hi)}
         out.append(interval(f"dilatancy: h grows with U, Figs. 1(a, b) (e = {e:g}, P_ext = {P:g})",
                             "increases rapidly with U", h.h[u_hi] - h.h[u_lo], math.hypot(h.h_err[u_hi], h.h_err[u_lo]),
-                            0.0, math.inf, error_kind=h.error_kind[u_hi], realisations=n,
+                            0.0, math.inf, dof=min(_dof(h.loc[u], "h") for u in (u_lo, u_hi)),
+                            error_kind=" + ".join(sorted(kinds)), realisations=n,
                             region="(0, ∞): h grows",
                             note=f"h({u_hi:g}) − h({u_lo:g}) in d, h({u_lo:g}) = {h.h[u_lo]:.2f} d"))
     return out
@@ -137,8 +154,9 @@ def trend_rows(stress: pd.DataFrame, p4) -> list[Row]:
     for label, other, sign in trends:
         ra = at.loc[[other]].iloc[0]
         change, error = sign * (rb.gamma_c - ra.gamma_c), math.hypot(rb.gamma_c_err, ra.gamma_c_err)
-        kind = rb.error_kind if ra.error_kind == rb.error_kind else f"{ra.error_kind} + {rb.error_kind}"
+        kind = " + ".join(sorted({_kind(r, "gamma_c")[0] for r in (ra, rb)}))
         out.append(interval(label + f", U = {top_U:g}", "yes", change, error, 0.0, math.inf, error_kind=kind,
+                            dof=min(_dof(r, "gamma_c") for r in (ra, rb)),
                             realisations=int(min(ra.n_realisations, rb.n_realisations)),
                             preconditions=walls(ra) + walls(rb), region="(0, ∞): the paper's sign",
                             note=f"the change in the paper's direction, {ra.gamma_c:.2f} → {rb.gamma_c:.2f}"))
@@ -200,7 +218,7 @@ def stress_route(fig4: RunDir, stress: pd.DataFrame) -> list[Row]:
     out = []
     at4 = state(stress, fig4.params)
     if at4 is not None and fig4.params.e == paper.THETA_R_STRESS_E:
-        kind, n = _kind(at4)
+        n = int(at4.n_realisations)
         where = f"U = {fig4.params.U:g}, P_ext = {fig4.params.P_ext:g}"
         for key, how in (("theta_r_b_deg", "P_xy/P_yy of the stress profiles at the boundary"),
                          ("theta_r_balance_deg",
@@ -208,6 +226,6 @@ def stress_route(fig4: RunDir, stress: pd.DataFrame) -> list[Row]:
             if key in at4:
                 out.append(compare(f"θ_r, stress route, e = {fig4.params.e:g}, {where} ({how})", at4[key],
                                     at4[f"{key}_err"], paper.THETA_R_STRESS, paper.THETA_R_STRESS_ERR,
-                                    error_kind=kind, realisations=n, preconditions=walls(at4),
+                                    error_kind=_kind(at4, key)[0], realisations=n, preconditions=walls(at4),
                                     sensitivity_err=paper.READING_SENSITIVITY * paper.THETA_R_STRESS))
     return out

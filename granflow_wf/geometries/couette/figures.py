@@ -149,8 +149,8 @@ def fig2(tables_dir: Path, path: Path) -> None:
     ax.set_title(rf"Fig. 2: shear stress against U, $d_w/d$ = {', '.join(f'{w:g}' for w in walls)}, {grains} grains "
                  "(constant-U ensemble)", fontsize=9)
     fig.tight_layout()
-    plotting.save(fig, path, t[["e", "P_ext", "d_w", "U", "Pxy_top", "Pxy_top_err", "n_realisations", "error_kind"]],
-                  dpi=130)
+    columns = ["e", "P_ext", "d_w", "U", "Pxy_top", "Pxy_top_err", "n_realisations", "Pxy_top_err_from"]
+    plotting.save(fig, path, t[columns], dpi=130)
 
 
 @plotting.one_at_a_time

@@ -13,6 +13,7 @@ import pandas as pd
 from scipy.optimize import curve_fit
 
 from ... import atomic, model, paper
+from ...analysis import stats
 from ...analysis.profiles import inside_packing
 from ...rundir import RunDir
 from . import analysis as couette
@@ -64,20 +65,25 @@ def runs_table(run_dirs: list[Path]) -> pd.DataFrame:
 
 def stress_vs_U(runs: pd.DataFrame) -> pd.DataFrame:
     """One row a state point, over its realisations (the runs that differ in the seed alone):
-    each number's mean; its error ``_err`` from the spread of the realisations (the standard
-    error of their mean) where there are two or more, else the run's block error; beside it
-    ``_err_blocks``, the block errors combined. The walls' largest slips over the realisations,
-    and whether every one was steady, are the preconditions of a comparison."""
+    each number's mean; its error ``_err``, the larger of the realisations' standard error and
+    their block errors combined (``stats.over_runs``), and where it came from (``_err_from``:
+    realisations or blocks); beside it ``_err_blocks``, the block errors combined. The walls'
+    largest slips over the realisations, and whether every one was steady, are the
+    preconditions of a comparison."""
     rows = []
     for state, g in runs.groupby(list(STATE), sort=False):
         row = dict(zip(STATE, state), run=g.run.iloc[0], n_realisations=len(g),
-                   seeds=" ".join(str(s) for s in g.seed), error_kind="realisations" if len(g) > 1 else "blocks")
+                   seeds=" ".join(str(s) for s in g.seed))
         for key in QUANTITIES:
             ok = g[g[key].notna()]
             values, blocks = ok[key].astype(float), ok[f"{key}_err"].astype(float)
-            row[key] = values.mean() if len(ok) else math.nan
-            row[f"{key}_err_blocks"] = math.sqrt((blocks**2).sum()) / len(ok) if len(ok) else math.nan
-            row[f"{key}_err"] = values.std(ddof=1) / math.sqrt(len(ok)) if len(ok) > 1 else row[f"{key}_err_blocks"]
+            if len(ok):
+                row[key], row[f"{key}_err"], _, row[f"{key}_err_from"] = (
+                    v.item() for v in stats.over_runs(values.to_numpy(), blocks.to_numpy()))
+                row[f"{key}_err_blocks"] = math.sqrt((blocks**2).sum()) / len(ok)
+            else:
+                row[key] = row[f"{key}_err"] = row[f"{key}_err_blocks"] = math.nan
+                row[f"{key}_err_from"] = ""
             if key in AT_BOUNDARY:
                 row[f"{key}_n"] = len(ok)
         row["gamma_c_sys"] = g.gamma_c_sys.astype(float).mean()
