@@ -170,3 +170,15 @@ def test_the_summary_says_which_revisions_rendered_its_runs(tmp_path):
     assert "all rendered at one revision" in one and f"| `{rendered_at}` | couette 2 |" in one
     assert "mix decks of different code" in mixed and "rendered at 2 revisions" in mixed
     assert "| `0123456789ab` | couette 1 |" in mixed
+
+
+def test_an_error_from_few_realisations_widens_a_numbers_bounds():
+    # z = 2.5: tension for a Gaussian error; an error from four realisations (3 dof) is itself
+    # uncertain, and the same 95.4% coverage reaches z = 3.3
+    assert verdicts.compare("x", 12.5, 1.0, 10.0, 0.0).verdict == verdicts.TENSION
+    assert verdicts.compare("x", 12.5, 1.0, 10.0, 0.0, dof=3).verdict == verdicts.AGREES
+    agree, disagree = verdicts.bounds(3)
+    assert math.isclose(agree, 3.31, abs_tol=0.01) and math.isclose(disagree, 9.2, abs_tol=0.1)
+    # an exact paper's error adds degrees of freedom: Welch over the two
+    assert verdicts.combined_dof([(1.0, 3), (0.0, math.inf)]) == 3
+    assert verdicts.combined_dof([(1.0, 3), (1.0, math.inf)]) == 12

@@ -2,7 +2,8 @@
 follows from one of three tests.
 
 - a number: z = |ours − paper| / σ_c with σ_c = sqrt(σ_paper² + σ_ours²); **agrees** for
-  z ≤ 2, **tension** for 2 < z ≤ 3, **disagrees** for z > 3 (``compare``);
+  z ≤ 2, **tension** for 2 < z ≤ 3, **disagrees** for z > 3, bounds that Student's t widens
+  when our error rests on few realisations (``compare``, ``bounds``);
 - a claim ("flat at large U", "h grows with U"): an interval test. Our number's 90% interval
   (Student's t) lies inside the region the claim allows: **agrees**; entirely outside it:
   **disagrees**; across its edge: **tension** (``interval``);
@@ -62,8 +63,27 @@ class Row:
     sensitivity: str = ""
 
 
-def verdict_of(z: float) -> str:
-    return AGREES if z <= AGREE_Z else TENSION if z <= DISAGREE_Z else DISAGREES
+def bounds(dof: float = math.inf) -> tuple[float, float]:
+    """The z up to which a number agrees and beyond which it disagrees, for a combined error with
+    ``dof`` degrees of freedom: Student's t at the coverage that AGREE_Z and DISAGREE_Z have for
+    a Gaussian (95.4% and 99.7%), so that an error from few realisations, itself uncertain,
+    widens them (four realisations alone: 3.3 and 9.2)."""
+    if not math.isfinite(dof):
+        return AGREE_Z, DISAGREE_Z
+    return tuple(float(_scipy_stats.t.isf(_scipy_stats.norm.sf(z), dof)) for z in (AGREE_Z, DISAGREE_Z))
+
+
+def verdict_of(z: float, dof: float = math.inf) -> str:
+    agree, disagree = bounds(dof)
+    return AGREES if z <= agree else TENSION if z <= disagree else DISAGREES
+
+
+def combined_dof(errors: list[tuple[float, float]]) -> float:
+    """Welch-Satterthwaite degrees of freedom of the quadrature sum of errors, each given with its
+    own (math.inf for an exact one: the paper's, a systematic one)."""
+    total = sum(e * e for e, _ in errors)
+    finite_part = sum(e**4 / d for e, d in errors if math.isfinite(d) and e > 0)
+    return total**2 / finite_part if finite_part > 0 else math.inf
 
 
 def finite(x) -> bool:
@@ -83,23 +103,28 @@ def _z(value: float, error: float, ref: float, ref_err: float) -> float:
 
 def compare(what: str, value, error, ref: float, ref_err: float, *, error_kind: str = "",
             realisations: int | None = None, preconditions: list[tuple[str, bool]] = (), note: str = "",
-            kind: str = NUMBER, sensitivity_err: float | None = None) -> Row:
-    """A number against the paper's, by z = |Δ| / σ_c. ``sensitivity_err``: a second paper's
-    error (for a reading error, paper.READING_SENSITIVITY of the value), whose verdict the row
-    gives beside its own."""
+            kind: str = NUMBER, sensitivity_err: float | None = None, dof: float = math.inf) -> Row:
+    """A number against the paper's, by z = |Δ| / σ_c, its bounds from Student's t with the
+    degrees of freedom of σ_c (``dof``: those of our error; the paper's counts as exact).
+    ``sensitivity_err``: a second paper's error (for a reading error, paper.READING_SENSITIVITY
+    of the value), whose verdict the row gives beside its own."""
     pre, ok = checked(list(preconditions))
     if not finite(value):
         return Row(what, ref, ref_err, None, None, error_kind, realisations, None, MISSING, "", pre, note, kind,
                    MISSING)
     error = float(error) if finite(error) else 0.0
     z = _z(value, error, ref, ref_err)
-    test = f"|Δ| = {abs(value - ref):.3g} = {z:.1f} σ_c (z ≤ {AGREE_Z:g} agrees, > {DISAGREE_Z:g} disagrees)"
+    nu = combined_dof([(error, dof), (ref_err, math.inf)])
+    agree, disagree = bounds(nu)
+    test = (f"|Δ| = {abs(value - ref):.3g} = {z:.1f} σ_c (z ≤ {agree:.2g} agrees, > {disagree:.2g} disagrees"
+            + (f"; Student's t, {nu:.1f} dof)" if nu < 100 else ")"))
     sensitivity = ""
     if sensitivity_err is not None:
         z_s = _z(value, error, ref, sensitivity_err)
-        sensitivity = f"{verdict_of(z_s)} (z = {z_s:.1f} with σ_paper = {sensitivity_err:.3g})"
+        nu_s = combined_dof([(error, dof), (sensitivity_err, math.inf)])
+        sensitivity = f"{verdict_of(z_s, nu_s)} (z = {z_s:.1f} with σ_paper = {sensitivity_err:.3g})"
     return Row(what, ref, ref_err, float(value), error, error_kind, realisations, z,
-               verdict_of(z) if ok else NOT_COMPARABLE, test, pre, note, kind, verdict_of(z), sensitivity)
+               verdict_of(z, nu) if ok else NOT_COMPARABLE, test, pre, note, kind, verdict_of(z, nu), sensitivity)
 
 
 def interval(what: str, paper_words: str, value, error, lo: float, hi: float, *, dof: float = math.inf,
@@ -177,7 +202,9 @@ def markdown(table: pd.DataFrame, title: str, source: str = "summary.csv") -> st
         lines.append(f"- the {len(hidden)} not comparable {rows_are} preconditions: {counted(hidden, 'unconditioned')}")
     lines += ["",
               "A number: z = |ours − paper| / σ_c, σ_c = sqrt(σ_paper² + σ_ours²); it agrees for "
-              f"z ≤ {AGREE_Z:g}, is in tension up to {DISAGREE_Z:g} and disagrees beyond. σ_paper is the paper's "
+              f"z ≤ {AGREE_Z:g}, is in tension up to {DISAGREE_Z:g} and disagrees beyond, bounds widened by "
+              "Student's t when our error comes from few realisations (the same coverage: each row's test says "
+              "its bounds). σ_paper is the paper's "
               "stated uncertainty; where it writes \"about\" (≈), a reading error of half a unit of the last digit it "
               "quotes (`granflow_wf/paper.py`), and the verdict with a reading error of "
               f"{paper.READING_SENSITIVITY:.0%} of the value beside it (sensitivity). A claim: our "

@@ -12,7 +12,7 @@ import pandas as pd
 from ... import paper
 from ...analysis import stats
 from ...analysis.profiles import inside_packing
-from ...analysis.verdicts import BEYOND, Row, compare, finite, interval, statement
+from ...analysis.verdicts import BEYOND, Row, combined_dof, compare, finite, interval, statement
 from ...rundir import RunDir
 from .analysis import bottom_holds, top_grips
 from .rheology import STATE
@@ -79,12 +79,14 @@ def boundary_rows(at4) -> list[Row]:
         return []
     kind, n = _kind(at4, "gamma_c")
     # the statistical error and the systematic one of the number of layers fitted, in quadrature
-    err = math.hypot(at4.gamma_c_err, at4.gamma_c_sys) if finite(at4.gamma_c_sys) else at4.gamma_c_err
+    sys = at4.gamma_c_sys if finite(at4.gamma_c_sys) else 0.0
+    err = math.hypot(at4.gamma_c_err, sys)
+    dof = combined_dof([(at4.gamma_c_err, _dof(at4, "gamma_c")), (sys, math.inf)])
     lo, hi = paper.FLOWING_LAYERS
     layers_kind = _kind(at4, "flowing_layers")[0]
     return [compare("critical shear rate γ̇_c, Fig. 4 system ((g/d)^1/2)", at4.gamma_c, err, paper.GAMMA_C,
                     paper.GAMMA_C_ERR, error_kind=f"{kind} + layers fitted", realisations=n,
-                    preconditions=walls(at4), sensitivity_err=paper.READING_SENSITIVITY * paper.GAMMA_C,
+                    preconditions=walls(at4), sensitivity_err=paper.READING_SENSITIVITY * paper.GAMMA_C, dof=dof,
                     note=f"statistical {at4.gamma_c_err:.2f}, layers fitted {at4.gamma_c_sys:.2f}"),
             interval("flowing layers over the static assembly, Fig. 4 system", f"{lo}–{hi}",
                      at4.flowing_layers, at4.flowing_layers_err, lo, hi, dof=_dof(at4, "flowing_layers"),
@@ -227,5 +229,6 @@ def stress_route(fig4: RunDir, stress: pd.DataFrame) -> list[Row]:
                 out.append(compare(f"θ_r, stress route, e = {fig4.params.e:g}, {where} ({how})", at4[key],
                                     at4[f"{key}_err"], paper.THETA_R_STRESS, paper.THETA_R_STRESS_ERR,
                                     error_kind=_kind(at4, key)[0], realisations=n, preconditions=walls(at4),
+                                    dof=_dof(at4, key),
                                     sensitivity_err=paper.READING_SENSITIVITY * paper.THETA_R_STRESS))
     return out
