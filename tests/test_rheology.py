@@ -95,3 +95,17 @@ def test_a_state_points_error_is_the_larger_of_the_realisations_spread_and_their
     # h spread by 1 between seeds, block errors of 0.01: the spread's
     assert row.h_err == pytest.approx(np.std([20, 21, 22, 23], ddof=1) / 2)
     assert row.h_err_from == stats.FROM_REALISATIONS
+
+
+def test_each_trajectory_counts_once_the_longest_run_of_it(tmp_path):
+    from granflow_wf import geometries, render
+
+    cell = dict(N=150, L=15, t_settle=2, t_dump=0.5)
+    dirs = {}
+    for name, extra in {"80": dict(t_shear=80), "120": dict(t_shear=120, t_restart=10),
+                        "seed2": dict(t_shear=80, seed=2), "U5": dict(t_shear=80, U=5)}.items():
+        dirs[name] = render.render(geometries.Couette.parse({**cell, **extra}), tmp_path / name)
+    kept = rheology.one_trajectory_each(list(dirs.values()))
+    # the run of 80 is the first 80 of the run of 120 (its restart files change nothing); another
+    # seed and another U are trajectories of their own
+    assert kept == [dirs["120"], dirs["seed2"], dirs["U5"]]

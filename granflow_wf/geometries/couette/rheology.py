@@ -5,6 +5,7 @@ Inputs are each run's params.json, summary.json and profiles.csv (``granflow ana
 """
 from __future__ import annotations
 
+import json
 import math
 from pathlib import Path
 
@@ -181,6 +182,25 @@ def flow_curves(run_dirs: list[Path], targets=paper.FIG5_P_YY, band: float = P_Y
 LOCAL_COLUMNS = ["run", "e", "P_ext", "U", "y", "I", "mu", "mu_err", "gamma_dot", "P_xy", "P_yy"]
 
 
+#: the fields that set a run's length or its outputs but not its trajectory: two runs equal in all
+#: else are one trajectory up to the shorter one's end (a run of 80 is the first 80 of one of 120)
+NOT_TRAJECTORY = ("t_shear", "t_dump", "t_restart")
+
+
+def one_trajectory_each(run_dirs: list[Path]) -> list[Path]:
+    """The runs, each trajectory once: of runs that differ only in NOT_TRAJECTORY, the longest.
+    Fig. 5's points and mu(I)'s bootstrap over runs would otherwise count the first 80 of a
+    trajectory twice, as if two realisations had agreed."""
+    longest: dict[str, tuple[float, Path]] = {}
+    for d in run_dirs:
+        p = RunDir(d).params
+        key = json.dumps({k: v for k, v in p.identity().items() if k not in NOT_TRAJECTORY}, sort_keys=True)
+        if key not in longest or p.t_shear > longest[key][0]:
+            longest[key] = (p.t_shear, Path(d))
+    kept = {d for _, d in longest.values()}
+    return [Path(d) for d in run_dirs if Path(d) in kept]
+
+
 def local_points(run_dirs: list[Path]) -> pd.DataFrame:
     """Every flowing bin of every run: mu = P_xy/P_yy and I, with the run's parameters.
 
@@ -262,7 +282,8 @@ def write_tables(run_dirs: list[Path], out_dir: Path) -> dict:
     for (e, P, d_w), curve in table.groupby(["e", "P_ext", "d_w"]):
         if curve.U.nunique() >= 4:
             summary["curves"].append(dict(e=e, P_ext=P, d_w=d_w, n_U=int(curve.U.nunique()), **flatness(curve)))
-    flow = flow_curves([d for d in run_dirs if _load(d)[0].e == paper.FIG5_E])
+    distinct = one_trajectory_each(run_dirs)
+    flow = flow_curves([d for d in distinct if _load(d)[0].e == paper.FIG5_E])
     atomic.to_csv(flow, out_dir / TABLES["flow"])
     # the lowest shear rate at which each flow curve still flows: its gamma_c, read off the points
     summary["flow_curve_gamma_c"] = []
@@ -273,7 +294,7 @@ def write_tables(run_dirs: list[Path], out_dir: Path) -> dict:
             summary["flow_curve_gamma_c"].append(dict(P_yy=float(target), gamma_c=float(low.gamma_dot),
                                                       spread=float(low.gamma_dot_spread), run=low.run,
                                                       n_flowing=int(len(flowing)), n_static=int(len(c) - len(flowing))))
-    points = local_points(run_dirs)
+    points = local_points(distinct)
     atomic.to_csv(points, out_dir / TABLES["points"])
     try:
         summary["mu_I_fit"] = fit_mu_of_I(points)
