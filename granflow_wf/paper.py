@@ -44,6 +44,11 @@ FLAT_EXPONENT = 0.5
 #: "a drastic reduction in friction" at small U: P_xy at the smallest U below this fraction of
 #: the plateau, at least a halving
 DRASTIC_DROP = 0.5
+#: the bounds above are ours, not the paper's: each claim that rests on one is judged over this
+#: range of it as well (any value in it reads the paper's words as fairly), and reported stable
+#: or threshold-dependent
+FLAT_EXPONENT_RANGE = (0.4, 0.5, 0.6)
+DRASTIC_DROP_RANGE = (0.4, 0.5, 0.6)
 #: the local normal stresses of the flow curves of Fig. 5, mg/d, and their restitution
 FIG5_P_YY = (31.0, 26.0, 16.0)
 FIG5_E = 0.92

@@ -121,6 +121,17 @@ def test_ramps_extrapolate_to_a_zero_rate_with_the_realisations_scatter():
     assert out["error"] == pytest.approx(math.hypot(out["stat_error"], out["sys_error"]), rel=1e-6)
 
 
+def test_ramps_are_also_extrapolated_in_the_square_root_of_the_rate():
+    # theta_m = 30 + 6 x rate^1/2 at three rates: the square-root line finds 30, the straight one
+    # overshoots it, and the summary shows both
+    rates = np.repeat([0.5, 0.2, 0.1], 2)
+    angles = 30 + 6 * np.sqrt(rates)
+    group = pd.DataFrame(dict(rate=rates, angles=[{f"{v:g}": a for v in chute.THRESHOLDS} for a in angles]))
+    out = angles_table.at_zero_rate(group, "angles")
+    assert out["value_sqrt"] == pytest.approx(30, abs=1e-6)
+    assert out["value"] > 31
+
+
 def test_angle_keys_are_checked():
     with pytest.raises(params.ParamError, match="theta"):
         geometries.Chute.parse(dict(theta=90))

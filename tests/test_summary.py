@@ -59,9 +59,9 @@ def test_the_markdown_counts_verdicts_by_kind_and_keeps_its_table_whole(tmp_path
     # what the not comparable row would be: its own column, and counted
     assert "- the 1 not comparable row, without its preconditions: 1 agrees\n" in text
     assert "| **not comparable** | agrees |" in text
-    # a | inside a cell is escaped, so every row has the header's eleven columns
+    # a | inside a cell is escaped, so every row has the header's twelve columns
     lines = [line for line in text.splitlines() if line.startswith("| ")]
-    assert len(lines) == 6 and all(line.replace("\\|", "").count("|") == 12 for line in lines)
+    assert len(lines) == 6 and all(line.replace("\\|", "").count("|") == 13 for line in lines)
 
 
 def test_a_reading_error_is_half_the_last_digit_and_its_sensitivity_is_shown():
@@ -182,3 +182,45 @@ def test_an_error_from_few_realisations_widens_a_numbers_bounds():
     # an exact paper's error adds degrees of freedom: Welch over the two
     assert verdicts.combined_dof([(1.0, 3), (0.0, math.inf)]) == 3
     assert verdicts.combined_dof([(1.0, 3), (1.0, math.inf)]) == 12
+
+
+def test_a_verdict_that_rests_on_our_threshold_says_so():
+    assert verdicts.over_thresholds("b", {0.4: "agrees", 0.5: "agrees", 0.6: "agrees"}) == "stable over b 0.4–0.6"
+    text = verdicts.over_thresholds("b", {0.4: "disagrees", 0.5: "tension", 0.6: "agrees"})
+    assert text == "threshold-dependent over b 0.4–0.6: 0.4: disagrees, 0.5: tension, 0.6: agrees"
+    # the stick-slip edge: the flat region starts at U = 1 with |alpha| < 0.5, at 2 with < 0.4
+    cell = pd.DataFrame(dict(U_pre=10.0, k_sp=20.0, U_sp=[0.45, 0.6, 0.8, 1.0], realisations=3,
+                             stick_slip_runs=[3, 2, 0, 0]))
+    stress = pd.DataFrame(dict(e=0.82, P_ext=21.0, d_w=2.0, U=[1.0, 2.0], V_static_max_abs=0.001,
+                               top_slip_max=0.1, steady=True))
+    curve = dict(e=0.82, P_ext=21.0, d_w=2.0, edge_below=0.5, edge=1.0,
+                 edges={"0.4": [1.0, 2.0], "0.5": [0.5, 1.0], "0.6": [0.5, 1.0]})
+    row, = summary._stickslip_edge(cell, 10.0, 20.0, curve, stress)
+    assert row.verdict == verdicts.AGREES and row.thresholds.startswith(verdicts.DEPENDENT)
+
+
+def test_fig5s_jump_is_a_gap_of_several_resolutions():
+    def flow(slowest, spread):
+        return pd.DataFrame(dict(P_yy_target=31.0, phase=["static", "static", "flowing", "flowing"],
+                                 gamma_dot=[0.01, -0.02, slowest, 1.5], gamma_dot_spread=[0.0, 0.0, spread, 0.1]))
+    # a slowest flowing point at 0.5 with a spread of 0.05: a gap of 9.6 resolutions, at any factor
+    row, = couette_compare.fig5_rows(flow(0.5, 0.05))
+    assert row.verdict == verdicts.AGREES and row.thresholds.startswith(verdicts.STABLE)
+    # at 0.15 with a spread of 0.04 (3.3 resolutions): the old 3x-the-static rule passed any
+    # flowing point above 0.06; this one holds at 2 and 3 resolutions, not at 5
+    row, = couette_compare.fig5_rows(flow(0.15, 0.04))
+    assert row.verdict == verdicts.AGREES and "5: disagrees" in row.thresholds
+
+
+def test_fig3s_claims_are_apart_and_the_slips_after_a_stick_judged_over_a_range():
+    from granflow_wf.geometries.stickslip import compare as stickslip_compare
+
+    # as measured: 18 of 20 drops after a stick, the rise and collapse at 6 and 5 s.e.
+    s = pd.Series(dict(U_sp=0.45, realisations=3, n_slips=20, n_slips_after_stick=18, rise_mean=0.06,
+                       rise_sem=0.01, collapse_mean=-0.05, collapse_sem=0.01, period_mean=12.0, period_std=1.2,
+                       stuck_fraction=0.4, stuck_fraction_err=0.05))
+    lift, periodic = stickslip_compare.rows(s)
+    assert lift.verdict == verdicts.AGREES and "6.0 s.e." in lift.ours
+    assert periodic.verdict == verdicts.DISAGREES and "varying by 10%" in periodic.ours
+    assert periodic.thresholds == ("threshold-dependent over fraction after a stick 0.8–1: 0.8: agrees, "
+                                   "0.9: agrees, 1: disagrees")

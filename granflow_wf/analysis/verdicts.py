@@ -61,6 +61,8 @@ class Row:
     unconditioned: str = ""
     #: the verdict at the paper's sensitivity error, for a reading error; empty otherwise
     sensitivity: str = ""
+    #: how the verdict moves over a declared range of the row's own thresholds (``over_thresholds``)
+    thresholds: str = ""
 
 
 def bounds(dof: float = math.inf) -> tuple[float, float]:
@@ -155,6 +157,22 @@ def statement(what: str, paper_words: str, ours: str, holds: bool | None, test: 
                verdict if ok or verdict == MISSING else NOT_COMPARABLE, test, pre, "", kind, verdict)
 
 
+STABLE, DEPENDENT = "stable", "threshold-dependent"
+
+
+def over_thresholds(name: str, verdicts_at: dict) -> str:
+    """How a row's verdict, without its preconditions, moves over a declared range of one of the
+    project's choices (``name``; ``verdicts_at``: the verdict at each value of it, a number or
+    words, in order): stable when it is the same over the whole range, else threshold-dependent,
+    with each value's."""
+    values = list(verdicts_at)
+    shown = [f"{v:g}" if isinstance(v, (int, float)) else str(v) for v in values]
+    span = f"{name} {shown[0]}–{shown[-1]}" if len(values) > 2 else f"{name} {' or '.join(shown)}"
+    if len(set(verdicts_at.values())) == 1:
+        return f"{STABLE} over {span}"
+    return f"{DEPENDENT} over {span}: " + ", ".join(f"{k}: {verdicts_at[v]}" for k, v in zip(shown, values))
+
+
 def pm(value, error, digits=2) -> str:
     if not finite(value):
         return "—"
@@ -175,7 +193,7 @@ def shown(value, error) -> str:
 
 def markdown(table: pd.DataFrame, title: str, source: str = "summary.csv") -> str:
     """summary.md from summary.csv's table."""
-    words = ("error_kind", "test", "preconditions", "note", "kind", "unconditioned", "sensitivity")
+    words = ("error_kind", "test", "preconditions", "note", "kind", "unconditioned", "sensitivity", "thresholds")
 
     def cell(key, v):
         if isinstance(v, float) and math.isnan(v):
@@ -200,6 +218,12 @@ def markdown(table: pd.DataFrame, title: str, source: str = "summary.csv") -> st
     if hidden:
         rows_are = "rows, without their" if len(hidden) > 1 else "row, without its"
         lines.append(f"- the {len(hidden)} not comparable {rows_are} preconditions: {counted(hidden, 'unconditioned')}")
+    judged = [r for r in rows if r.thresholds]
+    if judged:
+        stable = sum(r.thresholds.startswith(STABLE) for r in judged)
+        rest = "rows that rest" if len(judged) > 1 else "row that rests"
+        lines.append(f"- the {len(judged)} {rest} on a threshold of ours, over its declared range: {stable} "
+                     f"stable, {len(judged) - stable} threshold-dependent")
     lines += ["",
               "A number: z = |ours − paper| / σ_c, σ_c = sqrt(σ_paper² + σ_ours²); it agrees for "
               f"z ≤ {AGREE_Z:g}, is in tension up to {DISAGREE_Z:g} and disagrees beyond, bounds widened by "
@@ -210,19 +234,21 @@ def markdown(table: pd.DataFrame, title: str, source: str = "summary.csv") -> st
               f"{paper.READING_SENSITIVITY:.0%} of the value beside it (sensitivity). A claim: our "
               f"{INTERVAL:.0%} interval inside the region it allows agrees, outside it disagrees, across its edge "
               "is in tension. A row whose preconditions fail (✗: a wall slides, a run is not steady) is not "
-              "comparable; the column after its verdict gives the verdict it would have without them. "
+              "comparable; the column after its verdict gives the verdict it would have without them. A claim "
+              "that rests on a threshold of ours is judged over a declared range of it too: stable, or "
+              "threshold-dependent. "
               "The error column says where our error comes from: the spread of independent realisations (n of them), "
               "their block errors where those are larger, blocks of one run, a bracket of angles, or an exact number. "
               f"Generated from {source}.",
               "", "| what | kind | paper | ours | error from | z | verdict | without preconditions | "
-                  f"σ_paper {paper.READING_SENSITIVITY:.0%} | test | preconditions |",
-              "|---|---|---|---|---|---|---|---|---|---|---|"]
+                  f"σ_paper {paper.READING_SENSITIVITY:.0%} | over its thresholds | test | preconditions |",
+              "|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         ours = shown(r.ours, r.ours_error) + (f" ({r.note})" if r.note else "")
         counted_n = r.realisations and r.error_kind.startswith("realisations")
         kind = r.error_kind + (f", n = {r.realisations}" if counted_n else "")
         cells = (r.what, r.kind, shown(r.paper, r.paper_error), ours, kind, "" if r.z is None else f"{r.z:.1f}",
                  f"**{r.verdict}**", r.unconditioned if r.verdict == NOT_COMPARABLE else "", r.sensitivity,
-                 r.test or "", r.preconditions or "")
+                 r.thresholds, r.test or "", r.preconditions or "")
         lines.append("| " + " | ".join(str(c).replace("|", "\\|") for c in cells) + " |")
     return "\n".join(lines) + "\n"

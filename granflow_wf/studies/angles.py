@@ -41,17 +41,11 @@ def at_zero_rate(group: pd.DataFrame, key: str) -> dict:
     if len(main) == 0:
         return dict(value=math.nan, error=math.nan, stat_error=math.nan, sys_error=math.nan, n=len(group))
     slowest = main[rates == rates.min()].mean()
-    if len(set(rates)) >= 2:
-        if len(main) > 2:
-            (_, value), cov = np.polyfit(rates, main, 1, cov=True)
-            stat = float(np.sqrt(cov[1, 1]))
-        else:
-            (_, value), stat = np.polyfit(rates, main, 1), math.nan
-        extrapolation = float(abs(value - slowest))
-    else:
-        value, extrapolation = float(main.mean()), 0.0
-        stat = float(main.std(ddof=1) / np.sqrt(len(main))) if len(main) > 1 else math.nan
     threshold = float(np.mean(thresholds)) if thresholds else 0.0
+    value, stat, extrapolation = _extrapolate(rates, main, slowest)
+    # the line's form is assumed: in the square root of the rate too (a creep-like approach to the
+    # static angle), whose value at 0 the summary shows beside the linear one
+    value_sqrt, stat_sqrt, extrapolation_sqrt = _extrapolate(np.sqrt(rates), main, slowest)
     parts = [x for x in (stat, extrapolation, threshold) if math.isfinite(x)]
     by_rate = pd.Series(main).groupby(rates)
     detail = "; ".join(f"{r:+.3g} deg/(d/g)^1/2: {m.mean():.2f}"
@@ -60,9 +54,26 @@ def at_zero_rate(group: pd.DataFrame, key: str) -> dict:
                        for r, m in sorted(by_rate, reverse=True))
     detail += (f"; at rate 0: {value:.2f} (statistical {stat:.2f}, extrapolation {extrapolation:.2f}, "
                f"thresholds {threshold:.2f})")
+    parts_sqrt = [x for x in (stat_sqrt, extrapolation_sqrt, threshold) if math.isfinite(x)]
     return dict(value=float(value), error=float(np.sqrt(np.sum(np.square(parts)))), stat_error=stat,
                 sys_error=math.hypot(extrapolation, threshold), n=len(group), detail=detail,
-                realisations=int(by_rate.size().min()))
+                realisations=int(by_rate.size().min()), value_sqrt=float(value_sqrt),
+                error_sqrt=float(np.sqrt(np.sum(np.square(parts_sqrt)))))
+
+
+def _extrapolate(x: np.ndarray, angles: np.ndarray, slowest: float) -> tuple[float, float, float]:
+    """A straight line through the angles against x (the rate, or a function of it), read at
+    x = 0: its value, its standard error from the scatter about it, and the extrapolation from
+    the slowest rate's mean (a systematic error). With one rate, the mean and its spread."""
+    if len(set(x)) < 2:
+        return float(angles.mean()), float(angles.std(ddof=1) / np.sqrt(len(angles))) if len(angles) > 1 else \
+            math.nan, 0.0
+    if len(angles) > 2:
+        (_, value), cov = np.polyfit(x, angles, 1, cov=True)
+        stat = float(np.sqrt(cov[1, 1]))
+    else:
+        (_, value), stat = np.polyfit(x, angles, 1), math.nan
+    return float(value), stat, float(abs(value - slowest))
 
 
 def bracket(group: pd.DataFrame, key: str) -> dict:
@@ -108,8 +119,8 @@ PAPER = {**{("theta_m", e): (paper.THETA_M, paper.THETA_M_ERR) for e in paper.TH
 #: the columns of the angles table: what, by which protocol and criterion, on which wall or at
 #: which state point (the summary selects rows by these values), and the result
 ANGLE_COLUMNS = ["quantity", "e", "protocol", "criterion", "d_w", "wall_gap", "U", "P_ext", "run", "route",
-                 "value", "error", "stat_error", "sys_error", "n", "realisations", "lowest_tried", "base_ratio",
-                 "base_locks", "detail", "paper", "paper_error", "agrees"]
+                 "value", "error", "stat_error", "sys_error", "value_sqrt", "error_sqrt", "n", "realisations",
+                 "lowest_tried", "base_ratio", "base_locks", "detail", "paper", "paper_error", "agrees"]
 STRESS_AT_BOUNDARY = "P_xy/P_yy at the phase boundary"
 
 

@@ -12,6 +12,7 @@ it disagrees.
 """
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
 from collections import Counter
@@ -22,7 +23,19 @@ import numpy as np
 import pandas as pd
 
 from .. import atomic, model, paper
-from ..analysis.verdicts import BEYOND, MODEL, Row, finite, interval, markdown, pm, statement
+from ..analysis.verdicts import (
+    AGREES,
+    BEYOND,
+    DISAGREES,
+    MODEL,
+    Row,
+    finite,
+    interval,
+    markdown,
+    over_thresholds,
+    pm,
+    statement,
+)
 from ..geometries.chute import compare as chute
 from ..geometries.collision import compare as collision
 from ..geometries.couette import compare as couette
@@ -59,10 +72,15 @@ def _stickslip_edge(transition: pd.DataFrame, U_pre: float, k_sp: float, curve: 
         # what ends it: the sliding wall comes to rest only by a fluctuation of its velocity
         ours += (f"; to rest the sliding wall must slow by {t.reach.iloc[last]:.1f} σ of its velocity at {lo:g}, "
                  f"by {t.reach.iloc[last + 1]:.1f} σ at {hi:g}")
-    overlap = max(lo, e_lo if finite(e_lo) else -math.inf) < min(hi, e_hi)
-    return [statement(what, words, ours, bool(overlap), "the end of stick-slip, (U_sp where it sticks, where it "
-                      "does not], overlaps the start of the flat region, (U below it, U in it]",
-                      preconditions=couette.walls(at.iloc[0]) if len(at) else [])]
+    def overlaps(below, edge):
+        return bool(finite(edge) and max(lo, below if finite(below) else -math.inf) < min(hi, edge))
+
+    # the flat region's start moves with the bound on the local exponent (rheology.flatness)
+    by_bound = {float(t): AGREES if overlaps(*edges) else DISAGREES for t, edges in (curve.get("edges") or {}).items()}
+    row = statement(what, words, ours, overlaps(e_lo, e_hi), "the end of stick-slip, (U_sp where it sticks, where it "
+                    "does not], overlaps the start of the flat region, (U below it, U in it]",
+                    preconditions=couette.walls(at.iloc[0]) if len(at) else [])
+    return [dataclasses.replace(row, thresholds=over_thresholds("|α| bound", by_bound)) if by_bound else row]
 
 
 def build(tables: Path, collisions: Path, fig4: Path, fig1: list[Path], fig1c: list[Path],

@@ -3,11 +3,12 @@ ramp rate) and theta_r by the chute route (fixed angles, motion ceases) on the w
 from the angles table."""
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import pandas as pd
 
-from ...analysis.verdicts import NOT_COMPARABLE, Row, checked, compare, verdict_of
+from ...analysis.verdicts import NOT_COMPARABLE, Row, checked, compare, over_thresholds, verdict_of
 from ...rundir import RunDir
 from . import analysis as chute
 
@@ -21,9 +22,14 @@ def rows(angles: pd.DataFrame, fig1c: RunDir | None) -> list[Row]:
         if r.quantity == "theta_m" and r.criterion == chute.SURFACE_MOVES:
             n = int(r.realisations) if pd.notna(r.realisations) else 1
             kind = "realisations + extrapolation to rate 0" if n > 1 else "extrapolation to rate 0 + thresholds"
-            out.append(compare(f"θ_m, e = {r.e:g} ({r.route})", r.value, r.error, r.paper, r.paper_error,
-                                error_kind=kind, realisations=n,
-                                note=f"statistical {r.stat_error:.2f}, systematic {r.sys_error:.2f}"))
+            row = compare(f"θ_m, e = {r.e:g} ({r.route})", r.value, r.error, r.paper, r.paper_error,
+                          error_kind=kind, realisations=n,
+                          note=f"statistical {r.stat_error:.2f}, systematic {r.sys_error:.2f}; in √rate: "
+                               f"{r.value_sqrt:.2f} ± {r.error_sqrt:.2f}")
+            # the extrapolation's form is assumed: the verdict in the square root of the rate beside it
+            in_sqrt = compare("", r.value_sqrt, r.error_sqrt, r.paper, r.paper_error).unconditioned
+            out.append(dataclasses.replace(row, thresholds=over_thresholds(
+                "the extrapolation to rate 0,", {"linear": row.unconditioned, "in √rate": in_sqrt})))
         elif (r.quantity == "theta_r" and r.protocol == "fixed" and r.criterion == chute.MOTION_CEASES
               and wall is not None and r.d_w == wall[0] and math.isclose(r.wall_gap, wall[1])):
             what = f"θ_r, chute route, e = {r.e:g} ({r.route})"

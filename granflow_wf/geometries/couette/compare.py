@@ -5,6 +5,7 @@ and the stress route to theta_r. Each row's preconditions are the walls' slips a
 steadiness of its runs."""
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import pandas as pd
@@ -12,7 +13,18 @@ import pandas as pd
 from ... import paper
 from ...analysis import stats
 from ...analysis.profiles import inside_packing
-from ...analysis.verdicts import BEYOND, Row, combined_dof, compare, finite, interval, statement
+from ...analysis.verdicts import (
+    AGREES,
+    BEYOND,
+    DISAGREES,
+    Row,
+    combined_dof,
+    compare,
+    finite,
+    interval,
+    over_thresholds,
+    statement,
+)
 from ...rundir import RunDir
 from .analysis import bottom_holds, top_grips
 from .rheology import STATE
@@ -125,15 +137,22 @@ def fig2_rows(curves: list[dict], stress: pd.DataFrame) -> list[Row]:
         span = math.log(c["U_hi"] / c["U_lo"])
         alpha = math.log1p(c["relative_change"]) / span
         alpha_err = c["relative_change_err"] / ((1 + c["relative_change"]) * span)
-        out.append(interval(f"Fig. 2: P_xy flat at large U ({where})", "flat (no γ̇² growth)", alpha, alpha_err,
-                            -paper.FLAT_EXPONENT, paper.FLAT_EXPONENT, error_kind="fit over the upper half",
-                            preconditions=held, region=f"|α| < {paper.FLAT_EXPONENT:g} (Bagnold's γ̇²: α = 2)",
-                            note=f"α of P_xy ∝ U^α from U = {c['U_lo']:g} to {c['U_hi']:g}"))
+        flat = {t: interval("", "", alpha, alpha_err, -t, t).unconditioned for t in paper.FLAT_EXPONENT_RANGE}
+        out.append(dataclasses.replace(
+            interval(f"Fig. 2: P_xy flat at large U ({where})", "flat (no γ̇² growth)", alpha, alpha_err,
+                     -paper.FLAT_EXPONENT, paper.FLAT_EXPONENT, error_kind="fit over the upper half",
+                     preconditions=held, region=f"|α| < {paper.FLAT_EXPONENT:g} (Bagnold's γ̇²: α = 2)",
+                     note=f"α of P_xy ∝ U^α from U = {c['U_lo']:g} to {c['U_hi']:g}"),
+            thresholds=over_thresholds("|α| bound", flat)))
         smallest = curve[curve.U == c["U_min"]]
-        out.append(interval(f"Fig. 2: drastic drop at small U ({where})", "drastic drop", c["drop_ratio"],
-                            c["drop_ratio_err"], 0.0, paper.DRASTIC_DROP, error_kind="blocks",
-                            preconditions=walls(smallest.iloc[0]) if len(smallest) else [],
-                            region=f"P_xy(U = {c['U_min']:g}) / plateau < {paper.DRASTIC_DROP:g}"))
+        drop = {t: interval("", "", c["drop_ratio"], c["drop_ratio_err"], 0.0, t).unconditioned
+                for t in paper.DRASTIC_DROP_RANGE}
+        out.append(dataclasses.replace(
+            interval(f"Fig. 2: drastic drop at small U ({where})", "drastic drop", c["drop_ratio"],
+                     c["drop_ratio_err"], 0.0, paper.DRASTIC_DROP, error_kind="blocks",
+                     preconditions=walls(smallest.iloc[0]) if len(smallest) else [],
+                     region=f"P_xy(U = {c['U_min']:g}) / plateau < {paper.DRASTIC_DROP:g}"),
+            thresholds=over_thresholds("drop bound", drop)))
     return out
 
 
@@ -165,19 +184,39 @@ def trend_rows(stress: pd.DataFrame, p4) -> list[Row]:
     return out
 
 
+#: Fig. 5's jump: the slowest flowing point's gamma_dot must clear the fastest static |gamma_dot|
+#: by this many times the shear rate's resolution there (the larger of that point's spread over
+#: neighbouring layers and the static points' largest |gamma_dot|); judged over JUMP_RANGE too
+JUMP = 3.0
+JUMP_RANGE = (2.0, 3.0, 5.0)
+
+
 def fig5_rows(flow: pd.DataFrame) -> list[Row]:
     """Fig. 5, a row a flow curve: the local shear rate jumps from gamma_c to 0 (static and
-    flowing points, the slowest flowing far faster than the fastest static)."""
+    flowing points, and nothing in between: the gap between the slowest flowing point and the
+    fastest static one is many times the shear rate's resolution)."""
     out = []
     for target, points in flow.groupby("P_yy_target"):
         static, flowing = points[points.phase == "static"], points[points.phase == "flowing"]
-        ours = (f"{len(static)} static points, |γ̇| ≤ {static.gamma_dot.abs().max():.2f}; {len(flowing)} flowing, "
-                f"γ̇ ≥ {flowing.gamma_dot.min():.2f}" if len(static) and len(flowing) else
-                f"{len(static)} static and {len(flowing)} flowing points")
-        out.append(statement(f"Fig. 5: at P_yy = {target:g}, γ̇ jumps from γ̇_c to 0", "a discontinuous jump", ours,
-                             bool(len(static) and len(flowing)
-                                  and flowing.gamma_dot.min() > 3 * static.gamma_dot.abs().max()),
-                             "static and flowing points, and the slowest flowing γ̇ > 3 × the fastest static |γ̇|"))
+        if not (len(static) and len(flowing)):
+            out.append(statement(f"Fig. 5: at P_yy = {target:g}, γ̇ jumps from γ̇_c to 0", "a discontinuous jump",
+                                 f"{len(static)} static and {len(flowing)} flowing points", False,
+                                 "static and flowing points"))
+            continue
+        slowest = flowing.loc[flowing.gamma_dot.idxmin()]
+        fastest_static = float(static.gamma_dot.abs().max())
+        spread = float(slowest.gamma_dot_spread) if finite(slowest.gamma_dot_spread) else 0.0
+        resolution = max(spread, fastest_static)
+        gap = float(slowest.gamma_dot) - fastest_static
+        ours = (f"{len(static)} static points, |γ̇| ≤ {fastest_static:.2f}; {len(flowing)} flowing, γ̇ ≥ "
+                f"{slowest.gamma_dot:.2f} (spread {spread:.2f}): a gap of {gap / resolution:.1f} resolutions")
+        out.append(dataclasses.replace(
+            statement(f"Fig. 5: at P_yy = {target:g}, γ̇ jumps from γ̇_c to 0", "a discontinuous jump", ours,
+                      bool(gap > JUMP * resolution),
+                      f"static and flowing points, the gap from the fastest static |γ̇| to the slowest flowing γ̇ > "
+                      f"{JUMP:g} × the resolution (that point's spread, or the static |γ̇|, the larger)"),
+            thresholds=over_thresholds("resolutions", {k: AGREES if gap > k * resolution else DISAGREES
+                                                             for k in JUMP_RANGE})))
     return out
 
 

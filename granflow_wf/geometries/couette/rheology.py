@@ -115,20 +115,27 @@ def flatness(curve: pd.DataFrame) -> dict:
     plateau = np.average(upper.Pxy_top, weights=w**2)
     plateau_err = 1 / np.sqrt(np.sum(w**2))
     low = c.iloc[0]
-    # the local exponents between neighbouring U; the flat region starts above the last steep one
-    with np.errstate(invalid="ignore", divide="ignore"):
-        local = np.diff(np.log(c.Pxy_top.to_numpy())) / np.diff(np.log(c.U.to_numpy()))
-    steep = np.nonzero(~(np.abs(local) < paper.FLAT_EXPONENT))[0]
-    first = int(steep[-1]) + 1 if len(steep) else 0
-    edge = float(c.U.iloc[first]) if first < len(c) - 1 else math.nan
-    edge_below = float(c.U.iloc[first - 1]) if 0 < first < len(c) - 1 else math.nan
+    edge_below, edge = _edge(c, paper.FLAT_EXPONENT)
     drop = low.Pxy_top / plateau
     drop_err = drop * math.hypot(low.Pxy_top_err / low.Pxy_top, plateau_err / plateau)
     return dict(U_lo=float(u_lo), U_hi=float(u_hi), relative_change=float(change),
                 relative_change_err=float(math.sqrt(cov[0, 0]) * (u_hi - u_lo) / p_lo),
                 bagnold_change=float((u_hi / u_lo) ** 2 - 1), plateau=float(plateau), plateau_err=float(plateau_err),
                 U_min=float(low.U), drop_ratio=float(drop), drop_ratio_err=float(drop_err),
-                edge=edge, edge_below=edge_below)
+                edge=edge, edge_below=edge_below,
+                edges={f"{t:g}": _edge(c, t) for t in paper.FLAT_EXPONENT_RANGE})
+
+
+def _edge(c: pd.DataFrame, exponent: float) -> tuple[float, float]:
+    """Where the flat region of a curve (a point a U, in order) starts, at this bound on the
+    local exponent: (the U before it, the lowest U above which every step's |alpha| < exponent)."""
+    with np.errstate(invalid="ignore", divide="ignore"):
+        local = np.diff(np.log(c.Pxy_top.to_numpy())) / np.diff(np.log(c.U.to_numpy()))
+    steep = np.nonzero(~(np.abs(local) < exponent))[0]
+    first = int(steep[-1]) + 1 if len(steep) else 0
+    edge = float(c.U.iloc[first]) if first < len(c) - 1 else math.nan
+    edge_below = float(c.U.iloc[first - 1]) if 0 < first < len(c) - 1 else math.nan
+    return edge_below, edge
 
 
 def below_top_wall(run_dir: Path, s: dict) -> float:
