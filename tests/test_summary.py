@@ -3,6 +3,7 @@ import json
 import math
 
 import pandas as pd
+import pytest
 
 from granflow_wf import geometries, render
 from granflow_wf.analysis import verdicts
@@ -224,3 +225,26 @@ def test_fig3s_claims_are_apart_and_the_slips_after_a_stick_judged_over_a_range(
     assert periodic.verdict == verdicts.DISAGREES and "varying by 10%" in periodic.ours
     assert periodic.thresholds == ("threshold-dependent over fraction after a stick 0.8–1: 0.8: agrees, "
                                    "0.9: agrees, 1: disagrees")
+
+
+def test_a_figure_and_a_csv_of_different_runs_are_refused(tmp_path):
+    import matplotlib.pyplot as plt
+
+    from granflow_wf.analysis import plotting
+
+    def draw(name, y):
+        fig, ax = plt.subplots()
+        ax.plot([0, 1], [0, y])
+        plotting.save(fig, tmp_path / name, pd.DataFrame(dict(x=[0, 1], y=[0, y])))
+
+    draw("a.png", 1.0)
+    assert "| `a.png` | the data it drew |" in summary.figures([tmp_path / "a.png"])
+    # a later run of the rule writes both again; a CSV of another run beside the old figure is refused
+    draw("b.png", 2.0)
+    (tmp_path / "a.csv").write_bytes((tmp_path / "b.csv").read_bytes())
+    with pytest.raises(ValueError, match="a.png: the CSV beside the figure is not the data it drew"):
+        summary.figures([tmp_path / "a.png", tmp_path / "b.png"])
+    # a figure saved without the fingerprint (by an older revision) is said to be unknown
+    fig, ax = plt.subplots()
+    fig.savefig(tmp_path / "c.png")
+    assert "unknown" in summary.figures([tmp_path / "c.png"])

@@ -3,6 +3,7 @@ CSV beside it, and the snapshots of Figs. 1(a-c) (disks to scale, coloured by th
 from __future__ import annotations
 
 import functools
+import hashlib
 import textwrap
 import threading
 from pathlib import Path
@@ -34,11 +35,32 @@ def one_at_a_time(draw):
     return locked
 
 
+#: the PNG text chunk that names the data a figure draws: the sha256 of its CSV
+DRAWN_FROM = "granflow data sha256"
+
+
 def save(fig, path: Path, data: pd.DataFrame, **kwargs) -> None:
-    """The figure, and the data it draws as a CSV beside it (the same name, .csv)."""
-    atomic.savefig(fig, path, **kwargs)
-    atomic.to_csv(data, Path(path).with_suffix(".csv"))
+    """The figure, and the data it draws as a CSV beside it (the same name, .csv). The figure
+    carries the CSV's sha256 (``DRAWN_FROM``), so that a figure and a CSV of two different runs
+    are told apart (``drawn_from``)."""
+    text = data.to_csv(index=False)
+    atomic.savefig(fig, path, metadata={DRAWN_FROM: hashlib.sha256(text.encode()).hexdigest()}, **kwargs)
+    atomic.write_text(Path(path).with_suffix(".csv"), text)
     plt.close(fig)
+
+
+def drawn_from(png: Path) -> str:
+    """Whether a figure's CSV is the data it drew: "same run", "another run" (the CSV is not the
+    one saved with it), or "unknown" (a figure saved without its data's fingerprint)."""
+    from PIL import Image
+
+    with Image.open(png) as image:
+        digest = image.text.get(DRAWN_FROM)
+    if digest is None:
+        return "unknown"
+    csv = Path(png).with_suffix(".csv")
+    same = csv.is_file() and hashlib.sha256(csv.read_bytes()).hexdigest() == digest
+    return "same run" if same else "another run"
 
 
 def last_frame(run: RunDir | Path) -> dict:

@@ -23,6 +23,7 @@ import numpy as np
 import pandas as pd
 
 from .. import atomic, model, paper
+from ..analysis import plotting
 from ..analysis.verdicts import (
     AGREES,
     BEYOND,
@@ -187,30 +188,51 @@ def provenance(run_dirs: list[Path]) -> str:
     return "\n".join(lines) + "\n"
 
 
+def figures(pngs: list[Path]) -> str:
+    """The figures beside the rows, as a markdown section: each with whether the CSV beside it is
+    the data it drew. A figure and a CSV of two different runs are refused: neither would then
+    be what one run of its rule gives."""
+    if not pngs:
+        return ""
+    found = {Path(f).name: plotting.drawn_from(Path(f)) for f in pngs}
+    mixed = [name for name, how in found.items() if how == "another run"]
+    if mixed:
+        raise ValueError(f"{', '.join(mixed)}: the CSV beside the figure is not the data it drew (a figure and a CSV "
+                         "of different runs); run their rules again (snakemake --forcerun RULE) so that both are "
+                         "written by one run")
+    lines = ["", "## Figures", "", "Each figure carries the sha256 of the CSV it drew: the CSV beside it is its data, "
+             "written by the same run of its rule, unless the table says otherwise.", "",
+             "| figure | its CSV |", "|---|---|"]
+    lines += [f"| `{name}` | {'the data it drew' if how == 'same run' else 'unknown (saved without its fingerprint)'} |"
+              for name, how in sorted(found.items())]
+    return "\n".join(lines) + "\n"
+
+
 def write(out_md: Path, tables: list[Path], collisions: Path, fig4: list[Path], fig1: list[Path],
           fig1c: list[Path], fig3: list[Path], dt: list[Path] = (), dt_factor: float = 1.0,
-          rendered: list[Path] = (), title: str = "granflow against Thompson & Grest (1991)") -> list[Row]:
+          rendered: list[Path] = (), pngs: list[Path] = (),
+          title: str = "granflow against Thompson & Grest (1991)") -> list[Row]:
     """summary.csv and summary.md rendered from it, from the workflow's inputs: files of the
     tables and files inside the figures' runs (fig1c and fig3 may be empty, in a profile
     without a chute or stick-slip), the dt check's table when the study runs at a step other
-    than the paper's, and a file inside each run the rows rest on (``rendered``), whose
-    revisions the page lists."""
+    than the paper's, a file inside each run the rows rest on (``rendered``), whose revisions
+    the page lists, and the study's figures (``pngs``), each checked against its CSV."""
     def runs(files):
         return [Path(f).parent for f in files]
 
     step = [time_step(pd.read_csv(dt[0]), dt_factor)] if dt else []
     rows = build(Path(tables[0]).parent, collisions, runs(fig4)[0], runs(fig1), runs(fig1c), runs(fig3), step)
-    _write(rows, Path(out_md), title, provenance(runs(rendered)) if rendered else "")
+    _write(rows, Path(out_md), title, (provenance(runs(rendered)) if rendered else "") + figures(pngs))
     return rows
 
 
-def write_beyond(out_md: Path, polydisperse_table: Path,
+def write_beyond(out_md: Path, polydisperse_table: Path, pngs: list[Path] = (),
                  title: str = "granflow beyond Thompson & Grest (1991): the paper's claims in other cells",
                  ) -> list[Row]:
     """beyond.csv and beyond.md: the rows of the side studies (`snakemake beyond`) against the
-    paper's claims, apart from the summary of the paper's own study."""
+    paper's claims, apart from the summary of the paper's own study; its figures checked."""
     rows = _polydisperse(pd.read_csv(polydisperse_table))
-    _write(rows, Path(out_md), title)
+    _write(rows, Path(out_md), title, figures(pngs))
     return rows
 
 

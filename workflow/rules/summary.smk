@@ -23,6 +23,8 @@ rule summary:
         dt=[rules.dt_check.output.csv] if DT_CHECK["runs"] else [],
         # the runs behind the rows, whose revisions the page lists
         rendered=[f"{ROOT}/runs/{key}/params.json" for key in {**STUDY_RUNS, **DT_CHECK["runs"]}],
+        # the study's figures, each checked against the CSV beside it
+        pngs=[f for f in TARGETS if f.endswith(".png")],
     output:
         md=report(f"{ROOT}/summary.md", caption="../report/summary.rst", category="0. Summary"),
         csv=f"{ROOT}/summary.csv",
@@ -32,13 +34,14 @@ rule summary:
         from granflow_wf.studies import summary
 
         summary.write(output.md, input.tables, input.collisions, input.fig4, input.fig1, input.fig1c, input.fig3,
-                      input.dt, DT_CHECK["factor"], input.rendered)
+                      input.dt, DT_CHECK["factor"], input.rendered, input.pngs)
 
 
 # the side studies against the paper's claims (`snakemake beyond`), apart from the paper's study
 rule summary_beyond:
     input:
         polydisperse=rules.polydisperse.output.table,
+        pngs=[f for f in BEYOND_TARGETS + all_side_studies() if f.endswith(".png")],
     output:
         md=report(f"{ROOT}/beyond.md", caption="../report/summary.rst", category="0. Summary"),
         csv=f"{ROOT}/beyond.csv",
@@ -47,4 +50,4 @@ rule summary_beyond:
     run:
         from granflow_wf.studies import summary
 
-        summary.write_beyond(output.md, input.polydisperse)
+        summary.write_beyond(output.md, input.polydisperse, input.pngs)
