@@ -4,6 +4,8 @@ LAMMPS has a ``shell`` command, expands ``${...}`` and ``$(...)``, continues lin
 starts comments at ``#``. Every value is parsed into a number or a token from a fixed set before
 it reaches a template, so each of these is refused with the key's name; and a crafted attempt
 run end to end never executes anything: its marker file never appears."""
+import re
+import shlex
 import subprocess
 import sys
 from pathlib import Path
@@ -102,3 +104,44 @@ def test_a_launcher_from_the_command_line_reaches_granflow_as_one_argument(tmp_p
     assert out.returncode == 0, out.stderr[-2000:]
     assert (tmp_path / target).exists()
     assert not marker.exists()
+
+
+def test_every_shell_command_keeps_each_path_resource_and_setting_one_argument(tmp_path, snakemake):
+    # a quote planted in the interpreter's path (every rule's params.python) and in each resource
+    # that reaches a command line: each printed command must still split into the words meant
+    venv = tmp_path / "it's \"q\""
+    (venv / "bin").mkdir(parents=True)
+    python = venv / "bin" / "python"
+    python.symlink_to(Path(sys.executable).resolve())
+    (venv / "lib").symlink_to(Path(sys.prefix) / "lib")
+    cfg = Path(sys.prefix) / "pyvenv.cfg"
+    (venv / "pyvenv.cfg").write_text(cfg.read_text() if cfg.exists() else
+                                     f"home = {Path(sys.executable).resolve().parent}\n"
+                                     "include-system-site-packages = true\n")
+    out = subprocess.run([str(python)] + snakemake[1:] + ["-n", "-p", "--config", "profile=smoke", "--set-resources",
+                                                          "simulate:mpi=mpi'exec", "simulate:tasks=1'2"],
+                         capture_output=True, text=True)
+    assert out.returncode == 0, out.stderr[-2000:]
+    commands, rule = {}, None
+    for line in out.stdout.splitlines():
+        if m := re.fullmatch(r"\s*(?:local)?rule (\w+):", line):
+            rule = m.group(1)
+        elif line.startswith("Shell command: ") and line != "Shell command: None":  # None: a run: block
+            commands.setdefault(rule, []).append(shlex.split(line[len("Shell command: "):]))
+    # every rule with a shell command, whatever its geometry (analyze_GEOMETRY)
+    shells = sum(f.read_text().count("    shell:") for f in [*ROOT.glob("workflow/rules/*.smk"),
+                                                            *ROOT.glob("granflow_wf/geometries/*/rules.smk")])
+    kinds = {re.sub(r"^analyze_\w+", "analyze", r) for r in commands}
+    assert kinds == {"render", "render_validation", "simulate", "simulate_validation", "analyze", "collision"}
+    assert len(kinds) == shells
+    for rule, argvs in commands.items():
+        for argv in argvs:
+            assert argv[0] == str(python), (rule, argv)
+            assert argv[-3] == ">" and argv[-1] == "2>&1", (rule, argv)
+            if rule == "simulate":
+                assert argv[argv.index("--ranks") + 1] == "1'2" and argv[argv.index("--mpi") + 1] == "mpi'exec"
+            if rule.startswith("render"):
+                assert argv[argv.index("--out") + 1].endswith("/" + Path(argv[-2]).stem), (rule, argv)
+    # a run from a shared packing names it as one word
+    packed = [a for a in commands["simulate"] if "--packing" in a]
+    assert packed and all(a[a.index("--packing") + 1].count("/packings/") == 1 for a in packed)

@@ -16,6 +16,7 @@ for _geometry, _cls in GEOMETRIES.items():
             [f"{ROOT}/runs/{_geometry}/{{name}}/{output}" for output in _cls.OUTPUTS.values()],
         params:
             python=sys.executable,
+            run_dir=input_dir,
         log:
             f"{ROOT}/logs/analyze/{_geometry}/{{name}}.log",
         benchmark:
@@ -27,4 +28,4 @@ for _geometry, _cls in GEOMETRIES.items():
         conda:
             CONDA_ENV
         shell:
-            "'{params.python}' -m granflow_wf.cli analyze $(dirname {input.done}) > {log} 2>&1"
+            "{params.python:q} -m granflow_wf.cli analyze {params.run_dir:q} > {log:q} 2>&1"

@@ -58,15 +58,27 @@ def run_derived(wildcards):
 
 #: the render rules' command: in a process of its own, not a run: block, which Snakemake runs
 #: by parsing the whole study again (10 s a job, measured); a run rendered again (its template
-#: or parameters changed) starts over
-RENDER = "'{params.python}' -m granflow_wf.cli render {params.args} --out $(dirname {output.deck}) --overwrite > {log} 2>&1"
+#: or parameters changed) starts over. Every rule's shell command quotes what it interpolates
+#: (Snakemake's :q is shlex.quote, a list's words one by one): a path, a resource or a setting
+#: stays one argument whatever it holds (tests/test_injection.py plants a quote in each)
+RENDER = "{params.python:q} -m granflow_wf.cli render {params.args:q} --out {params.run_dir:q} --overwrite > {log:q} 2>&1"
+
+
+def output_dir(wildcards, output):
+    """A run's directory, as a rule's param: the folder of its first output."""
+    return os.path.dirname(output[0])
+
+
+def input_dir(wildcards, input):
+    """A run's directory, as a rule's param: the folder of its first input."""
+    return os.path.dirname(input[0])
 
 
 def render_args(p):
     """`granflow render`'s arguments for a run's parameters ``p``: its geometry, and its
     settings, each checked by its params class already (numbers and plain tokens; quoted all
-    the same)."""
-    return " ".join([p.geometry] + [shlex.quote(f"--set={k}={v}") for k, v in p.settings().items()])
+    the same, by the command's :q)."""
+    return [p.geometry] + [f"--set={k}={v}" for k, v in p.settings().items()]
 
 
 def run_packing(wildcards):

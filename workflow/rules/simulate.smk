@@ -19,6 +19,7 @@ rule render:
         derived=run_derived,
         python=sys.executable,
         args=lambda wildcards: render_args(run_params(wildcards)),
+        run_dir=output_dir,
     log:
         f"{ROOT}/logs/render/{{kind}}/{{geometry}}/{{name}}.log",
     benchmark:
@@ -38,7 +39,8 @@ rule simulate:
     params:
         # the interpreter that runs Snakemake has granflow installed: no PATH needed
         python=sys.executable,
-        packing=lambda wildcards, input: f"--packing {os.path.dirname(input.packing[0])}" if input.packing else "",
+        run_dir=input_dir,
+        packing=lambda wildcards, input: ["--packing", os.path.dirname(input.packing[0])] if input.packing else [],
         # the launcher is a resource that a user or a profile sets (--set-resources): quoted for
         # the shell, it stays one argument whatever it holds (an empty one, for one rank, too)
         mpi=lambda wildcards, resources: shlex.quote(resources.mpi),
@@ -59,5 +61,5 @@ rule simulate:
         CONDA_ENV
     shell:
         # LAMMPS runs in its own process; its progress lines go to the log
-        "'{params.python}' -m granflow_wf.cli run $(dirname {input.deck}) {params.packing}"
-        " --ranks {resources.tasks} --mpi {params.mpi} > {log} 2>&1"
+        "{params.python:q} -m granflow_wf.cli run {params.run_dir:q} {params.packing:q}"
+        " --ranks {resources.tasks:q} --mpi {params.mpi} > {log:q} 2>&1"

@@ -23,6 +23,7 @@ rule render_validation:
         run=validation_params,
         python=sys.executable,
         args=lambda wildcards: render_args(validation_params(wildcards)),
+        run_dir=output_dir,
     log:
         f"{ROOT}/logs/render_validation/{{geometry}}/{{engine}}/{{name}}.log",
     conda:
@@ -38,6 +39,7 @@ rule simulate_validation:
         done=f"{ROOT}/validation/runs/{{geometry}}/{{engine}}/{{name}}/run.json",
     params:
         python=sys.executable,
+        run_dir=input_dir,
     log:
         f"{ROOT}/logs/simulate_validation/{{geometry}}/{{engine}}/{{name}}.log",
     benchmark:
@@ -48,7 +50,7 @@ rule simulate_validation:
     conda:
         CONDA_ENV
     shell:
-        "'{params.python}' -m granflow_wf.cli run $(dirname {input.deck}) --engine {wildcards.engine} > {log} 2>&1"
+        "{params.python:q} -m granflow_wf.cli run {params.run_dir:q} --engine {wildcards.engine:q} > {log:q} 2>&1"
 
 
 rule validation_report:

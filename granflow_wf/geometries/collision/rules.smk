@@ -18,6 +18,7 @@ rule collision:
         f"{ROOT}/validation/runs/collisions/{{case}}/{verification.CONTACTS}",
     params:
         python=sys.executable,
+        run_dir=output_dir,
     log:
         f"{ROOT}/logs/validation/collisions/{{case}}.log",
     benchmark:
@@ -32,8 +33,8 @@ rule collision:
         CONDA_ENV
     shell:
         # each engine in its own run directory beside the contacts
-        "'{params.python}' -m granflow_wf.geometries.collision.verification collision {wildcards.case} $(dirname {output})"
-        " > {log} 2>&1"
+        "{params.python:q} -m granflow_wf.geometries.collision.verification collision {wildcards.case:q}"
+        " {params.run_dir:q} > {log:q} 2>&1"
 
 
 rule validation_collisions:
