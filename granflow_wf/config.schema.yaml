@@ -20,11 +20,17 @@ $defs:
     properties:
       fixed: {$ref: "#/$defs/settings"}
       sweep:
+        description: >
+          lists of values whose product gives the runs: at most 1,000 values a list (the paper's
+          longest has 11), and granflow_wf.study refuses a block that plans more than 10,000 runs
+          (its sweeps' product times its realisations; the precise profile plans 810 in all), so
+          that a typo cannot plan millions of runs before any is checked
         type: object
         propertyNames: {pattern: "\\A[A-Za-z_][A-Za-z0-9_]*\\Z"}
         additionalProperties:
           type: array
           minItems: 1
+          maxItems: 1000
           items: {type: [number, string]}
       ranks:
         description: MPI ranks of each of the block's runs (the simulate rule's `tasks` resource)
@@ -189,8 +195,10 @@ properties:
             properties:
               fixed: {$ref: "#/$defs/settings"}
               seeds:
+                description: the seeds each engine runs, at most 100 (as a block's realisations)
                 type: array
                 minItems: 2
+                maxItems: 100
                 uniqueItems: true
                 items: {type: integer, minimum: 1}
               t_steady: {type: number, minimum: 0}

@@ -58,6 +58,11 @@ def _allowed(meta) -> str:
 
 
 _TOKEN = re.compile(r"[A-Za-z0-9_]+")
+#: a number as text: ASCII decimal digits, a point, an exponent (inf and nan too, which the range
+#: check refuses as not finite). Python's float() also reads 1_000 and other scripts' digits
+#: (１０, ٣), which a config file does not (YAML leaves them text, or check_config_files refuses
+#: 1_000): the command line and the config read the same numbers
+_NUMBER = re.compile(r"[-+]?(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?|[-+]?(inf|infinity|nan)", re.ASCII | re.IGNORECASE)
 #: the most steps a duration may take: LAMMPS's run command counts them in a 32-bit integer
 MAX_STEPS = 2**31 - 1
 #: the unit of the fields that are durations
@@ -380,6 +385,8 @@ def _convert(f, raw):
     if isinstance(raw, bool):
         raise ParamError(f"{f.name} = {raw!r} is not a number: {f.name} must be {_allowed(f.metadata)}")
     try:
+        if isinstance(raw, str) and not _NUMBER.fullmatch(raw):
+            raise ValueError
         if typ is int:
             value = float(raw)
             if not value.is_integer():
@@ -387,7 +394,8 @@ def _convert(f, raw):
             return int(value)
         return float(raw)
     except (TypeError, ValueError):
-        kind = "an integer" if typ is int else "a number"
+        kind = "an integer in decimal digits (such as 150)" if typ is int else \
+            "a number in decimal digits (such as 0.5 or 2e-4)"
         raise ParamError(f"{f.name} = {raw!r} is not {kind}: {f.name} must be {_allowed(f.metadata)}") from None
 
 

@@ -51,36 +51,59 @@ _YAML11_NUMBER = re.compile(r"[-+]?(0[0-7_]+|0o[0-7_]+|0x[0-9a-fA-F_]+|0b[01_]+|
                             r"|[0-9]*_[0-9_]*(\.[0-9_]*)?)")
 
 
-def check_yaml_numbers(paths: list) -> None:
-    """Refuse a config file with an unquoted number in a YAML 1.1 form (octal, hex, binary,
-    sexagesimal, underscores): YAML reads it as another number than the one it looks like,
-    without a word."""
+def check_config_files(paths: list) -> None:
+    """Refuse a config file that says something other than it seems to: a key given twice in
+    one mapping (YAML keeps the last without a word: ``profile: smoke`` then ``profile: paper``
+    plans the paper's study), or an unquoted number in a YAML 1.1 form (octal, hex, binary,
+    sexagesimal, underscores), which YAML reads as another number than the one it looks like.
+    Run after ``validate``: the schema has refused whatever the config may not hold, and each
+    node is read once, however many aliases point at it (an alias bomb is a few nodes)."""
     for path in paths:
         try:
             tree = yaml.compose(Path(path).read_text(), Loader=yaml.SafeLoader)
         except (OSError, yaml.YAMLError):
             continue  # Snakemake has read it; its own errors say what is wrong
-        for where, text in _plain_scalars(tree):
-            if _YAML11_NUMBER.fullmatch(text):
-                raise ParamError(f"config file {path}, at {where}: {text!r} would be read as the number "
-                                 f"{yaml.safe_load(text)!r}; write the number in decimal (or quote it if it is text)")
+        for where, node in _nodes(tree):
+            if isinstance(node, yaml.MappingNode):
+                seen = {}
+                for key, _ in node.value:
+                    if key.value in seen:
+                        raise ParamError(f"config file {path}, at {where or 'the top level'}: the key {key.value!r} "
+                                         f"is given twice (lines {seen[key.value]} and {key.start_mark.line + 1}); "
+                                         "YAML would keep the last without a word: give it once")
+                    seen[key.value] = key.start_mark.line + 1
+            elif isinstance(node, yaml.ScalarNode) and node.style is None and _YAML11_NUMBER.fullmatch(node.value):
+                raise ParamError(f"config file {path}, at {where}: {node.value!r} would be read as the number "
+                                 f"{yaml.safe_load(node.value)!r}; write the number in decimal (or quote it if it is "
+                                 "text)")
 
 
-def _plain_scalars(node, where: str = ""):
-    """(path, text) of every unquoted scalar under a composed YAML node."""
+def _nodes(node, where: str = "", seen: set | None = None):
+    """(path, node) of every node under a composed YAML node, each once: a node that aliases
+    share is walked at its first path only."""
+    seen = set() if seen is None else seen
+    if id(node) in seen:
+        return
+    seen.add(id(node))
+    yield where, node
     if isinstance(node, yaml.MappingNode):
         for key, value in node.value:
-            yield from _plain_scalars(value, f"{where}/{key.value}" if where else str(key.value))
+            yield from _nodes(value, f"{where}/{key.value}" if where else str(key.value), seen)
     elif isinstance(node, yaml.SequenceNode):
         for k, value in enumerate(node.value):
-            yield from _plain_scalars(value, f"{where}/{k}")
-    elif isinstance(node, yaml.ScalarNode) and node.style is None:
-        yield where, node.value
+            yield from _nodes(value, f"{where}/{k}", seen)
 
 
 def max_ranks(config: dict) -> int:
-    """The most MPI ranks a run may ask for: the config's ``max_ranks``, or this machine's cores."""
-    return int(config.get("max_ranks") or os.cpu_count() or 1)
+    """The most MPI ranks a run may ask for: the config's ``max_ranks``, or this machine's cores
+    (``--config max_ranks=abc`` is text: refused here, before it is used as a number)."""
+    value = config.get("max_ranks")
+    if value is None:
+        return os.cpu_count() or 1
+    if isinstance(value, bool) or not isinstance(value, int) or value < 1:
+        raise ParamError(f"config: max_ranks = {value!r} is not allowed: max_ranks must be a whole number ≥ 1, the "
+                         "most MPI ranks a run may ask for (default: this machine's cores)")
+    return value
 
 
 def _numbers(x, where: str = ""):
@@ -132,6 +155,11 @@ def root(config: dict) -> str:
     return f"results/{config['profile']}" + ("" if engine(config) == "lammps" else f"-{engine(config)}")
 
 
+#: the most runs one block of a profile may plan (its sweeps' product times its realisations):
+#: the precise profile plans 810 in all; a typo in a sweep would plan millions before any is checked
+MAX_BLOCK_RUNS = 10_000
+
+
 def _expand(config: dict, section: str = "runs"):
     """Every run of the profile's ``section`` (``runs``, or a side study's) as (key, params,
     block), in the config's order."""
@@ -153,6 +181,10 @@ def _expand(config: dict, section: str = "runs"):
             keys = tuple(sweep)
             # a profile's realisations are the least that each of its blocks gets
             realisations = max(int(g.get("realisations", 1)), int(spec.get("realisations", 1)))
+            if (planned := math.prod(len(sweep[k]) for k in keys) * realisations) > MAX_BLOCK_RUNS:
+                raise ParamError(f"config profile {profile!r}, {geometry}: the sweeps of {', '.join(keys)} and "
+                                 f"realisations = {realisations} plan {planned:,} runs; a block may plan at most "
+                                 f"{MAX_BLOCK_RUNS:,}")
             if realisations > 1 and ("seed" in sweep):
                 raise ParamError(f"config profile {profile!r}, {geometry}: realisations and a sweep of seed both "
                                  "choose the seeds; give one of the two")

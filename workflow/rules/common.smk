@@ -7,8 +7,9 @@ from granflow_wf import cluster, render, study
 from granflow_wf.geometries import GEOMETRIES
 
 
-study.check_yaml_numbers(workflow.configfiles)
+# the schema first: it refuses an unknown key before anything walks what the key holds
 study.validate(config)
+study.check_config_files(workflow.configfiles)
 # a profile's site settings from the environment (the SLURM profile's account and partition)
 cluster.check_environment(getattr(workflow.resource_settings.default_resources, "args", None))
 # the runs of the study, plus the MPI check: one state point run on 1 and on 2 ranks

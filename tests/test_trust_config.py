@@ -1,0 +1,101 @@
+"""A config and a command line you can trust: a key given twice, an alias bomb, sizes beyond any
+study, text where a number belongs and number forms that only one of the two readers knew are
+each refused with the file, the key and what is allowed, before anything runs."""
+import re
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+import yaml
+
+from granflow_wf import geometries, params, study
+
+ROOT = Path(__file__).resolve().parent.parent
+CONFIG = (ROOT / "config" / "config.yaml").read_text()
+
+
+def smoke(**changes):
+    return {**yaml.safe_load(CONFIG), "profile": "smoke", **changes}
+
+
+def test_a_key_given_twice_is_refused_naming_the_file_the_key_and_both_lines(tmp_path):
+    bad = tmp_path / "twice.yaml"
+    bad.write_text("profile: smoke\n" + CONFIG.replace("profile:", "profile: paper\n#", 1))
+    assert yaml.safe_load(bad.read_text())["profile"] != "smoke"  # what YAML alone would plan
+    first = 1
+    second = bad.read_text().splitlines().index("profile: paper") + 1
+    with pytest.raises(params.ParamError, match=re.escape(f"config file {bad}, at the top level: the key 'profile' is "
+                                                          f"given twice (lines {first} and {second})")):
+        study.check_config_files([bad])
+    nested = tmp_path / "nested.yaml"
+    nested.write_text("profiles:\n  smoke:\n    dt_factor: 2\n    dt_factor: 1\n")
+    with pytest.raises(params.ParamError, match="at profiles/smoke: the key 'dt_factor' is given twice"):
+        study.check_config_files([nested])
+    study.check_config_files([ROOT / "config" / "config.yaml"])  # the repository's own has none
+
+
+def test_an_alias_bomb_under_an_unknown_key_is_refused_at_once(tmp_path, snakemake):
+    # nine levels of nine aliases: 9**9 leaves if anything walks them as a tree
+    lines = ["bomb:", "  a0: &a0 [x, x, x, x, x, x, x, x, x]"]
+    lines += [f"  a{i}: &a{i} [" + ", ".join([f"*a{i - 1}"] * 9) + "]" for i in range(1, 10)]
+    bomb = tmp_path / "bomb.yaml"
+    bomb.write_text(CONFIG + "\n" + "\n".join(lines) + "\n")
+    out = subprocess.run(snakemake + ["-n", "--configfile", str(bomb), "--config", "profile=smoke"],
+                         capture_output=True, text=True, timeout=120)
+    assert out.returncode != 0
+    assert "'bomb' was unexpected" in out.stdout + out.stderr
+    # and the file check itself reads each aliased node once
+    check = f"from granflow_wf import study; study.check_config_files([{str(bomb)!r}])"
+    child = subprocess.run([sys.executable, "-c", check], capture_output=True, text=True, timeout=30)
+    assert child.returncode == 0, child.stderr
+
+
+@pytest.mark.parametrize("value", ["abc", 0, 2.5, True])
+def test_max_ranks_that_is_not_a_whole_number_is_named(value):
+    with pytest.raises(params.ParamError, match=re.escape(f"max_ranks = {value!r} is not allowed: max_ranks must be a "
+                                                          "whole number ≥ 1")):
+        study.validate(smoke(max_ranks=value))
+
+
+def _smoke_block(config, geometry="couette"):
+    runs = config["profiles"]["smoke"]["runs"][geometry]
+    return runs[0] if isinstance(runs, list) else runs
+
+
+@pytest.mark.parametrize("where, size, message", [
+    ("sweep", 1001, "is too long"),
+    ("seeds", 101, "is too long"),
+])
+def test_lists_beyond_any_study_are_refused_by_the_schema(where, size, message):
+    config = smoke()
+    if where == "sweep":
+        _smoke_block(config)["sweep"]["U"] = [float(k) for k in range(size)]
+    else:
+        config["profiles"]["smoke"]["validation"]["couette"]["seeds"] = list(range(1, size + 1))
+    with pytest.raises(params.ParamError, match=message):
+        study.validate(config)
+
+
+def test_a_block_that_plans_too_many_runs_is_refused_before_any_is_parsed():
+    config = smoke()
+    block = _smoke_block(config)
+    block["sweep"] = {"U": [float(k) for k in range(1000)], "e": [0.5 + k / 1000 for k in range(11)]}
+    block.pop("realisations", None)
+    study.validate(config)  # each list is within the schema's maximum
+    with pytest.raises(params.ParamError, match=r"couette: the sweeps of U, e and realisations = 1 plan 11,000 runs; "
+                                                r"a block may plan at most 10,000"):
+        study.runs(config)
+
+
+@pytest.mark.parametrize("text", ["１０", "٣", "1_000", "١٠٠"])
+def test_number_forms_a_config_file_refuses_are_refused_on_the_command_line(text):
+    with pytest.raises(params.ParamError, match=re.escape(f"N = {text!r} is not an integer in decimal digits")):
+        geometries.Couette.parse(params.parse_sets([f"N={text}"]))
+    with pytest.raises(params.ParamError, match=re.escape(f"U = {text!r} is not a number in decimal digits")):
+        geometries.Couette.parse({"U": text})  # a quoted value in a config file: the same reader
+
+
+@pytest.mark.parametrize("text, value", [("150", 150), ("1.5e2", 150), ("+150", 150), ("150.0", 150)])
+def test_plain_decimal_numbers_still_read(text, value):
+    assert geometries.Couette.parse({"N": text}).N == value
