@@ -209,7 +209,7 @@ def engine_speeds(steps: int) -> list[tuple]:
     # the MD engines run ten times longer, so that LIGGGHTS's start as a process (about 0.3 s)
     # does not count against it
     for name, n in (("lammps", 10 * steps), ("liggghts", 10 * steps), ("reference", steps)):
-        p = geometries.Couette.parse({"U": 10, "t_settle": n * geometries.Couette.dt / 2, "t_sample": 0.005,
+        p = geometries.Couette.parse({"U": 10, "t_settle": n * geometries.Couette.dt / 2, "t_sample": 0.00448,
                                   "t_shear": n * geometries.Couette.dt / 2, "t_dump": 1.0,
                                   "engine": params.deck_engine(name)})
         work = render.render(p, Path(tempfile.mkdtemp()))

@@ -64,7 +64,14 @@ _TOKEN = re.compile(r"[A-Za-z0-9_]+")
 #: 1_000): the command line and the config read the same numbers
 _NUMBER = re.compile(r"[-+]?(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?|[-+]?(inf|infinity|nan)", re.ASCII | re.IGNORECASE)
 #: the most steps a duration may take: LAMMPS's run command counts them in a 32-bit integer
+#: (``run N`` and ``run N upto`` refuse a run of more than 2^31 - 1 steps; ``restart N``,
+#: ``thermo N``, ``dump N`` and fix ave/time's N are ints). Every ``*_steps`` that a deck writes
+#: is held to it, an absolute ``upto`` target too (LAMMPS would take up to 2^63 there: the bound
+#: is conservative, and ~240,000 (d/g)^1/2 at the paper's dt)
 MAX_STEPS = 2**31 - 1
+#: how far a series' window (whole strides of steps) may be from the t_sample asked for: the
+#: settling, the restarts and the checks are counted in windows, so they come out off by as much
+WINDOW_TOLERANCE = 0.05
 #: the unit of the fields that are durations
 TIME = "(d/g)^1/2"
 
@@ -232,8 +239,17 @@ class Params:
                                  f"{MAX_STEPS * self.dt:.4g} (d/g)^1/2, {MAX_STEPS:,} steps")
 
     def check_derived(self) -> dict[str, Any]:
-        """``derived()``, refused when a value overflows (a field far too large for its fellows)."""
+        """``derived()``, refused when a value overflows (a field far too large for its fellows),
+        or a count of steps is more than LAMMPS counts (``MAX_STEPS``)."""
         out = self.derived()
+        for k, v in out.items():
+            if k.endswith("_steps") and isinstance(v, int) and v > MAX_STEPS:
+                # a count of steps is named after the duration it comes from: settle_steps, t_settle
+                key = f"t_{k[:-len('_steps')]}"
+                key = key if key in self.keys() else k
+                raise ParamError(f"{key} = {getattr(self, key, v)!r} is not allowed: at dt = {self.dt:g} it makes "
+                                 f"{k} = {v:,}, more steps than LAMMPS counts in a run ({MAX_STEPS:,}); shorten "
+                                 f"{key}")
         bad = [k for k, v in out.items() if isinstance(v, float) and not math.isfinite(v)]
         if bad:
             huge = [f.name for f in dataclasses.fields(self) if isinstance(getattr(self, f.name), (int, float))
@@ -470,6 +486,19 @@ class Grains(Params):
         if len(sizes) == 1:
             return np.zeros(self.N, int)
         return np.random.default_rng([self.seed, 2]).choice(len(sizes), self.N, p=self.size_weights)
+
+    def __post_init__(self):
+        super().__post_init__()
+        window = self.sample_steps * self.dt
+        if abs(window - self.t_sample) > WINDOW_TOLERANCE * self.t_sample:
+            # the worst rounding, half a stride and half a step, is within the tolerance from here on
+            smallest = (self.series_stride + 1) / 2 * self.dt / WINDOW_TOLERANCE
+            raise ParamError(f"t_sample = {self.t_sample!r} is not allowed: the series averages whole windows of "
+                             f"series_stride = {self.series_stride} steps of dt = {self.dt:g}, and this one comes to "
+                             f"{self.sample_steps} steps, {window:.4g} (d/g)^1/2, more than "
+                             f"{WINDOW_TOLERANCE:.0%} from it (the settling and the restarts are counted in windows); "
+                             f"t_sample must be ≥ {smallest:.4g} (d/g)^1/2, or a whole multiple of series_stride·dt = "
+                             f"{self.series_stride * self.dt:.4g}, or take a smaller series_stride")
 
     @property
     def sample_steps(self) -> int:

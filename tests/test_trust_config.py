@@ -99,3 +99,52 @@ def test_number_forms_a_config_file_refuses_are_refused_on_the_command_line(text
 @pytest.mark.parametrize("text, value", [("150", 150), ("1.5e2", 150), ("+150", 150), ("150.0", 150)])
 def test_plain_decimal_numbers_still_read(text, value):
     assert geometries.Couette.parse({"N": text}).N == value
+
+
+def test_a_t_sample_whose_window_is_not_the_one_asked_is_refused_naming_the_smallest_allowed():
+    # t_sample = 0.0001 was stretched to one stride (0.00112), and the settling, counted in
+    # windows, to 224 (d/g)^1/2 instead of 20
+    with pytest.raises(params.ParamError, match=r"^t_sample = 0.0001 is not allowed: .* 10 steps, 0.00112 .* "
+                                                r"t_sample must be ≥ 0.01232 \(d/g\)\^1/2, or a whole multiple of "
+                                                r"series_stride·dt = 0.00112"):
+        geometries.Couette.parse({"t_sample": 0.0001})
+    with pytest.raises(params.ParamError, match="^t_sample = 5e-324 is not allowed"):  # was an OverflowError
+        geometries.Couette.parse({"t_sample": 5e-324})
+
+
+@pytest.mark.parametrize("geometry", ["couette", "drum"])
+def test_every_accepted_t_sample_settles_for_the_time_asked(geometry):
+    cls = geometries.geometry_class(geometry)
+    accepted = 0
+    for t_sample in [10 ** (k / 8) for k in range(-40, 0)] + [0.00112, 0.00224]:
+        try:
+            p = cls.parse({"t_sample": t_sample, "t_settle": 20})
+        except params.ParamError as err:
+            assert str(err).startswith("t_sample = "), err
+            continue
+        accepted += 1
+        d = p.derived()
+        assert d["sample_steps"] * p.dt == pytest.approx(t_sample, rel=0.05)
+        assert d["settle_steps"] * p.dt == pytest.approx(20, rel=0.05)
+    assert accepted >= 20
+
+
+@pytest.mark.parametrize("settings, key, derived", [
+    # each duration alone fits LAMMPS's 32-bit run length, what the deck counts from it does not
+    (dict(t_sample=0.0109, t_restart=238000), "t_restart", "restart_steps"),
+    (dict(t_pre=240510, t_shear=240518), "t_pre", "pre_steps"),
+])
+def test_a_count_of_steps_beyond_what_lammps_runs_is_refused_naming_its_duration(settings, key, derived):
+    with pytest.raises(params.ParamError, match=rf"^{key} = .* makes {derived} = [0-9,]+, more steps than LAMMPS "
+                                                r"counts in a run \(2,147,483,647\)"):
+        geometries.Couette.parse(settings)
+
+
+@pytest.mark.parametrize("settings, key", [
+    (dict(d1=1e-300), "d1"), (dict(d2=1e-300), "d2"), (dict(d2=1e-160), "d2"),
+    (dict(target="wall", m_w=1e-320, x1=-1.6), "m_w"),
+])
+def test_a_collision_mass_that_a_contact_cannot_divide_by_is_named(tmp_path, settings, key):
+    # d1 = 1e-300 was a ZeroDivisionError in the deck's pair table
+    with pytest.raises(params.ParamError, match=rf"^{key} = .* is not allowed: it gives a body the mass"):
+        geometries.Collision.parse(settings)

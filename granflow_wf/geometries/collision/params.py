@@ -55,6 +55,15 @@ class Collision(Params):
         gap = math.hypot(self.x2 - self.x1, self.y2 - self.y1) - self.contact_distance
         if gap < 0:
             raise ParamError(f"x1, y1, x2, y2: the two bodies start overlapping by {-gap:g} d; they must start apart")
+        # Eq. (1)'s damping and LAMMPS's m_eff divide by the reduced mass of every pair of types,
+        # a type with itself too: a mass, or a reduced mass, of 0 or inf would divide by zero
+        bodies = [("d1", model.grain_mass(self.d1))]
+        bodies.append(("d2", model.grain_mass(self.d2)) if self.target == "grain" else ("m_w", self.m_w))
+        for key, m in bodies:
+            if not (0.0 < m < math.inf and 0.0 < model.pair_reduced_mass(m, m) < math.inf):
+                raise ParamError(f"{key} = {getattr(self, key)!r} is not allowed: it gives a body the mass {m:g}, and "
+                                 f"two such bodies a reduced mass of {m * m / (m + m) if m > 0 else 0.0:g}; {key} must "
+                                 "give a mass that a contact can divide by (a positive, finite reduced mass)")
 
     @property
     def target_diameter(self) -> float:
