@@ -7,6 +7,8 @@
 from __future__ import annotations
 
 import argparse
+import os
+import signal
 import sys
 from pathlib import Path
 
@@ -32,6 +34,13 @@ def _render(args) -> int:
 
 
 def _run(args) -> int:
+    cores = engine.mpi.usable_cores()
+    if args.ranks > (args.max_ranks or cores):
+        limit = f"--max-ranks {args.max_ranks}" if args.max_ranks else f"the {cores} cores this machine gives it"
+        raise params.ParamError(f"--ranks {args.ranks} is more than {limit}: ranks that share a core wait on each "
+                                "other at every step and run many times slower; ask for fewer ranks, or give "
+                                f"--max-ranks {args.ranks} to run them all the same (a launcher such as srun that "
+                                "places them on other nodes)")
     # first, and flushed: a run killed from outside (a scheduler's time limit) still says where to look
     log = REFERENCE_LOG if args.engine == "reference" else LOG
     print(f"granflow run {args.run_dir}: the engine's log is {Path(args.run_dir) / log}", flush=True)
@@ -109,6 +118,9 @@ def parser() -> argparse.ArgumentParser:
                    help="start from this finished settle-only run (the same fields, drive off) instead of settling")
     x.add_argument("--ranks", type=int, default=1, help="MPI ranks for LAMMPS (default 1: in this process)")
     x.add_argument("--mpi", default="mpiexec", help="the MPI launcher used when ranks > 1 (e.g. srun on SLURM)")
+    x.add_argument("--max-ranks", type=int, default=None,
+                   help="the most ranks --ranks may ask for (default: the cores this machine gives the process; "
+                        "the study passes its config's max_ranks)")
     x.set_defaults(func=_run)
 
     a = sub.add_parser("analyze", help="reduce a finished run to its geometry's profiles and numbers",
@@ -125,10 +137,41 @@ def parser() -> argparse.ArgumentParser:
     return ap
 
 
-def main(argv: list[str] | None = None) -> int:
-    args = parser().parse_args(argv)
+def _stopped(args, err: KeyboardInterrupt) -> str:
+    """The one line for a command stopped by Ctrl-C or SIGTERM: for a run, how it resumes."""
+    signum = getattr(err, "signum", signal.SIGINT)
+    said = f"granflow {args.command}: stopped by {signal.Signals(signum).name}"
+    if args.command != "run":
+        return said
+    signal.signal(signal.SIGINT, signal.SIG_IGN)  # a second Ctrl-C while the restart is read
     try:
-        return args.func(args)
+        point = engine.resume_point(Path(args.run_dir))
+    except (OSError, RunDirError):
+        point = None
+    where = f"its restart at step {point.step}" if point else "the start (no restart file was whole yet)"
+    step = f" at step {err.step}" if getattr(err, "step", None) is not None else ""
+    return f"{said}{step}; nothing is lost: `granflow run {args.run_dir}` resumes it from {where}"
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = parser()
+    args, extra = ap.parse_known_args(argv)
+    if extra:
+        # `--set N 150` took N as its value and left 150 over
+        bare = [s for s in getattr(args, "set", []) if "=" not in s]
+        hint = f"; --set takes KEY=VALUE, e.g. --set {bare[0]}={extra[0]}" if bare else ""
+        ap.error(f"unrecognized arguments: {' '.join(extra)}{hint}")
+    try:
+        status = args.func(args)
+        sys.stdout.flush()  # a reader that went away shows here, not in the interpreter's exit
+        return status
+    except BrokenPipeError:
+        # `granflow keys drum | head`: the reader has all it wanted; stop quietly, as Unix tools do
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 128 + signal.SIGPIPE
+    except KeyboardInterrupt as err:  # Ctrl-C, or a run's SIGTERM (engine.lammps.Interrupted)
+        print(_stopped(args, err), file=sys.stderr)
+        return 128 + getattr(err, "signum", signal.SIGINT)
     except (params.ParamError, RenderError, engine.RunError, RunDirError) as err:
         print(f"granflow {args.command}: {err}", file=sys.stderr)
         return 2

@@ -706,6 +706,6 @@ def parse_sets(pairs: list[str]) -> dict[str, str]:
     for pair in pairs:
         key, sep, value = pair.partition("=")
         if not sep or not key.strip():
-            raise ParamError(f"--set {pair!r} is not KEY=VALUE")
+            raise ParamError(f"--set {pair!r} is not KEY=VALUE: --set takes KEY=VALUE, e.g. --set N=150")
         out[key.strip()] = value.strip()
     return out

@@ -10,13 +10,13 @@ from __future__ import annotations
 
 import itertools
 import math
-import os
 import re
 from pathlib import Path
 
 import yaml
 
 from . import model
+from .engine.mpi import usable_cores
 from .geometries import GEOMETRIES, geometry_class
 from .params import ParamError, Params, deck_engine
 
@@ -95,11 +95,12 @@ def _nodes(node, where: str = "", seen: set | None = None):
 
 
 def max_ranks(config: dict) -> int:
-    """The most MPI ranks a run may ask for: the config's ``max_ranks``, or this machine's cores
-    (``--config max_ranks=abc`` is text: refused here, before it is used as a number)."""
+    """The most MPI ranks a run may ask for: the config's ``max_ranks``, or the cores this
+    machine gives the process (``--config max_ranks=abc`` is text: refused here, before it is
+    used as a number). The simulate rule hands it to ``granflow run --max-ranks``."""
     value = config.get("max_ranks")
     if value is None:
-        return os.cpu_count() or 1
+        return usable_cores()
     if isinstance(value, bool) or not isinstance(value, int) or value < 1:
         raise ParamError(f"config: max_ranks = {value!r} is not allowed: max_ranks must be a whole number ≥ 1, the "
                          "most MPI ranks a run may ask for (default: this machine's cores)")

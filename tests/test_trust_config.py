@@ -2,14 +2,17 @@
 study, text where a number belongs and number forms that only one of the two readers knew are
 each refused with the file, the key and what is allowed, before anything runs."""
 import re
+import signal
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 import pytest
 import yaml
 
-from granflow_wf import geometries, params, study
+from granflow_wf import cli, engine, geometries, params, render, rundir, study
+from granflow_wf.engine import mpi
 
 ROOT = Path(__file__).resolve().parent.parent
 CONFIG = (ROOT / "config" / "config.yaml").read_text()
@@ -148,3 +151,60 @@ def test_a_collision_mass_that_a_contact_cannot_divide_by_is_named(tmp_path, set
     # d1 = 1e-300 was a ZeroDivisionError in the deck's pair table
     with pytest.raises(params.ParamError, match=rf"^{key} = .* is not allowed: it gives a body the mass"):
         geometries.Collision.parse(settings)
+
+
+@pytest.mark.parametrize("how, status", [(signal.SIGINT, 130), (signal.SIGTERM, 143)])
+def test_ctrl_c_or_sigterm_stops_a_run_at_once_and_leaves_it_to_resume(tmp_path, how, status):
+    # a deck of ~100 s: Ctrl-C used to wait for its end, then threw the finished run away
+    out = render.render(geometries.Couette.parse(dict(N=60, L=10, M_w=10, U=5, t_settle=0.5, t_shear=200, t_dump=0.2,
+                                                      t_restart=0.2)), tmp_path / "run")
+    proc = subprocess.Popen([sys.executable, "-m", "granflow_wf.cli", "run", str(out), "--quiet"],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        deadline = time.time() + 60
+        while not (out / "restart.a.sha256").exists() and time.time() < deadline:
+            time.sleep(0.05)
+        assert proc.poll() is None, proc.communicate()
+        proc.send_signal(how)
+        sent = time.time()
+        _, err = proc.communicate(timeout=10)
+        took = time.time() - sent
+    finally:
+        proc.kill()
+        proc.wait()
+    assert took < 3, took
+    assert proc.returncode == status
+    assert "Traceback" not in err and len(err.strip().splitlines()) == 1, err
+    point = engine.resume_point(out)
+    assert point is not None  # a whole restart to resume from
+    assert re.fullmatch(rf"granflow run: stopped by {how.name} at step \d+; nothing is lost: `granflow run {out}` "
+                        rf"resumes it from its restart at step {point.step}\n", err), err
+    assert not (out / rundir.DONE).exists() and not (out / rundir.PACKING_STATE).exists()
+
+
+def test_more_ranks_than_cores_are_refused_unless_allowed(tmp_path, capsys):
+    n = mpi.usable_cores() + 1
+    assert cli.main(["run", str(tmp_path / "none"), "--ranks", str(n)]) == 2
+    assert f"--ranks {n} is more than the {n - 1} cores this machine gives it" in capsys.readouterr().err
+    # allowed: the ranks pass, and the run is refused for what it is (nothing rendered there)
+    assert cli.main(["run", str(tmp_path / "none"), "--ranks", str(n), "--max-ranks", str(n)]) == 2
+    assert "no such run directory" in capsys.readouterr().err
+
+
+def test_set_without_an_equals_sign_says_how_to_write_it(capsys):
+    with pytest.raises(SystemExit) as stop:
+        cli.main(["render", "couette", "--set", "N", "150"])
+    assert stop.value.code == 2
+    assert "--set takes KEY=VALUE, e.g. --set N=150" in capsys.readouterr().err
+    with pytest.raises(params.ParamError, match=r"--set takes KEY=VALUE, e\.g\. --set N=150"):
+        params.parse_sets(["N"])
+
+
+def test_a_reader_that_goes_away_stops_the_listing_quietly():
+    # `granflow keys drum | head`: the pipe closes before granflow writes
+    proc = subprocess.Popen([sys.executable, "-m", "granflow_wf.cli", "keys", "drum"], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE)
+    proc.stdout.close()
+    err = proc.stderr.read().decode()
+    proc.wait()
+    assert err == "" and proc.returncode == 128 + signal.SIGPIPE

@@ -50,6 +50,8 @@ class RestartChecksums:
             for path in [*self.paths, self.paths[0].with_name(PACKING_STATE)]:
                 if path.exists():
                     write_checksum(path)
+        else:  # stopped (Ctrl-C) or failed: a restart written before the other is whole all the same
+            self._sweep()
 
     def _sweep(self) -> None:
         times = {p: p.stat().st_mtime_ns for p in self.paths if p.exists()}

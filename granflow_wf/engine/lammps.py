@@ -9,13 +9,15 @@ from __future__ import annotations
 
 import ctypes
 import os
+import signal
 import sysconfig
+import threading
 from contextlib import contextmanager
 from importlib import metadata
 from pathlib import Path
 
 from .. import atomic, stopping
-from ..rundir import RunDir
+from ..rundir import CHECKSUM, PACKING_STATE, RunDir
 
 _MPI_LIBRARY = "libmpi.so.12"
 
@@ -86,16 +88,75 @@ def _inside(run_dir: Path):
 
 
 def _execute(run_dir: Path, args: list[str], before: list[str], deck: str) -> int:
-    """Run the deck in this process (on every rank, under MPI); the last step."""
+    """Run the deck in this process (on every rank, under MPI); the last step. On one rank, a
+    SIGINT or SIGTERM stops it within a step (:class:`Interrupted`)."""
     lmp = lammps_module().lammps(cmdargs=args)
     try:
         with _inside(run_dir):
-            lmp.commands_list(before)
-            lmp.file(deck)
             run = RunDir(run_dir)
-            if stopping.checks(run.params):  # the deck stopped at the rule's first check
-                return stopping.shear_until_precise(lmp, run.params, run.series)
-            return int(lmp.extract_global("ntimestep"))
+            # under MPI the ranks would stop at different steps, each on its own signal, and
+            # wait on each other for ever: there the runner stops them (engine.mpi)
+            if lmp.extract_setting("world_size") > 1 or threading.current_thread() is not threading.main_thread():
+                return _deck(lmp, run, before, deck, run.series)
+            return _interruptible(lmp, run, before, deck)
     finally:
         lmp.close()
 
+
+def _deck(lmp, run: RunDir, before: list[str], deck: str, read_series) -> int:
+    lmp.commands_list(before)
+    lmp.file(deck)
+    if stopping.checks(run.params):  # the deck stopped at the rule's first check
+        return stopping.shear_until_precise(lmp, run.params, read_series)
+    return int(lmp.extract_global("ntimestep"))
+
+
+class Interrupted(KeyboardInterrupt):
+    """A run stopped by a signal (SIGINT, Ctrl-C; or SIGTERM) at ``step``: its directory is
+    left to resume from its last whole restart file."""
+
+    def __init__(self, signum: int, step: int):
+        super().__init__(f"{signal.Signals(signum).name} at step {step}")
+        self.signum, self.step = signum, step
+
+
+def _interruptible(lmp, run: RunDir, before: list[str], deck: str) -> int:
+    """The deck in a thread of its own, so that this, the main thread, takes SIGINT and SIGTERM
+    at once: a signal handler runs only between Python's bytecodes, never inside ``lmp.file``.
+    The handler asks LAMMPS to stop (``force_timeout``: the run ends at its next step, and the
+    deck's later runs are skipped); the stopping rule's loop stops at its next check."""
+    stopped, result = [], {}
+
+    def handler(signum, frame):
+        stopped.append(signum)
+        lmp.force_timeout()
+
+    def read_series():
+        if stopped:
+            raise Interrupted(stopped[0], int(lmp.extract_global("ntimestep")))
+        return run.series()
+
+    def work():
+        try:
+            result["steps"] = _deck(lmp, run, before, deck, read_series)
+        except BaseException as err:  # noqa: BLE001 -- handed to the main thread, which raises it
+            result["error"] = err
+
+    previous = {s: signal.signal(s, handler) for s in (signal.SIGINT, signal.SIGTERM)}
+    try:
+        worker = threading.Thread(target=work, name="lammps")
+        worker.start()
+        while worker.is_alive():
+            worker.join(0.1)
+    finally:
+        for s, h in previous.items():
+            signal.signal(s, h)
+    if stopped:
+        # after the stop the deck went on past its skipped runs to its final restart: a state
+        # of an unfinished run, which no packing may start from
+        for name in (PACKING_STATE, PACKING_STATE + CHECKSUM):
+            (run / name).unlink(missing_ok=True)
+        raise Interrupted(stopped[0], int(lmp.extract_global("ntimestep")))
+    if "error" in result:
+        raise result["error"]
+    return result["steps"]

@@ -16,6 +16,13 @@ from pathlib import Path
 from .lammps import _execute, lammps_module
 from .liggghts import _die_with_parent  # the same guard as LIGGGHTS's: a child that dies with the runner
 
+
+def usable_cores() -> int:
+    """The cores this process may run on (its CPU affinity: a scheduler's share of a node), at
+    most one rank each: ranks that share a core wait on each other at every step."""
+    return len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1
+
+
 _STEPS_LINE = "granflow-mpi: last step "
 _ERROR_LINE = "granflow-mpi: error: "
 

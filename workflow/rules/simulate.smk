@@ -44,6 +44,8 @@ rule simulate:
         # the launcher is a resource that a user or a profile sets (--set-resources): quoted for
         # the shell, it stays one argument whatever it holds (an empty one, for one rank, too)
         mpi=lambda wildcards, resources: shlex.quote(resources.mpi),
+        # what the config allows (max_ranks, or this machine's cores): granflow run refuses more
+        max_ranks=study.max_ranks(config),
     log:
         f"{ROOT}/logs/simulate/{{kind}}/{{geometry}}/{{name}}.log",
     # the job's own wall and CPU time (its MPI ranks included), for benchmarks/study_breakdown.py
@@ -62,4 +64,4 @@ rule simulate:
     shell:
         # LAMMPS runs in its own process; its progress lines go to the log
         "{params.python:q} -m granflow_wf.cli run {params.run_dir:q} {params.packing:q}"
-        " --ranks {resources.tasks:q} --mpi {params.mpi} > {log:q} 2>&1"
+        " --ranks {resources.tasks:q} --max-ranks {params.max_ranks:q} --mpi {params.mpi} > {log:q} 2>&1"
