@@ -1,6 +1,7 @@
 """A config and a command line you can trust: a key given twice, an alias bomb, sizes beyond any
 study, text where a number belongs and number forms that only one of the two readers knew are
 each refused with the file, the key and what is allowed, before anything runs."""
+import json
 import re
 import signal
 import subprocess
@@ -208,3 +209,21 @@ def test_a_reader_that_goes_away_stops_the_listing_quietly():
     err = proc.stderr.read().decode()
     proc.wait()
     assert err == "" and proc.returncode == 128 + signal.SIGPIPE
+
+
+def test_the_readmes_profiles_average_the_steady_state_that_analyze_averages(tmp_path):
+    # its example averaged from frame 20 on, the transient of a short run included; and
+    # u.trajectory.dt is the MD step, not the time between frames (as the README now says)
+    p = geometries.Couette.parse(dict(N=60, L=10, M_w=10, U=5, t_settle=0.5, t_shear=3, t_dump=0.05, t_restart=0.5))
+    out = render.render(p, tmp_path / "quick")
+    engine.run(out, screen=False)
+    assert cli.main(["analyze", str(out)]) == 0
+    readme = (ROOT / "README.md").read_text()
+    code = readme.split("Then open the run with MDAnalysis:", 1)[1].split("```python\n", 1)[1].split("```", 1)[0]
+    namespace = {}
+    exec(code.replace('"results/runs/quick"', repr(str(out))).replace("print(", "(lambda *a: a)("), namespace)
+    summary = json.loads((out / "summary.json").read_text())
+    assert namespace["prof"].n_frames == summary["n_frames"]
+    u, times = namespace["u"], namespace["times"]
+    assert u.trajectory.dt == p.dt
+    assert (times[1:] - times[:-1]).mean() == pytest.approx(p.t_dump, rel=0.2)
