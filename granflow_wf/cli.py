@@ -15,7 +15,7 @@ from pathlib import Path
 from . import engine, params, render
 from .analysis.stats import TooShort
 from .geometries import GEOMETRIES, geometry_class
-from .rundir import LOG, REFERENCE_LOG, RunDir, RunDirError
+from .rundir import LOG, REFERENCE_LOG, RESTARTS, RunDir, RunDirError
 from .tokens import RenderError
 
 
@@ -143,14 +143,13 @@ def _stopped(args, err: KeyboardInterrupt) -> str:
     said = f"granflow {args.command}: stopped by {signal.Signals(signum).name}"
     if args.command != "run":
         return said
-    signal.signal(signal.SIGINT, signal.SIG_IGN)  # a second Ctrl-C while the restart is read
-    try:
-        point = engine.resume_point(Path(args.run_dir))
-    except (OSError, RunDirError):
-        point = None
-    where = f"its restart at step {point.step}" if point else "the start (no restart file was whole yet)"
+    # the checksums alone, not engine.resume_point: its probe of the restart's step starts a
+    # process of its own, a second or two before the prompt comes back
+    whole = [name for name in RESTARTS if engine.checksum_holds(Path(args.run_dir) / name)]
+    where = "resumes it from its last whole restart file" if whole else \
+        "starts it again (no restart file was whole yet)"
     step = f" at step {err.step}" if getattr(err, "step", None) is not None else ""
-    return f"{said}{step}; nothing is lost: `granflow run {args.run_dir}` resumes it from {where}"
+    return f"{said}{step}; nothing is lost: `granflow run {args.run_dir}` {where}"
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -166,7 +165,7 @@ def main(argv: list[str] | None = None) -> int:
         sys.stdout.flush()  # a reader that went away shows here, not in the interpreter's exit
         return status
     except BrokenPipeError:
-        # `granflow keys drum | head`: the reader has all it wanted; stop quietly, as Unix tools do
+        # `granflow keys couette | head`: the reader has all it wanted; stop quietly, as Unix tools do
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return 128 + signal.SIGPIPE
     except KeyboardInterrupt as err:  # Ctrl-C, or a run's SIGTERM (engine.lammps.Interrupted)

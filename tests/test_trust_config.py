@@ -116,7 +116,7 @@ def test_a_t_sample_whose_window_is_not_the_one_asked_is_refused_naming_the_smal
         geometries.Couette.parse({"t_sample": 5e-324})
 
 
-@pytest.mark.parametrize("geometry", ["couette", "drum"])
+@pytest.mark.parametrize("geometry", ["couette", "chute"])
 def test_every_accepted_t_sample_settles_for_the_time_asked(geometry):
     cls = geometries.geometry_class(geometry)
     accepted = 0
@@ -176,10 +176,9 @@ def test_ctrl_c_or_sigterm_stops_a_run_at_once_and_leaves_it_to_resume(tmp_path,
     assert took < 3, took
     assert proc.returncode == status
     assert "Traceback" not in err and len(err.strip().splitlines()) == 1, err
-    point = engine.resume_point(out)
-    assert point is not None  # a whole restart to resume from
     assert re.fullmatch(rf"granflow run: stopped by {how.name} at step \d+; nothing is lost: `granflow run {out}` "
-                        rf"resumes it from its restart at step {point.step}\n", err), err
+                        r"resumes it from its last whole restart file\n", err), err
+    assert engine.resume_point(out) is not None  # the runner's own test of a resumable directory
     assert not (out / rundir.DONE).exists() and not (out / rundir.PACKING_STATE).exists()
 
 
@@ -202,8 +201,8 @@ def test_set_without_an_equals_sign_says_how_to_write_it(capsys):
 
 
 def test_a_reader_that_goes_away_stops_the_listing_quietly():
-    # `granflow keys drum | head`: the pipe closes before granflow writes
-    proc = subprocess.Popen([sys.executable, "-m", "granflow_wf.cli", "keys", "drum"], stdout=subprocess.PIPE,
+    # `granflow keys couette | head`: the pipe closes before granflow writes
+    proc = subprocess.Popen([sys.executable, "-m", "granflow_wf.cli", "keys", "couette"], stdout=subprocess.PIPE,
                             stderr=subprocess.PIPE)
     proc.stdout.close()
     err = proc.stderr.read().decode()
