@@ -104,6 +104,7 @@ def _execute(run_dir: Path, args: list[str], before: list[str], deck: str) -> in
 
 
 def _deck(lmp, run: RunDir, before: list[str], deck: str, read_series) -> int:
+    """The deck, and the stopping rule's shear after it (reading the series by ``read_series``)."""
     lmp.commands_list(before)
     lmp.file(deck)
     if stopping.checks(run.params):  # the deck stopped at the rule's first check
@@ -139,7 +140,7 @@ def _interruptible(lmp, run: RunDir, before: list[str], deck: str) -> int:
     def work():
         try:
             result["steps"] = _deck(lmp, run, before, deck, read_series)
-        except BaseException as err:  # noqa: BLE001 -- handed to the main thread, which raises it
+        except BaseException as err:  # handed to the main thread, which raises it
             result["error"] = err
 
     previous = {s: signal.signal(s, handler) for s in (signal.SIGINT, signal.SIGTERM)}
