@@ -2,6 +2,7 @@
 one LIGGGHTS rank inside a SLURM job step, MPI ranks that form one job or none, and time limits
 and site settings for the SLURM profile. tests/cluster/run.sh runs the study on a real one."""
 import json
+import shlex
 import subprocess
 import sys
 
@@ -106,7 +107,12 @@ def test_the_slurm_profile_gives_one_rank_runs_no_launcher_and_mpi_runs_srun(sna
                           "--config", "profile=smoke", "max_ranks=2", "--", "all", "beyond"],
                          capture_output=True, text=True, env=env)
     assert out.returncode == 0, out.stderr[-2000:]
-    runs = [line for line in out.stdout.splitlines() if "granflow_wf.cli run" in line and "--ranks" in line]
-    assert runs and all("--ranks 1 --mpi ''" in line or "--ranks 2 --mpi 'srun --mpi=pmi2'" in line
-                        for line in runs), runs
-    assert any("--ranks 2 --mpi 'srun --mpi=pmi2'" in line for line in runs)
+    runs = [shlex.split(line.split("Shell command: ", 1)[-1].split(" > ")[0]) for line in out.stdout.splitlines()
+            if "granflow_wf.cli run" in line and "--ranks" in line]
+
+    def option(args, name):
+        return args[args.index(name) + 1]
+
+    launchers = {(option(a, "--ranks"), option(a, "--mpi")) for a in runs}
+    assert runs and launchers <= {("1", ""), ("2", "srun --mpi=pmi2")}, launchers
+    assert ("2", "srun --mpi=pmi2") in launchers
