@@ -49,6 +49,9 @@ DRASTIC_DROP = 0.5
 #: or threshold-dependent
 FLAT_EXPONENT_RANGE = (0.4, 0.5, 0.6)
 DRASTIC_DROP_RANGE = (0.4, 0.5, 0.6)
+#: Fig. 1(c): "steady-state flow" in the chute at this angle (degrees) and e
+FIG1C_THETA = 15.0
+FIG1C_E = 0.92
 #: the local normal stresses of the flow curves of Fig. 5, mg/d, and their restitution
 FIG5_P_YY = (31.0, 26.0, 16.0)
 FIG5_E = 0.92

@@ -152,3 +152,12 @@ def test_bulk_stress_profiles_close_the_force_balance(pile):
     z = (t.P_xy - tan * t.P_yy)[bulk] / np.hypot(t.P_xy_err, tan * t.P_yy_err)[bulk]
     assert np.all(np.abs(z) < stats.critical_z(bulk.sum())), np.round(z, 2)
     assert summary["bulk_Pxy_over_Pyy"] == pytest.approx(tan, rel=0.02)
+
+
+def test_the_angles_table_keeps_theta_m_at_each_rate_tried():
+    rates = np.repeat([0.5, 0.2], 2)
+    angles = np.array([31.6, 32.0, 30.9, 31.1])
+    group = pd.DataFrame(dict(rate=rates, angles=[{f"{v:g}": a for v in chute.THRESHOLDS} for a in angles]))
+    by_rate = {r["rate"]: r for r in angles_table.at_each_rate(group, "angles")}
+    assert by_rate[0.5]["value"] == pytest.approx(31.8) and by_rate[0.5]["error"] == pytest.approx(0.2)
+    assert by_rate[0.2]["value"] == pytest.approx(31.0) and by_rate[0.2]["n"] == 2

@@ -248,3 +248,53 @@ def test_a_figure_and_a_csv_of_different_runs_are_refused(tmp_path):
     fig, ax = plt.subplots()
     fig.savefig(tmp_path / "c.png")
     assert "unknown" in summary.figures([tmp_path / "c.png"])
+
+
+def test_fig1c_asks_for_steady_flow_at_15_degrees(tmp_path):
+    cell = dict(N=60, L=10, d_w=1, e=0.92, theta=35, t_hold=1, t_ramp=1, t_run=5)
+    dirs = [render.render(geometries.Chute.parse({**cell, "theta_end": theta}), tmp_path / f"th{theta}")
+            for theta in (15, 18)]
+
+    def analysed(slope):
+        for d in dirs:
+            (d / "chute.json").write_text(json.dumps(dict(moving={"0.1": True}, Vx_final=0.8, Vx_surface_final=1.2,
+                                                          Vx_slope=slope, Vx_slope_err=0.001, t_averaged=40.0)))
+        return chute_compare.steady_flow_rows([summary.RunDir(d) for d in dirs])
+
+    # only the paper's angle counts; a flow that goes on at a constant speed is steady
+    row, = analysed(0.0005)
+    assert row.verdict == verdicts.AGREES and "θ = 15°" in row.what and "d_w = 1" in row.what
+    # one that is still slowing down (5 errors of its slope) is not
+    assert analysed(-0.005)[0].verdict == verdicts.DISAGREES
+
+
+def test_fig5_above_gamma_c_is_flat_and_its_plateaus_rise_with_the_load():
+    import numpy as np
+
+    rng = np.random.default_rng(3)
+    rows = [dict(P_yy_target=target, phase="flowing", gamma_dot=g, P_xy=plateau + 0.05 * rng.standard_normal())
+            for target, plateau in ((16.0, 5.0), (26.0, 8.0), (31.0, 9.5)) for g in (1.5, 2.0, 2.5, 3.0)]
+    flat = couette_compare.fig5_plateau_rows(pd.DataFrame(rows))
+    assert [r.verdict for r in flat] == [verdicts.AGREES] * 5
+    assert [r.what for r in flat][3:] == ["Fig. 5: the plateau of P_xy rises with P_yy (16 → 26)",
+                                          "Fig. 5: the plateau of P_xy rises with P_yy (26 → 31)"]
+    # a curve that grows as gamma_dot^1 above gamma_c is not a constant
+    steep = pd.DataFrame([dict(r, P_xy=r["gamma_dot"] * 4) for r in rows if r["P_yy_target"] == 16.0])
+    assert couette_compare.fig5_plateau_rows(steep)[0].verdict == verdicts.DISAGREES
+
+
+def test_the_stress_route_at_the_other_e_is_held_against_the_papers_chute_route(tmp_path):
+    from granflow_wf import paper
+
+    fig4 = summary.RunDir(render.render(geometries.Couette.parse(dict(N=150, L=15, e=0.92, P_ext=24, U=33.5,
+                                                                      t_shear=520)), tmp_path / "fig4"))
+    point = dict(P_ext=24.0, U=33.5, d_w=fig4.params.d_w, N=150, L=15.0, n_realisations=4, V_static_max_abs=0.0,
+                 top_slip_max=0.1, steady=True, theta_r_b_deg=15.2, theta_r_b_deg_err=0.3,
+                 theta_r_b_deg_err_from="realisations", theta_r_balance_deg=15.1, theta_r_balance_deg_err=0.2,
+                 theta_r_balance_deg_err_from="blocks")
+    stress = pd.DataFrame([dict(point, e=0.92, t_shear=520.0), dict(point, e=0.82, t_shear=170.0),
+                           dict(point, e=0.82, t_shear=320.0, theta_r_b_deg=18.0)])
+    rows = couette_compare.stress_route(fig4, stress)
+    assert len(rows) == 4 and rows[0].paper == paper.THETA_R_STRESS
+    # at e = 0.82: the longest runs of the point, against the chute's 15 +- 1
+    assert rows[2].paper == paper.THETA_R_CHUTE[0.82][0] and rows[2].ours == 18.0 and "chute route" in rows[2].what

@@ -26,6 +26,11 @@ from ..geometries.chute.analysis import (
 from ..rundir import RunDir
 
 
+def _threshold_spreads(runs_angles) -> list[float]:
+    """Each run's half spread of its angle over the thresholds (its angles by threshold)."""
+    return [0.5 * (max(v) - min(v)) for a in runs_angles if len(v := [x for x in a.values() if math.isfinite(x)])]
+
+
 def at_zero_rate(group: pd.DataFrame, key: str) -> dict:
     """A ramp's angle at zero ramp rate: a straight line through every run's angle (at v_c)
     against its rate, read at rate 0. Its error has three parts, in quadrature: the line's
@@ -37,7 +42,7 @@ def at_zero_rate(group: pd.DataFrame, key: str) -> dict:
     main = np.array([a[f"{V_C:g}"] for a in group[key]], float)
     ok = np.isfinite(main)
     rates, main = rates[ok], main[ok]
-    thresholds = [0.5 * (max(v) - min(v)) for a in group[key] if len(v := [x for x in a.values() if math.isfinite(x)])]
+    thresholds = _threshold_spreads(group[key])
     if len(main) == 0:
         return dict(value=math.nan, error=math.nan, stat_error=math.nan, sys_error=math.nan, n=len(group))
     slowest = main[rates == rates.min()].mean()
@@ -74,6 +79,23 @@ def _extrapolate(x: np.ndarray, angles: np.ndarray, slowest: float) -> tuple[flo
     else:
         (_, value), stat = np.polyfit(x, angles, 1), math.nan
     return float(value), stat, float(abs(value - slowest))
+
+
+def at_each_rate(group: pd.DataFrame, key: str) -> list[dict]:
+    """A ramp's angle at each ramp rate tried (at v_c), before any extrapolation: the mean over
+    the realisations at that rate, its standard error with two or more, else half the spread
+    over the thresholds (the ``at_zero_rate`` line is drawn through these)."""
+    out = []
+    for rate, runs in group.groupby(group.rate.abs()):
+        found = [a for a in runs[key] if math.isfinite(a[f"{V_C:g}"])]
+        if not found:
+            continue
+        main = np.array([a[f"{V_C:g}"] for a in found])
+        error = float(main.std(ddof=1) / np.sqrt(len(main))) if len(main) > 1 else float(
+            np.mean(_threshold_spreads(found)))
+        out.append(dict(rate=float(rate), value=float(main.mean()), error=error, n=len(main), realisations=len(main),
+                        detail=f"at {rate:g} deg/(d/g)^1/2, {len(main)} run{'s' * (len(main) > 1)}"))
+    return out
 
 
 def bracket(group: pd.DataFrame, key: str) -> dict:
@@ -118,7 +140,7 @@ PAPER = {**{("theta_m", e): (paper.THETA_M, paper.THETA_M_ERR) for e in paper.TH
          **{("theta_r", e): v for e, v in paper.THETA_R_CHUTE.items()}}
 #: the columns of the angles table: what, by which protocol and criterion, on which wall or at
 #: which state point (the summary selects rows by these values), and the result
-ANGLE_COLUMNS = ["quantity", "e", "protocol", "criterion", "d_w", "wall_gap", "U", "P_ext", "run", "route",
+ANGLE_COLUMNS = ["quantity", "e", "protocol", "criterion", "d_w", "wall_gap", "U", "P_ext", "run", "route", "rate",
                  "value", "error", "stat_error", "sys_error", "value_sqrt", "error_sqrt", "n", "realisations",
                  "lowest_tried", "base_ratio", "base_locks", "detail", "paper", "paper_error", "agrees"]
 STRESS_AT_BOUNDARY = "P_xy/P_yy at the phase boundary"
@@ -144,6 +166,10 @@ def angles_table(chute_runs: list[Path], couette_runs: list[Path]) -> pd.DataFra
                              route=f"chute, {'raised' if kind == 'theta_m' else 'lowered'}: {criterion}, "
                                    "extrapolated to a zero ramp rate",
                              **at_zero_rate(group, key), paper=PAPER[(kind, e)][0], paper_error=PAPER[(kind, e)][1]))
+            # the angle at each finite rate, as measured (no extrapolation, no comparison)
+            rows += [dict(quantity=kind, e=e, protocol=f"{protocol} at a rate", criterion=criterion, d_w=d_w,
+                          wall_gap=gap, route=f"chute, {protocol} at {r['rate']:g} deg/(d/g)^1/2: {criterion}", **r)
+                     for r in at_each_rate(group, key)]
     fixed = pd.DataFrame([r for r in summaries if "moving" in r])
     for (e, d_w, gap), group in fixed.groupby(["e", "d_w", "wall_gap"]) if not fixed.empty else []:
         for criterion, key in ((MOTION_CEASES, "moving"), (SHEAR_CEASES, "shearing")):

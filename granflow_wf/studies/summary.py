@@ -85,9 +85,10 @@ def _stickslip_edge(transition: pd.DataFrame, U_pre: float, k_sp: float, curve: 
 
 
 def build(tables: Path, collisions: Path, fig4: Path, fig1: list[Path], fig1c: list[Path],
-          fig3: list[Path], model_rows: list[Row] = ()) -> list[Row]:
+          fig3: list[Path], model_rows: list[Row] = (), chute_runs: list[Path] = ()) -> list[Row]:
     """The rows, from the tables' directory, the collisions table and the runs of the figures;
-    ``model_rows`` (checks of the model, such as the time step) follow the collisions'."""
+    ``model_rows`` (checks of the model, such as the time step) follow the collisions'; the
+    study's chute runs give Fig. 1(c)'s steady flow."""
     tables, fig4 = Path(tables), RunDir(fig4)
     stress = pd.read_csv(tables / TABLES["stress"])
     rheology = json.loads((tables / TABLES["summary"]).read_text())
@@ -104,6 +105,7 @@ def build(tables: Path, collisions: Path, fig4: Path, fig1: list[Path], fig1c: l
         rows += _stickslip_edge(t, s["U_pre"], s["k_sp"], curves[0] if curves else None, stress)
     if (tables / angles.TABLE).exists():
         rows += chute.rows(pd.read_csv(tables / angles.TABLE), RunDir(fig1c[0]) if fig1c else None)
+        rows += chute.steady_flow_rows([RunDir(d) for d in chute_runs])
         rows += couette.stress_route(fig4, stress)
     return rows
 
@@ -210,18 +212,20 @@ def figures(pngs: list[Path]) -> str:
 
 def write(out_md: Path, tables: list[Path], collisions: Path, fig4: list[Path], fig1: list[Path],
           fig1c: list[Path], fig3: list[Path], dt: list[Path] = (), dt_factor: float = 1.0,
-          rendered: list[Path] = (), pngs: list[Path] = (),
+          rendered: list[Path] = (), pngs: list[Path] = (), chute_runs: list[Path] = (),
           title: str = "granflow against Thompson & Grest (1991)") -> list[Row]:
     """summary.csv and summary.md rendered from it, from the workflow's inputs: files of the
     tables and files inside the figures' runs (fig1c and fig3 may be empty, in a profile
     without a chute or stick-slip), the dt check's table when the study runs at a step other
     than the paper's, a file inside each run the rows rest on (``rendered``), whose revisions
-    the page lists, and the study's figures (``pngs``), each checked against its CSV."""
+    the page lists, the study's figures (``pngs``), each checked against its CSV, and a file
+    inside each of the study's chute runs."""
     def runs(files):
         return [Path(f).parent for f in files]
 
     step = [time_step(pd.read_csv(dt[0]), dt_factor)] if dt else []
-    rows = build(Path(tables[0]).parent, collisions, runs(fig4)[0], runs(fig1), runs(fig1c), runs(fig3), step)
+    rows = build(Path(tables[0]).parent, collisions, runs(fig4)[0], runs(fig1), runs(fig1c), runs(fig3), step,
+                 runs(chute_runs))
     _write(rows, Path(out_md), title, (provenance(runs(rendered)) if rendered else "") + figures(pngs))
     return rows
 

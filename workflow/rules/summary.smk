@@ -25,6 +25,8 @@ rule summary:
         rendered=[f"{ROOT}/runs/{key}/params.json" for key in {**STUDY_RUNS, **DT_CHECK["runs"]}],
         # the study's figures, each checked against the CSV beside it
         pngs=[f for f in TARGETS if f.endswith(".png")],
+        # Fig. 1(c)'s steady flow, from the fixed angles
+        chute=[summary_of(key) for key in study_runs("chute")],
     output:
         md=report(f"{ROOT}/summary.md", caption="../report/summary.rst", category="0. Summary"),
         csv=f"{ROOT}/summary.csv",
@@ -34,7 +36,7 @@ rule summary:
         from granflow_wf.studies import summary
 
         summary.write(output.md, input.tables, input.collisions, input.fig4, input.fig1, input.fig1c, input.fig3,
-                      input.dt, DT_CHECK["factor"], input.rendered, input.pngs)
+                      input.dt, DT_CHECK["factor"], input.rendered, input.pngs, input.chute)
 
 
 # the side studies against the paper's claims (`snakemake beyond`), apart from the paper's study

@@ -8,7 +8,9 @@ import math
 
 import pandas as pd
 
-from ...analysis.verdicts import NOT_COMPARABLE, Row, checked, compare, over_thresholds, verdict_of
+from ... import paper
+from ...analysis import stats
+from ...analysis.verdicts import NOT_COMPARABLE, Row, checked, compare, over_thresholds, statement, verdict_of
 from ...rundir import RunDir
 from . import analysis as chute
 
@@ -19,7 +21,7 @@ def rows(angles: pd.DataFrame, fig1c: RunDir | None) -> list[Row]:
     out = []
     wall = (fig1c.params.d_w, fig1c.derived["wall_gap"]) if fig1c is not None else None
     for r in angles.itertuples():
-        if r.quantity == "theta_m" and r.criterion == chute.SURFACE_MOVES:
+        if r.quantity == "theta_m" and r.protocol == "raise" and r.criterion == chute.SURFACE_MOVES:
             n = int(r.realisations) if pd.notna(r.realisations) else 1
             kind = "realisations + extrapolation to rate 0" if n > 1 else "extrapolation to rate 0 + thresholds"
             row = compare(f"θ_m, e = {r.e:g} ({r.route})", r.value, r.error, r.paper, r.paper_error,
@@ -49,4 +51,26 @@ def rows(angles: pd.DataFrame, fig1c: RunDir | None) -> list[Row]:
             else:
                 out.append(compare(what, r.value, r.error, r.paper, r.paper_error, error_kind="bracket", realisations=1,
                                     preconditions=base))
+    return out
+
+
+def steady_flow_rows(runs: list[RunDir]) -> list[Row]:
+    """Fig. 1(c): steady flow at the paper's angle and e, on each wall the study has a fixed
+    angle at: moving at its end (the mean V_x or the surface layer's above v_c) and neither
+    slowing down nor speeding up (V_x's slope over the averaged second half within
+    stats.critical_z of its error)."""
+    out = []
+    for run in runs:
+        p, s = run.params, run.summary()
+        if p.protocol != "fixed" or p.theta_end != paper.FIG1C_THETA or p.e != paper.FIG1C_E:
+            continue
+        moving = bool(s["moving"][f"{chute.V_C:g}"])
+        bound = stats.critical_z(1, dof=math.inf)
+        level = abs(s["Vx_slope"]) <= bound * s["Vx_slope_err"]
+        ours = (f"V_x = {s['Vx_final']:.2f}, surface layer {s['Vx_surface_final']:.2f} (gd)^1/2 at the end; dV_x/dt = "
+                f"{s['Vx_slope']:+.4f} ± {s['Vx_slope_err']:.4f} over the last {s['t_averaged']:.0f} (d/g)^1/2")
+        out.append(statement(f"Fig. 1(c): steady flow at θ = {p.theta_end:g}°, e = {p.e:g} (wall d_w = {p.d_w:g}, "
+                             f"gaps {run.derived['wall_gap']:.2g} d)", "steady-state flow", ours, moving and level,
+                             f"moving at the end (V_x or the surface layer's > {chute.V_C:g}) and |dV_x/dt| ≤ "
+                             f"{bound:.2f} of its error", realisations=1))
     return out

@@ -8,6 +8,7 @@ from __future__ import annotations
 import dataclasses
 import math
 
+import numpy as np
 import pandas as pd
 
 from ... import paper
@@ -81,7 +82,8 @@ def rows(fig4: RunDir, fig1_U: list[float], stress: pd.DataFrame, rheology: dict
     p4 = fig4.params
     return (boundary_rows(state(stress, p4)) + dilatancy_rows(stress[stress.d_w == p4.d_w], fig1_U)
             + fig2_rows([c for c in rheology["curves"] if c["d_w"] == p4.d_w], stress)
-            + trend_rows(stress, p4) + fig5_rows(flow) + mu_of_I_rows(rheology.get("mu_I_fit")))
+            + trend_rows(stress, p4) + fig5_rows(flow) + fig5_plateau_rows(flow)
+            + mu_of_I_rows(rheology.get("mu_I_fit")))
 
 
 def boundary_rows(at4) -> list[Row]:
@@ -220,6 +222,40 @@ def fig5_rows(flow: pd.DataFrame) -> list[Row]:
     return out
 
 
+def fig5_plateau_rows(flow: pd.DataFrame) -> list[Row]:
+    """Fig. 5 above gamma_c: "for gamma_dot > gamma_c, the shear stress is a constant" (P_xy ∝
+    gamma_dot^beta over a curve's flowing points, |beta| below the flatness bound, over its
+    range), and the curves' plateaus, one a P_yy, rise with P_yy (the mean P_xy of each curve's
+    flowing points, its error from their spread: each point is a state point of its own)."""
+    out, plateaus = [], {}
+    for target, points in flow.groupby("P_yy_target"):
+        flowing = points[(points.phase == "flowing") & (points.gamma_dot > 0) & (points.P_xy > 0)]
+        if len(flowing) >= 2:
+            plateaus[target] = (float(flowing.P_xy.mean()), float(flowing.P_xy.std(ddof=1) / math.sqrt(len(flowing))),
+                                len(flowing))
+        if len(flowing) < 3 or flowing.gamma_dot.nunique() < 3:
+            continue
+        (beta, _), cov = np.polyfit(np.log(flowing.gamma_dot), np.log(flowing.P_xy), 1, cov=True)
+        beta_err = float(math.sqrt(cov[0, 0]))
+        dof = len(flowing) - 2
+        flat = {t: interval("", "", beta, beta_err, -t, t, dof=dof).unconditioned for t in paper.FLAT_EXPONENT_RANGE}
+        out.append(dataclasses.replace(
+            interval(f"Fig. 5: P_xy constant above γ̇_c at P_yy = {target:g}", "a constant", float(beta), beta_err,
+                     -paper.FLAT_EXPONENT, paper.FLAT_EXPONENT, dof=dof, error_kind="fit over the flowing points",
+                     region=f"|β| < {paper.FLAT_EXPONENT:g}",
+                     note=f"β of P_xy ∝ γ̇^β over {len(flowing)} flowing points, γ̇ = "
+                          f"{flowing.gamma_dot.min():.2f}–{flowing.gamma_dot.max():.2f}"),
+            thresholds=over_thresholds("|β| bound", flat)))
+    ordered = sorted(plateaus)
+    for lo, hi in zip(ordered, ordered[1:]):
+        (a, sa, na), (b, sb, nb) = plateaus[lo], plateaus[hi]
+        out.append(interval(f"Fig. 5: the plateau of P_xy rises with P_yy ({lo:g} → {hi:g})", "higher at higher P_yy",
+                            b - a, math.hypot(sa, sb), 0.0, math.inf, dof=float(stats.welch_dof(sa, na, sb, nb)),
+                            error_kind="the flowing points' spread", region="(0, ∞): the plateau rises",
+                            note=f"plateaus {a:.2f} ± {sa:.2f} ({na} points) and {b:.2f} ± {sb:.2f} ({nb}) mg/d"))
+    return out
+
+
 def mu_of_I_rows(fit: dict | None) -> list[Row]:
     """Beyond the paper: mu(I)'s static friction mu_s against tan theta_r of the stress route."""
     if not fit or "mu_s" not in fit:
@@ -253,21 +289,35 @@ def pxx_enhancement(fig4: dict, profile: pd.DataFrame) -> Row:
                          f"median {middle:.0f} ({crystal.y.min():.0f}–{crystal.y.max():.0f} d)")
 
 
+#: the stress route's two estimators: the profiles at the boundary, and momentum balance
+STRESS_ROUTES = (("theta_r_b_deg", "P_xy/P_yy of the stress profiles at the boundary"),
+                 ("theta_r_balance_deg", "momentum balance: the wall's P_xy over its load plus the weight above"))
+
+
 def stress_route(fig4: RunDir, stress: pd.DataFrame) -> list[Row]:
-    """theta_r by the stress route at the Fig. 4 state point (the paper gives it for one e): from
-    the stress profiles at the boundary and from momentum balance."""
+    """theta_r by the stress route at the Fig. 4 state point, from the stress profiles at the
+    boundary and from momentum balance: against the paper's stress route at the e it gives it
+    for, and at the other e against its chute route there, which the paper finds "in good
+    agreement" with the stress route (the longest runs of the point at that e)."""
     out = []
-    at4 = state(stress, fig4.params)
-    if at4 is not None and fig4.params.e == paper.THETA_R_STRESS_E:
-        n = int(at4.n_realisations)
-        where = f"U = {fig4.params.U:g}, P_ext = {fig4.params.P_ext:g}"
-        for key, how in (("theta_r_b_deg", "P_xy/P_yy of the stress profiles at the boundary"),
-                         ("theta_r_balance_deg",
-                          "momentum balance: the wall's P_xy over its load plus the weight above")):
-            if key in at4:
-                out.append(compare(f"θ_r, stress route, e = {fig4.params.e:g}, {where} ({how})", at4[key],
-                                    at4[f"{key}_err"], paper.THETA_R_STRESS, paper.THETA_R_STRESS_ERR,
-                                    error_kind=_kind(at4, key)[0], realisations=n, preconditions=walls(at4),
-                                    dof=_dof(at4, key),
-                                    sensitivity_err=paper.READING_SENSITIVITY * paper.THETA_R_STRESS))
+    p4 = fig4.params
+    for e in sorted(paper.THETA_R_CHUTE, reverse=True):
+        if e == paper.THETA_R_STRESS_E:
+            at = state(stress, p4) if e == p4.e else None
+            ref, ref_err, sensitivity, against = (paper.THETA_R_STRESS, paper.THETA_R_STRESS_ERR,
+                                                  paper.READING_SENSITIVITY * paper.THETA_R_STRESS, "")
+        else:
+            same = stress[(stress.e == e) & (stress.P_ext == p4.P_ext) & (stress.U == p4.U) & (stress.d_w == p4.d_w)]
+            at = same.sort_values("t_shear").iloc[-1] if len(same) else None
+            (ref, ref_err), sensitivity = paper.THETA_R_CHUTE[e], None
+            against = " against the paper's chute route"
+        if at is None:
+            continue
+        where = f"U = {p4.U:g}, P_ext = {p4.P_ext:g}"
+        for key, how in STRESS_ROUTES:
+            if key in at:
+                out.append(compare(f"θ_r, stress route, e = {e:g}, {where} ({how}){against}", at[key],
+                                   at[f"{key}_err"], ref, ref_err, error_kind=_kind(at, key)[0],
+                                   realisations=int(at.n_realisations), preconditions=walls(at), dof=_dof(at, key),
+                                   sensitivity_err=sensitivity))
     return out
