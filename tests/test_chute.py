@@ -161,3 +161,14 @@ def test_the_angles_table_keeps_theta_m_at_each_rate_tried():
     by_rate = {r["rate"]: r for r in angles_table.at_each_rate(group, "angles")}
     assert by_rate[0.5]["value"] == pytest.approx(31.8) and by_rate[0.5]["error"] == pytest.approx(0.2)
     assert by_rate[0.2]["value"] == pytest.approx(31.0) and by_rate[0.2]["n"] == 2
+
+
+def test_fig5s_static_yield_takes_our_theta_m_from_the_angles_table():
+    table = pd.DataFrame([dict(quantity="theta_m", protocol="raise", criterion=chute.SURFACE_MOVES, e=0.92,
+                               value=31.4, error=0.6),
+                          dict(quantity="theta_m", protocol="raise at a rate", criterion=chute.SURFACE_MOVES,
+                               e=0.92, value=31.8, error=0.1),
+                          dict(quantity="theta_m", protocol="raise", criterion=chute.PILE_SHEARS, e=0.92,
+                               value=33.0, error=0.5)])
+    assert angles_table.theta_m(table, 0.92) == (31.4, 0.6)
+    assert angles_table.theta_m(table, 0.82) is None

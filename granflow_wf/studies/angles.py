@@ -10,10 +10,12 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
+import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
 
 from .. import paper
+from ..analysis import plotting
 from ..geometries.chute.analysis import (
     MOTION_CEASES,
     PILE_SHEARS,
@@ -196,3 +198,67 @@ def angles_table(chute_runs: list[Path], couette_runs: list[Path]) -> pd.DataFra
         # no verdict without a paper value or without our measurement
         t["agrees"] = np.where(t.paper.isna() | t.value.isna(), None, diff <= bound)
     return t
+
+
+def theta_m(table: pd.DataFrame, e: float) -> tuple[float, float] | None:
+    """Our theta_m at ``e`` (raised until the surface moves, extrapolated to a zero rate) and
+    its error, from the angles table; None when the table has none."""
+    row = table[(table.quantity == "theta_m") & (table.protocol == "raise") & (table.criterion == SURFACE_MOVES)
+                & (table.e == e)]
+    if row.empty or not math.isfinite(row.value.iloc[0]):
+        return None
+    return float(row.value.iloc[0]), float(row.error.iloc[0])
+
+
+@plotting.one_at_a_time
+def figure(table: pd.DataFrame, chute_runs: list[Path], path: Path) -> None:
+    """The angles: (a) theta_m against the ramp rate at each e, the runs' angles when the surface
+    moves, with the straight lines in the rate and in its square root that extrapolate them to
+    rate 0; (b) theta_r's brackets: each fixed angle's final mean V_x (filled: still moving,
+    open: at rest, at v_c), the bracket between the highest angle that stops and the lowest that
+    goes on, and the paper's theta_r with its error."""
+    fig, (ax_m, ax_r) = plt.subplots(1, 2, figsize=(11, 4.5))
+    rates = table[(table.quantity == "theta_m") & (table.protocol == "raise at a rate")
+                  & (table.criterion == SURFACE_MOVES)]
+    for k, (e, g) in enumerate(rates.groupby("e")):
+        c = f"C{k}"
+        ax_m.errorbar(g.rate, g.value, yerr=g.error, fmt="o", color=c, capsize=3, label=f"e = {e:g}")
+        if g.rate.nunique() >= 2:
+            x = np.linspace(0, g.rate.max(), 50)
+            for f, ls in ((lambda r: r, "-"), (np.sqrt, "--")):
+                slope, at0 = np.polyfit(f(g.rate), g.value, 1)
+                ax_m.plot(x, at0 + slope * f(x), color=c, ls=ls, lw=1)
+    ax_m.plot([], [], color="0.4", lw=1, label="linear in the rate")
+    ax_m.plot([], [], color="0.4", ls="--", lw=1, label="linear in √rate")
+    ax_m.axhspan(paper.THETA_M - paper.THETA_M_ERR, paper.THETA_M + paper.THETA_M_ERR, color="0.85",
+                 label=rf"the paper: $\theta_m$ = {paper.THETA_M:g} ± {paper.THETA_M_ERR:g}°")
+    ax_m.set_xlim(left=0)
+    ax_m.set_xlabel(r"ramp rate [deg/$(d/g)^{1/2}$]")
+    ax_m.set_ylabel(r"$\theta$ when the surface moves [deg]")
+    ax_m.set_title(r"(a) $\theta_m$ against the ramp rate", fontsize=9, loc="left")
+    ax_m.legend(fontsize=7)
+    fixed = pd.DataFrame([RunDir(d).summary() for d in chute_runs if RunDir(d).params.protocol == "fixed"])
+    data = [rates.assign(panel="a")]
+    if not fixed.empty:
+        for k, (e, g) in enumerate(fixed.groupby("e")):
+            c = f"C{k}"
+            moving = np.array([m[f"{V_C:g}"] for m in g.moving])
+            ax_r.plot(g.theta[moving], g.Vx_final[moving], "o", color=c, label=f"e = {e:g}: moving")
+            ax_r.plot(g.theta[~moving], g.Vx_final[~moving], "o", mfc="white", color=c, label=f"e = {e:g}: at rest")
+            b = table[(table.quantity == "theta_r") & (table.protocol == "fixed") & (table.criterion == MOTION_CEASES)
+                      & (table.e == e)]
+            for r in b.itertuples():
+                if math.isfinite(r.value):
+                    ax_r.axvspan(r.value - r.error, r.value + r.error, color=c, alpha=0.15)
+            ref, ref_err = paper.THETA_R_CHUTE.get(e, (math.nan, math.nan))
+            ax_r.errorbar([ref], [V_C], xerr=[ref_err], fmt="*", ms=10, color=c, capsize=3,
+                          label=rf"the paper's $\theta_r$ at e = {e:g}")
+        ax_r.axhline(V_C, color="0.5", ls=":", lw=1, label=f"$v_c$ = {V_C:g}")
+        data.append(fixed[["e", "theta", "Vx_final"]].assign(panel="b"))
+    ax_r.set_yscale("symlog", linthresh=0.01)
+    ax_r.set_xlabel(r"fixed angle $\theta$ [deg]")
+    ax_r.set_ylabel(r"final mean $V_x$ [$(gd)^{1/2}$]")
+    ax_r.set_title(r"(b) $\theta_r$: the fixed angles, shaded: the bracket", fontsize=9, loc="left")
+    ax_r.legend(fontsize=7)
+    fig.tight_layout()
+    plotting.save(fig, path, pd.concat(data, ignore_index=True), dpi=130)

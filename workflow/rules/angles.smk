@@ -11,6 +11,7 @@ STRESS_ROUTE = [summary_of(key) for key in study_runs("couette")
 
 localrules:
     angles,
+    angles_figure,
 
 
 
@@ -31,4 +32,21 @@ rule angles:
         atomic.to_csv(angles.angles_table(runs, couette), output[0])
 
 
-TARGETS.extend([f"{ROOT}/tables/{ANGLES}"] if study_runs("chute") else [])
+# theta_m against the ramp rate, and theta_r's brackets
+rule angles_figure:
+    input:
+        table=rules.angles.output,
+        chute=lambda wildcards: study_summaries("chute"),
+    output:
+        report(f"{ROOT}/figures/angles.png", caption="../report/angles_figure.rst", category="3. Chute"),
+    log:
+        f"{ROOT}/logs/figures/angles.log",
+    run:
+        import pandas as pd
+
+        from granflow_wf.studies import angles
+
+        angles.figure(pd.read_csv(input.table[0]), [os.path.dirname(f) for f in input.chute], output[0])
+
+
+TARGETS.extend([f"{ROOT}/tables/{ANGLES}", f"{ROOT}/figures/angles.png"] if study_runs("chute") else [])

@@ -17,6 +17,7 @@ from ...analysis import plotting
 from ...analysis.profiles import inside_packing
 from ...rundir import RunDir
 from . import analysis as couette
+from . import compare
 from .rheology import TABLES, mu_of_I
 
 
@@ -64,11 +65,14 @@ def fig4(table, paper, summary: dict, path: Path, title: str) -> None:
             ax.legend(fontsize=7, loc="center left")
 
     ax = axes[2]
+    # the paper's smoothed bins lead: they are what the rows compare (the P_xx enhancement); the
+    # exact profiles, faint, spike at every crystal row
     for comp, color in (("xx", "C2"), ("yy", "C3"), ("xy", "C4")):
-        v, e = table[f"P_{comp}"], table[f"P_{comp}_err"]
-        ax.plot(table.y, v, color=color, lw=1, label=rf"$P_{{{comp}}}$ exact (line integral)")
-        ax.fill_between(table.y, v - e, v + e, color=color, **band)
-        ax.plot(paper.y, paper[f"P_{comp}"], color=color, ls="--", lw=1, label=rf"$P_{{{comp}}}$ paper's bins")
+        ax.plot(paper.y, paper[f"P_{comp}"], color=color, lw=1.8, label=rf"$P_{{{comp}}}$, the paper's bins")
+        ax.fill_between(paper.y, paper[f"P_{comp}"] - paper[f"P_{comp}_err"],
+                        paper[f"P_{comp}"] + paper[f"P_{comp}_err"], color=color, **band)
+        ax.plot(table.y, table[f"P_{comp}"], color=color, lw=0.6, alpha=0.35,
+                label=rf"$P_{{{comp}}}$ exact (line integral)")
     ax.set_ylabel(r"$P$ [$mg/d$]")
     ax.set_xlabel(r"$y$ [$d$] (bottom wall at 0)")
     ax.legend(fontsize=7, ncol=2, loc="upper right")
@@ -76,11 +80,11 @@ def fig4(table, paper, summary: dict, path: Path, title: str) -> None:
     # the exact P_xx spikes at every crystal row (to several times the smoothed values): the axis
     # follows the smoothed profiles, so that P_yy and P_xy keep their shape, and the spikes are cut
     smooth_top = np.nanmax([paper[f"P_{c}"].max() for c in ("xx", "yy", "xy")])
-    exact_top = np.nanmax([table[f"P_{c}"].max() for c in ("yy", "xy")])
-    ax.set_ylim(0, 1.3 * max(smooth_top, exact_top))
-    if table.P_xx.max() > 1.3 * max(smooth_top, exact_top):
-        ax.text(0.02, 0.95, f"exact $P_{{xx}}$ cut at the top (it reaches {table.P_xx.max():.0f})",
-                transform=ax.transAxes, fontsize=7, va="top")
+    ax.set_ylim(0, 1.4 * smooth_top)
+    cut = np.nanmax([table[f"P_{c}"].max() for c in ("xx", "yy", "xy")])
+    if cut > 1.4 * smooth_top:
+        ax.set_title(f"the axis follows the paper's bins, which the summary compares: the exact profiles are cut "
+                     f"(they reach {cut:.0f})", fontsize=7, loc="right")
     for a, letter in zip(axes, "abc"):
         a.text(-0.1, 1.0, f"({letter})", transform=a.transAxes, fontsize=10, va="top")
     fig.suptitle(textwrap.fill(title, 90), fontsize=9)
@@ -133,6 +137,8 @@ def fig2(tables_dir: Path, path: Path) -> None:
         wall = rf", $d_w/d$ = {d_w:g}" if len(walls) > 1 else ""
         ax.errorbar(c.U, c.Pxy_top, yerr=c.Pxy_top_err, marker=markers[e], ms=5, capsize=2, lw=1, color=f"C{k}",
                     mfc=f"C{k}" if P == loads[-1] else "white", label=rf"e = {e:g}, $P_{{ext}}$ = {P:g} mg/d{wall}")
+        failed = c[[not all(ok for _, ok in compare.walls(r)) for r in c.itertuples()]]
+        ax.plot(failed.U, failed.Pxy_top, "x", ms=9, mew=1.4, color="0.15", zorder=5)
         for s in summary["curves"]:
             if (s["e"], s["P_ext"], s["d_w"]) == (e, P, d_w):
                 # the U^2 guide, up to where it leaves the axes
@@ -140,6 +146,8 @@ def fig2(tables_dir: Path, path: Path) -> None:
                 ax.plot(u, s["plateau"] * (u / s["U_lo"]) ** 2, color=f"C{k}", ls=":", lw=0.8)
     ax.plot([], [], color="0.4", ls=":", lw=0.8,
             label=r"$\propto U^2$ from the plateau at the upper half's lowest U (no dilation)")
+    ax.plot([], [], "x", ms=9, mew=1.4, color="0.15",
+            label="a wall slips or a run is not steady there (not compared)")
     ax.set_xscale("log")
     ax.set_xlabel(r"$U$ [$(gd)^{1/2}$]")
     ax.set_ylabel(r"$P_{xy}$ on the top wall [$mg/d$]")
@@ -150,15 +158,18 @@ def fig2(tables_dir: Path, path: Path) -> None:
                  "(constant-U ensemble)", fontsize=9)
     fig.tight_layout()
     columns = ["e", "P_ext", "d_w", "U", "Pxy_top", "Pxy_top_err", "n_realisations", "Pxy_top_err_from"]
-    plotting.save(fig, path, t[columns], dpi=130)
+    data = t[columns].assign(compared=[all(ok for _, ok in compare.walls(r)) for r in t.itertuples()])
+    plotting.save(fig, path, data, dpi=130)
 
 
 @plotting.one_at_a_time
-def fig5(tables_dir: Path, path: Path) -> None:
+def fig5(tables_dir: Path, path: Path, theta_m: tuple[float, float] | None = None) -> None:
     """Fig. 5: P_xy against the local shear rate at fixed local P_yy, e = paper.FIG5_E, with the static
-    yield P_xy = P_yy tan(theta_m) at gamma_dot = 0 (theta_m the paper's 32 degrees until our
-    chute measures it)."""
+    yield P_xy = P_yy tan(theta_m) at gamma_dot = 0: ``theta_m`` is ours (value, error) from the
+    chute, or the paper's 32 degrees in a profile without one, as the legend says."""
     t = pd.read_csv(Path(tables_dir) / TABLES["flow"])
+    (angle, angle_err), whose = (theta_m, "ours, from the chute") if theta_m else (
+        (paper.THETA_M, paper.THETA_M_ERR), "the paper's: no chute in this profile")
     fig, ax = plt.subplots(figsize=(7, 5))
     for k, target in enumerate(paper.FIG5_P_YY):
         c = t[t.P_yy_target == target].sort_values("gamma_dot")
@@ -167,9 +178,11 @@ def fig5(tables_dir: Path, path: Path) -> None:
                     color=f"C{k}")
         ax.errorbar(c.gamma_dot, c.P_xy, yerr=c.P_xy_err, fmt="o", ms=4, capsize=2, color=f"C{k}",
                     label=rf"$P_{{yy}}$ = {target:g} ± 1 mg/d")
-        ax.plot([0], [target * np.tan(np.radians(paper.THETA_M))], marker="*", ms=12, color=f"C{k}", ls="none")
+        yield_ = target * np.tan(np.radians(angle))
+        spread = target * (np.tan(np.radians(angle + angle_err)) - np.tan(np.radians(angle - angle_err))) / 2
+        ax.errorbar([0], [yield_], yerr=[spread], marker="*", ms=12, color=f"C{k}", ls="none", capsize=3)
     ax.plot([], [], marker="*", ms=10, color="0.4", ls="none",
-            label=rf"static yield $P_{{yy}}\tan\theta_m$, $\theta_m$ = {paper.THETA_M:g}° (the paper's)")
+            label=rf"static yield $P_{{yy}}\tan\theta_m$, $\theta_m$ = {angle:.1f} ± {angle_err:.1f}° ({whose})")
     ax.set_xlabel(r"local $\dot\gamma$ [$(g/d)^{1/2}$]")
     ax.set_ylabel(r"local $P_{xy}$ [$mg/d$]")
     ax.set_xlim(-0.1, None)
@@ -207,8 +220,10 @@ def fig_mu_I(tables_dir: Path, path: Path) -> None:
 
 
 @plotting.one_at_a_time
-def stress_figures(tables_dir: Path, fig2_path: Path, fig5_path: Path, mu_i_path: Path) -> None:
-    """Figs. 2 and 5 and mu(I), from the tables of ``rheology.write_tables``."""
+def stress_figures(tables_dir: Path, fig2_path: Path, fig5_path: Path, mu_i_path: Path,
+                   theta_m: tuple[float, float] | None = None) -> None:
+    """Figs. 2 and 5 and mu(I), from the tables of ``rheology.write_tables``; ``theta_m``: the
+    chute's, for Fig. 5's static yield."""
     fig2(tables_dir, fig2_path)
-    fig5(tables_dir, fig5_path)
+    fig5(tables_dir, fig5_path, theta_m)
     fig_mu_I(tables_dir, mu_i_path)

@@ -53,9 +53,14 @@ rule stress_curves:
         rheology.write_tables([os.path.dirname(f) for f in input], os.path.dirname(output.table))
 
 
+from granflow_wf.studies.angles import TABLE as ANGLES_TABLE
+
+
 rule stress_figures:
     input:
-        rules.stress_curves.output,
+        tables=rules.stress_curves.output,
+        # Fig. 5's static yield at our theta_m, from the chute, when the profile has one
+        angles=[f"{ROOT}/tables/{ANGLES_TABLE}"] if study_runs("chute") else [],
     output:
         fig2=report(f"{ROOT}/figures/fig2.png", caption="report/fig2.rst", category="1. Couette"),
         fig5=report(f"{ROOT}/figures/fig5.png", caption="report/fig5.rst", category="1. Couette"),
@@ -63,9 +68,14 @@ rule stress_figures:
     log:
         f"{ROOT}/logs/figures/stress_curves.log",
     run:
-        from granflow_wf.geometries.couette import figures
+        import pandas as pd
 
-        figures.stress_figures(os.path.dirname(input[0]), output.fig2, output.fig5, output.mu_I)
+        from granflow_wf import paper
+        from granflow_wf.geometries.couette import figures
+        from granflow_wf.studies import angles
+
+        theta_m = angles.theta_m(pd.read_csv(input.angles[0]), paper.FIG5_E) if input.angles else None
+        figures.stress_figures(os.path.dirname(input.tables[0]), output.fig2, output.fig5, output.mu_I, theta_m)
 
 
 TARGETS.extend(

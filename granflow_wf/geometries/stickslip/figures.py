@@ -121,6 +121,9 @@ def stickslip_transition(table: pd.DataFrame, path: Path) -> None:
     # past 8 spreads there are no rests to see, and the fastest stages reach far beyond
     ax_reach.set_xlim(0, REACH_DRAWN)
     ax_reach.set_title(f"(e) rests against the reach (up to {REACH_DRAWN:g} drawn)", fontsize=9)
+    for ax, title in zip((ax_s, ax_a, ax_b, ax_r), ("(a) the stuck fraction", "(b) the force drops",
+                                                    "(c) the force's spread", "(d) how often the wall comes to rest")):
+        ax.set_title(title, fontsize=9, loc="left")
     ax_s.legend(fontsize=8)
     fig.suptitle("Stick-slip against the stage velocity\n(error bars: standard error over the realisations in (a), "
                  "(c), (d) and (e), spread over the falls of f in (b))", fontsize=9)
