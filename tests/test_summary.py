@@ -298,3 +298,21 @@ def test_the_stress_route_at_the_other_e_is_held_against_the_papers_chute_route(
     assert len(rows) == 4 and rows[0].paper == paper.THETA_R_STRESS
     # at e = 0.82: the longest runs of the point, against the chute's 15 +- 1
     assert rows[2].paper == paper.THETA_R_CHUTE[0.82][0] and rows[2].ours == 18.0 and "chute route" in rows[2].what
+
+
+def test_where_theta_ms_flow_starts_surface_or_block(tmp_path):
+    cell = dict(N=60, L=10, d_w=1, e=0.92, theta=26, theta_end=34, t_ramp=8, t_run=8)
+    runs = [summary.RunDir(render.render(geometries.Chute.parse({**cell, "seed": k}), tmp_path / f"r{k}"))
+            for k in (1, 2)]
+
+    def raised(*angles):
+        for run, (shears, slides) in zip(runs, angles):
+            (run.dir / "chute.json").write_text(json.dumps(dict(angles_pile_shears={"0.1": shears},
+                                                                angles_base_slides={"0.1": slides})))
+        return chute_compare.flow_start_rows(runs)
+
+    # the pile shears inside first (or its base never slides): the flow starts at the surface
+    row, = raised((31.0, 32.5), (31.2, float("nan")))
+    assert row.verdict == verdicts.AGREES and "2 of 2 raises" in row.ours
+    # a base that slides as soon as (or before) the pile shears: it moved as a block
+    assert raised((31.0, 32.5), (31.6, 31.4))[0].verdict == verdicts.DISAGREES

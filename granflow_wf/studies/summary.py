@@ -106,6 +106,7 @@ def build(tables: Path, collisions: Path, fig4: Path, fig1: list[Path], fig1c: l
     if (tables / angles.TABLE).exists():
         rows += chute.rows(pd.read_csv(tables / angles.TABLE), RunDir(fig1c[0]) if fig1c else None)
         rows += chute.steady_flow_rows([RunDir(d) for d in chute_runs])
+        rows += chute.flow_start_rows([RunDir(d) for d in chute_runs])
         rows += couette.stress_route(fig4, stress)
     return rows
 

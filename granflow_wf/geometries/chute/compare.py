@@ -74,3 +74,27 @@ def steady_flow_rows(runs: list[RunDir]) -> list[Row]:
                              f"moving at the end (V_x or the surface layer's > {chute.V_C:g}) and |dV_x/dt| ≤ "
                              f"{bound:.2f} of its error", realisations=1))
     return out
+
+
+def flow_start_rows(runs: list[RunDir]) -> list[Row]:
+    """Where θ_m's flow starts: "flow initiated at the free surface". In a raise, the pile
+    starts to shear inside (its surface layer runs v_c ahead of its base) before its base slides
+    on the wall (the base layer faster than v_c), or the base never slides; a pile whose base
+    slides first moved as a block on the wall. Over every raise of an e on a wall."""
+    ramps = [(run.params, run.summary()) for run in runs if run.params.protocol == "raise"]
+    out = []
+    for (e, d_w), group in pd.DataFrame([dict(e=p.e, d_w=p.d_w, s=s) for p, s in ramps]).groupby(["e", "d_w"]) \
+            if ramps else []:
+        first = []
+        for s in group.s:
+            shears, slides = s["angles_pile_shears"][f"{chute.V_C:g}"], s["angles_base_slides"][f"{chute.V_C:g}"]
+            first.append((shears, slides, math.isfinite(shears) and not (math.isfinite(slides) and slides <= shears)))
+        at_surface = sum(ok for *_, ok in first)
+        shown = "; ".join(f"shears at {a:.1f}°, base slides at " + (f"{b:.1f}°" if math.isfinite(b) else "none")
+                          for a, b, _ in first)
+        out.append(statement(f"θ_m: the flow starts at the free surface, e = {e:g} (chute raised, wall d_w = {d_w:g})",
+                             "flow initiated at the free surface", f"{at_surface} of {len(first)} raises: {shown}",
+                             at_surface == len(first),
+                             f"in every raise the pile shears (surface − base > {chute.V_C:g}) before its base slides "
+                             f"(base > {chute.V_C:g}), or the base never slides", realisations=len(first)))
+    return out
