@@ -590,6 +590,16 @@ class Walls(Grains):
     def gap(self) -> float:
         return self.DEFAULT_WALL_GAP[self.d_w] if self.wall_gap == -1.0 else self.wall_gap
 
+    @staticmethod
+    def _row_words(d_w: float, gap: float) -> str:
+        return f"d_w = {d_w:g}, " + ("touching" if gap == 0 else f"gaps {gap:g} d")
+
+    def set_up(self) -> str:
+        """The walls (and, in a sheared cell, its protocol) in words, for every row and figure
+        that rests on the run: whether it is the paper's own set-up, and if not, what it is."""
+        return f"wall {self._row_words(self.d_w, self.gap)}" + (" (the paper's d_w/d)" if self.d_w == 2 else
+                                                                  " (the paper's is d_w/d = 2)")
+
     @property
     def n_wall(self) -> int:
         """Wall grains per wall: as many as fit at the requested gap, spaced evenly over L."""
@@ -651,6 +661,16 @@ class Cell(Walls):
             return super().row(0)
         n = _row_count(self.L, self.top_diameter, self.top_gap)
         return self.top_diameter, n, self.L / n, self.top_layers
+
+    def set_up(self) -> str:
+        # the paper's cells: d_w/d = 2 on both walls, sheared from the settled packing
+        paper_cell = self.d_w == 2 and self.top_diameter == 2 and self.top_layers == 1 and self.t_pre == 0
+        if paper_cell:
+            return f"the paper's cell: both walls {self._row_words(2, self.gap)}, no pre-shear"
+        top = self._row_words(self.top_diameter, self.top_gap)
+        top += ", a glued second layer" if self.top_layers > 1 else ""
+        pre = f"pre-sheared at U = {self.U_pre:g} for {self.t_pre:g}" if self.t_pre > 0 else "no pre-shear"
+        return f"not the paper's cell: bottom wall {self._row_words(self.d_w, self.gap)}, top wall {top}, {pre}"
 
     @property
     def n_top(self) -> int:

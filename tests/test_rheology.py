@@ -82,7 +82,7 @@ def test_a_flow_curve_point_takes_its_shear_rate_from_the_layers_of_one_state(tm
 def test_a_state_points_error_is_the_larger_of_the_realisations_spread_and_their_block_errors():
     from granflow_wf.analysis import stats
 
-    base = dict(e=0.92, P_ext=24.0, U=33.5, N=750, L=30.0, d_w=2.0, t_shear=520.0, run="r", gamma_c_sys=0.0,
+    base = dict(e=0.92, P_ext=24.0, U=33.5, N=750, L=30.0, d_w=2.0, t_shear=520.0, cell="c", run="r", gamma_c_sys=0.0,
                 V_static=0.0, top_slip=0.0, steady=True, t_steady=60.0)
     quantities = {k: 1.0 for k in rheology.QUANTITIES} | {f"{k}_err": 0.01 for k in rheology.QUANTITIES}
     # theta_r by momentum balance as measured: four seeds within 0.011 degree, each run's block error 0.10

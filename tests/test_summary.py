@@ -291,11 +291,12 @@ def test_the_stress_route_at_the_other_e_is_held_against_the_papers_chute_route(
     point = dict(P_ext=24.0, U=33.5, d_w=fig4.params.d_w, N=150, L=15.0, n_realisations=4, V_static_max_abs=0.0,
                  top_slip_max=0.1, steady=True, theta_r_b_deg=15.2, theta_r_b_deg_err=0.3,
                  theta_r_b_deg_err_from="realisations", theta_r_balance_deg=15.1, theta_r_balance_deg_err=0.2,
-                 theta_r_balance_deg_err_from="blocks")
+                 theta_r_balance_deg_err_from="blocks", cell=fig4.params.set_up())
     stress = pd.DataFrame([dict(point, e=0.92, t_shear=520.0), dict(point, e=0.82, t_shear=170.0),
                            dict(point, e=0.82, t_shear=320.0, theta_r_b_deg=18.0)])
     rows = couette_compare.stress_route(fig4, stress)
     assert len(rows) == 4 and rows[0].paper == paper.THETA_R_STRESS
+    assert rows[0].what.endswith("; the paper's cell: both walls d_w = 2, gaps 0.5 d, no pre-shear")
     # at e = 0.82: the longest runs of the point, against the chute's 15 +- 1
     assert rows[2].paper == paper.THETA_R_CHUTE[0.82][0] and rows[2].ours == 18.0 and "chute route" in rows[2].what
 

@@ -157,6 +157,15 @@ def statement(what: str, paper_words: str, ours: str, holds: bool | None, test: 
                verdict if ok or verdict == MISSING else NOT_COMPARABLE, test, pre, "", kind, verdict)
 
 
+def named(what: str, point) -> str:
+    """A row's words with the cell it was measured in (a state point's ``cell``, ``Cell.set_up``:
+    its walls and protocol, the paper's or not; of a table of points, each cell they come from)."""
+    cell = point.get("cell") if hasattr(point, "get") else None
+    if isinstance(cell, pd.Series):
+        cell = " | ".join(dict.fromkeys(cell.dropna()))
+    return f"{what}; {cell}" if isinstance(cell, str) and cell else what
+
+
 STABLE, DEPENDENT = "stable", "threshold-dependent"
 
 

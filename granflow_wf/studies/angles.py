@@ -166,7 +166,7 @@ def angles_table(chute_runs: list[Path], couette_runs: list[Path]) -> pd.DataFra
         for key, criterion in criteria:
             rows.append(dict(quantity=kind, e=e, protocol=protocol, criterion=criterion, d_w=d_w, wall_gap=gap,
                              route=f"chute, {'raised' if kind == 'theta_m' else 'lowered'}: {criterion}, "
-                                   "extrapolated to a zero ramp rate",
+                                   f"extrapolated to a zero ramp rate; wall d_w = {d_w:g}, gaps {gap:.2g} d",
                              **at_zero_rate(group, key), paper=PAPER[(kind, e)][0], paper_error=PAPER[(kind, e)][1]))
             # the angle at each finite rate, as measured (no extrapolation, no comparison)
             rows += [dict(quantity=kind, e=e, protocol=f"{protocol} at a rate", criterion=criterion, d_w=d_w,

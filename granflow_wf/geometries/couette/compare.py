@@ -23,12 +23,13 @@ from ...analysis.verdicts import (
     compare,
     finite,
     interval,
+    named,
     over_thresholds,
     statement,
 )
 from ...rundir import RunDir
 from .analysis import bottom_holds, top_grips
-from .rheology import STATE
+from .rheology import STATE, state_of
 
 
 def walls(row) -> list[tuple[str, bool]]:
@@ -54,7 +55,7 @@ def walls_over(points: pd.DataFrame) -> list[tuple[str, bool]]:
 
 def state(stress: pd.DataFrame, p) -> pd.Series | None:
     """The stress table's row of the state point of the run ``p``."""
-    match = stress[(stress[list(STATE)] == pd.Series({k: getattr(p, k) for k in STATE})).all(axis=1)]
+    match = stress[(stress[list(STATE)] == pd.Series(state_of(p))).all(axis=1)]
     return match.iloc[0] if len(match) else None
 
 
@@ -98,11 +99,11 @@ def boundary_rows(at4) -> list[Row]:
     dof = combined_dof([(at4.gamma_c_err, _dof(at4, "gamma_c")), (sys, math.inf)])
     lo, hi = paper.FLOWING_LAYERS
     layers_kind = _kind(at4, "flowing_layers")[0]
-    return [compare("critical shear rate γ̇_c, Fig. 4 system ((g/d)^1/2)", at4.gamma_c, err, paper.GAMMA_C,
+    return [compare(named("critical shear rate γ̇_c, Fig. 4 system ((g/d)^1/2)", at4), at4.gamma_c, err, paper.GAMMA_C,
                     paper.GAMMA_C_ERR, error_kind=f"{kind} + layers fitted", realisations=n,
                     preconditions=walls(at4), sensitivity_err=paper.READING_SENSITIVITY * paper.GAMMA_C, dof=dof,
                     note=f"statistical {at4.gamma_c_err:.2f}, layers fitted {at4.gamma_c_sys:.2f}"),
-            interval("flowing layers over the static assembly, Fig. 4 system", f"{lo}–{hi}",
+            interval(named("flowing layers over the static assembly, Fig. 4 system", at4), f"{lo}–{hi}",
                      at4.flowing_layers, at4.flowing_layers_err, lo, hi, dof=_dof(at4, "flowing_layers"),
                      error_kind=layers_kind, realisations=n, preconditions=walls(at4))]
 
@@ -118,7 +119,7 @@ def dilatancy_rows(stress: pd.DataFrame, fig1_U: list[float]) -> list[Row]:
             continue
         n = int(min(h.n_realisations[u_hi], h.n_realisations[u_lo]))
         kinds = {_kind(h.loc[u], "h")[0] for u in (u_lo, u_hi)}
-        out.append(interval(f"dilatancy: h grows with U, Figs. 1(a, b) (e = {e:g}, P_ext = {P:g})",
+        out.append(interval(named(f"dilatancy: h grows with U, Figs. 1(a, b) (e = {e:g}, P_ext = {P:g})", h.iloc[0]),
                             "increases rapidly with U", h.h[u_hi] - h.h[u_lo], math.hypot(h.h_err[u_hi], h.h_err[u_lo]),
                             0.0, math.inf, dof=min(_dof(h.loc[u], "h") for u in (u_lo, u_hi)),
                             error_kind=" + ".join(sorted(kinds)), realisations=n,
@@ -141,7 +142,8 @@ def fig2_rows(curves: list[dict], stress: pd.DataFrame) -> list[Row]:
         alpha_err = c["relative_change_err"] / ((1 + c["relative_change"]) * span)
         flat = {t: interval("", "", alpha, alpha_err, -t, t).unconditioned for t in paper.FLAT_EXPONENT_RANGE}
         out.append(dataclasses.replace(
-            interval(f"Fig. 2: P_xy flat at large U ({where})", "flat (no γ̇² growth)", alpha, alpha_err,
+            interval(named(f"Fig. 2: P_xy flat at large U ({where})", curve.iloc[0]), "flat (no γ̇² growth)", alpha,
+                     alpha_err,
                      -paper.FLAT_EXPONENT, paper.FLAT_EXPONENT, error_kind="fit over the upper half",
                      preconditions=held, region=f"|α| < {paper.FLAT_EXPONENT:g} (Bagnold's γ̇²: α = 2)",
                      note=f"α of P_xy ∝ U^α from U = {c['U_lo']:g} to {c['U_hi']:g}"),
@@ -150,8 +152,8 @@ def fig2_rows(curves: list[dict], stress: pd.DataFrame) -> list[Row]:
         drop = {t: interval("", "", c["drop_ratio"], c["drop_ratio_err"], 0.0, t).unconditioned
                 for t in paper.DRASTIC_DROP_RANGE}
         out.append(dataclasses.replace(
-            interval(f"Fig. 2: drastic drop at small U ({where})", "drastic drop", c["drop_ratio"],
-                     c["drop_ratio_err"], 0.0, paper.DRASTIC_DROP, error_kind="blocks",
+            interval(named(f"Fig. 2: drastic drop at small U ({where})", curve.iloc[0]), "drastic drop",
+                     c["drop_ratio"], c["drop_ratio_err"], 0.0, paper.DRASTIC_DROP, error_kind="blocks",
                      preconditions=walls(smallest.iloc[0]) if len(smallest) else [],
                      region=f"P_xy(U = {c['U_min']:g}) / plateau < {paper.DRASTIC_DROP:g}"),
             thresholds=over_thresholds("drop bound", drop)))
@@ -178,7 +180,7 @@ def trend_rows(stress: pd.DataFrame, p4) -> list[Row]:
         ra = at.loc[[other]].iloc[0]
         change, error = sign * (rb.gamma_c - ra.gamma_c), math.hypot(rb.gamma_c_err, ra.gamma_c_err)
         kind = " + ".join(sorted({_kind(r, "gamma_c")[0] for r in (ra, rb)}))
-        out.append(interval(label + f", U = {top_U:g}", "yes", change, error, 0.0, math.inf, error_kind=kind,
+        out.append(interval(named(label + f", U = {top_U:g}", rb), "yes", change, error, 0.0, math.inf, error_kind=kind,
                             dof=min(_dof(r, "gamma_c") for r in (ra, rb)),
                             realisations=int(min(ra.n_realisations, rb.n_realisations)),
                             preconditions=walls(ra) + walls(rb), region="(0, ∞): the paper's sign",
@@ -201,7 +203,8 @@ def fig5_rows(flow: pd.DataFrame) -> list[Row]:
     for target, points in flow.groupby("P_yy_target"):
         static, flowing = points[points.phase == "static"], points[points.phase == "flowing"]
         if not (len(static) and len(flowing)):
-            out.append(statement(f"Fig. 5: at P_yy = {target:g}, γ̇ jumps from γ̇_c to 0", "a discontinuous jump",
+            out.append(statement(named(f"Fig. 5: at P_yy = {target:g}, γ̇ jumps from γ̇_c to 0", points),
+                                 "a discontinuous jump",
                                  f"{len(static)} static and {len(flowing)} flowing points", False,
                                  "static and flowing points"))
             continue
@@ -213,7 +216,8 @@ def fig5_rows(flow: pd.DataFrame) -> list[Row]:
         ours = (f"{len(static)} static points, |γ̇| ≤ {fastest_static:.2f}; {len(flowing)} flowing, γ̇ ≥ "
                 f"{slowest.gamma_dot:.2f} (spread {spread:.2f}): a gap of {gap / resolution:.1f} resolutions")
         out.append(dataclasses.replace(
-            statement(f"Fig. 5: at P_yy = {target:g}, γ̇ jumps from γ̇_c to 0", "a discontinuous jump", ours,
+            statement(named(f"Fig. 5: at P_yy = {target:g}, γ̇ jumps from γ̇_c to 0", points), "a discontinuous jump",
+                      ours,
                       bool(gap > JUMP * resolution),
                       f"static and flowing points, the gap from the fastest static |γ̇| to the slowest flowing γ̇ > "
                       f"{JUMP:g} × the resolution (that point's spread, or the static |γ̇|, the larger)"),
@@ -240,7 +244,8 @@ def fig5_plateau_rows(flow: pd.DataFrame) -> list[Row]:
         dof = len(flowing) - 2
         flat = {t: interval("", "", beta, beta_err, -t, t, dof=dof).unconditioned for t in paper.FLAT_EXPONENT_RANGE}
         out.append(dataclasses.replace(
-            interval(f"Fig. 5: P_xy constant above γ̇_c at P_yy = {target:g}", "a constant", float(beta), beta_err,
+            interval(named(f"Fig. 5: P_xy constant above γ̇_c at P_yy = {target:g}", points), "a constant",
+                     float(beta), beta_err,
                      -paper.FLAT_EXPONENT, paper.FLAT_EXPONENT, dof=dof, error_kind="fit over the flowing points",
                      region=f"|β| < {paper.FLAT_EXPONENT:g}",
                      note=f"β of P_xy ∝ γ̇^β over {len(flowing)} flowing points, γ̇ = "
@@ -249,7 +254,8 @@ def fig5_plateau_rows(flow: pd.DataFrame) -> list[Row]:
     ordered = sorted(plateaus)
     for lo, hi in zip(ordered, ordered[1:]):
         (a, sa, na), (b, sb, nb) = plateaus[lo], plateaus[hi]
-        out.append(interval(f"Fig. 5: the plateau of P_xy rises with P_yy ({lo:g} → {hi:g})", "higher at higher P_yy",
+        out.append(interval(named(f"Fig. 5: the plateau of P_xy rises with P_yy ({lo:g} → {hi:g})", flow),
+                            "higher at higher P_yy",
                             b - a, math.hypot(sa, sb), 0.0, math.inf, dof=float(stats.welch_dof(sa, na, sb, nb)),
                             error_kind="the flowing points' spread", region="(0, ∞): the plateau rises",
                             note=f"plateaus {a:.2f} ± {sa:.2f} ({na} points) and {b:.2f} ± {sb:.2f} ({nb}) mg/d"))
@@ -316,7 +322,7 @@ def stress_route(fig4: RunDir, stress: pd.DataFrame) -> list[Row]:
         where = f"U = {p4.U:g}, P_ext = {p4.P_ext:g}"
         for key, how in STRESS_ROUTES:
             if key in at:
-                out.append(compare(f"θ_r, stress route, e = {e:g}, {where} ({how}){against}", at[key],
+                out.append(compare(named(f"θ_r, stress route, e = {e:g}, {where} ({how}){against}", at), at[key],
                                    at[f"{key}_err"], ref, ref_err, error_kind=_kind(at, key)[0],
                                    realisations=int(at.n_realisations), preconditions=walls(at), dof=_dof(at, key),
                                    sensitivity_err=sensitivity))

@@ -38,8 +38,14 @@ def _load(run_dir: Path):
     return run.params, run.summary()
 
 
-#: what tells a state point apart: every parameter of the table but the seed
-STATE = ("e", "P_ext", "U", "d_w", "N", "L", "t_shear")
+#: what tells a state point apart: every parameter of the table but the seed, and the cell's walls
+#: and protocol in words (``Cell.set_up``), which every row against the paper names
+STATE = ("e", "P_ext", "U", "d_w", "N", "L", "t_shear", "cell")
+
+
+def state_of(p) -> dict:
+    """A run's state point: STATE's values of its parameters."""
+    return {k: p.set_up() if k == "cell" else getattr(p, k) for k in STATE}
 #: each run's steady numbers in the table, with their block errors
 QUANTITIES = ("Pxy_top", "Pxy_bottom", "Pyy_top", "h", "dilatancy", "gamma_c", "y_b", "flowing_layers",
               "V_static", "top_slip", "theta_r_b_deg", "theta_r_balance_deg")
@@ -53,7 +59,7 @@ def runs_table(run_dirs: list[Path]) -> pd.DataFrame:
     rows = []
     for d in run_dirs:
         p, s = _load(d)
-        row = dict(run=Path(d).name, **{k: getattr(p, k) for k in STATE + ("seed",)})
+        row = dict(run=Path(d).name, **state_of(p), seed=p.seed)
         for key in QUANTITIES:
             v = s.get(key) or {}
             row[key], row[f"{key}_err"] = v.get("value"), v.get("error")
@@ -182,7 +188,7 @@ def flow_curves(run_dirs: list[Path], targets=paper.FIG5_P_YY, band: float = P_Y
                                  gamma_dot_spread=float(pairs.std(ddof=1)) if len(pairs) > 1 else math.nan,
                                  P_xy=sel.P_xy.mean(), P_xy_err=float(np.sqrt(np.sum(sel.P_xy_err**2)) / n),
                                  y_lo=float(h.min()), y_hi=float(h.max()), n_layers=int(near.sum()),
-                                 phase=phase))
+                                 phase=phase, cell=p.set_up()))
     return pd.DataFrame(rows)
 
 

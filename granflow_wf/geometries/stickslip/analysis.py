@@ -171,7 +171,7 @@ def analyze(run: RunDir | Path, t_skip: float | None = None,
     f = s.f.to_numpy()
     span = float(s.t.iloc[-1] - s.t.iloc[0])
     summary = dict(
-        run=run.dir.name, e=p.e, P_ext=p.P_ext, U_sp=p.U_sp, k_sp=p.k_sp, U_pre=p.U_pre, t_pre=p.t_pre,
+        run=run.dir.name, e=p.e, P_ext=p.P_ext, U_sp=p.U_sp, k_sp=p.k_sp, U_pre=p.U_pre, t_pre=p.t_pre, cell=p.set_up(),
         t_analysed=span, n_slips=len(ev), n_slips_after_stick=len(stuck),
         slips_per_time=len(ev) / span if span > 0 else None,
         stick_slip=bool(len(stuck) >= MIN_CYCLES),
@@ -250,12 +250,14 @@ def transition(runs: list[tuple[dict, pd.DataFrame]]) -> pd.DataFrame:
     rows = []
     by_state: dict[tuple, list] = {}
     for summary, slips in runs:
-        by_state.setdefault((summary["k_sp"], summary["U_pre"], summary["U_sp"]), []).append((summary, slips))
-    for (k_sp, U_pre, U_sp), group in sorted(by_state.items()):
+        # the cell's walls are part of its state (a summary from before they were named has none)
+        key = (summary["k_sp"], summary["U_pre"], summary["U_sp"], summary.get("cell", ""))
+        by_state.setdefault(key, []).append((summary, slips))
+    for (k_sp, U_pre, U_sp, cell), group in sorted(by_state.items()):
         summaries = pd.DataFrame([s for s, _ in group])
         slips = pd.concat([ev for _, ev in group], ignore_index=True)
         n = len(group)
-        row = dict(U_sp=U_sp, U_pre=U_pre, k_sp=k_sp, realisations=n, runs=" ".join(summaries.run),
+        row = dict(U_sp=U_sp, U_pre=U_pre, k_sp=k_sp, cell=cell, realisations=n, runs=" ".join(summaries.run),
                    stick_slip_runs=int(summaries.stick_slip.sum()), n_slips=int(summaries.n_slips.sum()),
                    n_slips_after_stick=int(summaries.n_slips_after_stick.sum()))
         for name in PER_RUN:

@@ -7,7 +7,7 @@ import dataclasses
 
 import pandas as pd
 
-from ...analysis.verdicts import AGREES, DISAGREES, Row, finite, over_thresholds, pm, statement
+from ...analysis.verdicts import AGREES, DISAGREES, Row, finite, named, over_thresholds, pm, statement
 
 #: periodic stick-slip: at least this many slips a realisation, and at least AFTER_STICK of them
 #: after a stick (all of them: the paper's figure shows no slip that is not); judged over
@@ -22,7 +22,7 @@ def rows(s: pd.Series) -> list[Row]:
     """Fig. 3 from the transition table's row of its state point: the slips of all its
     realisations pooled, the stuck fraction over the realisations."""
     n = int(s.realisations)
-    where = f"U_sp = {s.U_sp:g}"
+    where = named(f"U_sp = {s.U_sp:g}", s)
     kind = dict(error_kind="realisations" if n > 1 else "slips of one run", realisations=n)
     if not s.n_slips:
         return [statement(f"Fig. 3: {claim} at {where}", words, "no slips", False, test, **kind)
