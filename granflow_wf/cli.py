@@ -13,7 +13,7 @@ from pathlib import Path
 from . import engine, params, render
 from .analysis.stats import TooShort
 from .geometries import GEOMETRIES, geometry_class
-from .rundir import LOG, REFERENCE_LOG, RunDir, RunDirError
+from .rundir import DONE, LOG, REFERENCE_LOG, RunDir, RunDirError
 from .tokens import RenderError
 
 
@@ -32,12 +32,18 @@ def _render(args) -> int:
 
 
 def _run(args) -> int:
+    if not args.overwrite and RunDir(args.run_dir).is_done():
+        # the runner would return the same without running (under the lock): here, to say so in one line
+        result = engine.finished(RunDir(args.run_dir), args.engine)
+        print(f"{args.run_dir} has finished already ({DONE}: {result['steps']} steps on {result['engine']}); "
+              "nothing to run (--overwrite runs it again from the start)")
+        return 0
     # first, and flushed: a run killed from outside (a scheduler's time limit) still says where to look
     log = REFERENCE_LOG if args.engine == "reference" else LOG
     print(f"granflow run {args.run_dir}: the engine's log is {Path(args.run_dir) / log}", flush=True)
     result = engine.run(Path(args.run_dir), screen=args.verbose, progress=not (args.quiet or args.verbose),
-                        engine=args.engine,
-                        packing=Path(args.packing) if args.packing else None, ranks=args.ranks, mpi=args.mpi)
+                        engine=args.engine, packing=Path(args.packing) if args.packing else None, ranks=args.ranks,
+                        mpi=args.mpi, overwrite=args.overwrite)
     print(f"finished {args.run_dir}: {result['steps']} steps, {result['steps_per_second']:.0f} steps/s")
     return 0
 
@@ -107,6 +113,8 @@ def parser() -> argparse.ArgumentParser:
                         "the same run directory (progress in reference.log)")
     x.add_argument("--packing", metavar="PACKING_DIR",
                    help="start from this finished settle-only run (the same fields, drive off) instead of settling")
+    x.add_argument("--overwrite", action="store_true",
+                   help="run a finished run again from the start (on this engine), clearing its outputs and analysis")
     x.add_argument("--ranks", type=int, default=1, help="MPI ranks for LAMMPS (default 1: in this process)")
     x.add_argument("--mpi", default="mpiexec", help="the MPI launcher used when ranks > 1 (e.g. srun on SLURM)")
     x.set_defaults(func=_run)

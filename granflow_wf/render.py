@@ -10,6 +10,7 @@ The templates are package data: the shared ones (``base.lmp.j2``, the sheared ce
 """
 from __future__ import annotations
 
+import json
 import math
 import platform
 import re
@@ -213,20 +214,28 @@ def _refuse_overlaps(p: Params, config, species: dict[int, dict]) -> None:
 
 def render(p: Params, out: Path, overwrite: bool = False) -> Path:
     """Write the deck (and, for a geometry that writes restarts, its resume deck), the data file
-    and params.json for ``p`` into ``out``. A directory that holds a finished run is refused
-    unless ``overwrite``, which first clears every output of the old run. Every file is written
-    to a temporary name and renamed, so a link planted under its name is replaced, never
-    followed."""
+    and params.json for ``p`` into ``out``, under the run directory's lock (a run that holds it
+    is refused: it would go on under the old deck and leave its outputs under the new one). A
+    directory that holds a finished run is refused unless ``overwrite``, which first clears
+    every output of the old run. Every file is written to a temporary name and renamed, so a
+    link planted under its name is replaced, never followed. params.json, written last, records
+    the sha256 of the other three and of itself, which ``run`` and ``analyze`` check."""
     out = Path(out)
-    if (out / rundir.DONE).exists() and not overwrite:
-        raise RenderError(f"{out} holds a finished run ({rundir.DONE}): its results would no longer match its "
-                          "parameters; render with --overwrite to replace it and clear its outputs")
     p.check_derived()
     out.mkdir(parents=True, exist_ok=True)
+    run = rundir.RunDir(out)
+    with run.locked():
+        _render(p, run, overwrite)
+    return out
+
+
+def _render(p: Params, run: rundir.RunDir, overwrite: bool) -> None:
+    out = run.dir
+    if run.is_done() and not overwrite:
+        raise RenderError(f"{out} holds a finished run ({rundir.DONE}): its results would no longer match its "
+                          "parameters; render with --overwrite to replace it and clear its outputs")
     if overwrite:
-        for old in out.iterdir():
-            if old.name not in rundir.RENDERED and (old.is_symlink() or old.is_file()):
-                old.unlink()
+        run.clear_outputs()
     config = p.configuration()
     species = p.species()
     _refuse_overlaps(p, config, species)
@@ -267,8 +276,9 @@ def render(p: Params, out: Path, overwrite: bool = False) -> Path:
         atomic.write_text(out / name, text)
     record = dict(geometry=p.geometry, name=p.name(), params=p.as_dict(), derived=derived,
                   layout=config.info, species={str(k): v for k, v in species.items()}, versions=versions())
+    record = json.loads(json.dumps(record))  # as it reads back, so that its hash is the one run and analyze see
+    record[rundir.SHA256] = rundir.identity(out, record)
     atomic.write_json(out / rundir.PARAMS_FILE, record)
-    return out
 
 
 _EXTENDS = re.compile(r"""{%-?\s*extends\s+["']([^"']+)["']""")

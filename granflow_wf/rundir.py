@@ -16,9 +16,15 @@ Usage::
 """
 from __future__ import annotations
 
+import errno
+import fcntl
 import hashlib
+import io
 import json
+import os
 import re
+import stat
+from contextlib import contextmanager
 from functools import cached_property
 from pathlib import Path
 
@@ -33,6 +39,9 @@ DECK = "in.lammps"
 RESUME_DECK = "resume.lammps"
 DATA_FILE = "initial.data"
 PARAMS_FILE = "params.json"
+#: params.json's record of what render wrote together: the sha256 of the deck, the resume deck
+#: and the data file, and of params.json's own record (all of it but this key; see ``identity``)
+SHA256 = "sha256"
 #: what an engine writes
 LOG = "log.lammps"
 DONE = "run.json"
@@ -71,6 +80,28 @@ class RunDirError(ValueError):
 SeriesError = RunDirError
 
 
+class _Maybe:
+    """In a shape (see ``_misfit``): a key that may be absent, and has ``shape`` if present."""
+
+    def __init__(self, shape):
+        self.shape = shape
+
+
+#: a JSON number
+NUMBER = (int, float)
+#: what a shape's types are called in JSON's words
+_JSON_NAMES = {dict: "an object", str: "a string", int: "a whole number", float: "a number", type(None): "null"}
+#: the steps of a series or a dump (``_steps_print``)
+_STEPS = {"n": int, "first": (int, type(None)), "last": (int, type(None)), "sha256": str}
+#: what the readers of params.json use (the rest, such as the versions, is only recorded)
+RECORD_SHAPE = {"geometry": str, "name": str, "params": dict, "derived": dict, "layout": dict, "species": {str: dict},
+                SHA256: {str: str}}
+#: what the readers of run.json use
+RESULT_SHAPE = {"engine": str, "steps": int, "wall_seconds": NUMBER, "steps_per_second": NUMBER,
+                "fingerprint": {"hashes": {str: str}, "series": {str: _STEPS}, "frames": _Maybe(_STEPS),
+                                "outputs": {str: str}}}
+
+
 class RunDir:
     """One run directory. Reading never writes; every reader names the file it could not use."""
 
@@ -93,17 +124,9 @@ class RunDir:
     def record(self) -> dict:
         """params.json: geometry, name, params, derived, layout, species, versions."""
         path = self.dir / PARAMS_FILE
-        try:
-            record = json.loads(path.read_text())
-        except FileNotFoundError:
-            raise RunDirError(f"{path}: no params.json here; render the run first (granflow render ...)") from None
-        except (json.JSONDecodeError, UnicodeDecodeError) as err:
-            raise RunDirError(f"{path}: not valid JSON ({err}); render the run again") from None
-        missing = [k for k in ("geometry", "params", "derived", "layout")
-                   if not isinstance(record, dict) or k not in record]
-        if missing:
-            raise RunDirError(f"{path}: {', '.join(missing)} missing; render the run again")
-        return record
+        if not os.path.lexists(path):
+            raise RunDirError(f"{path}: no params.json here; render the run first (granflow render ...)")
+        return _read_json(path, RECORD_SHAPE, "render the run again (granflow render ... --overwrite)")
 
     @cached_property
     def geometry(self) -> type[Params]:
@@ -142,19 +165,79 @@ class RunDir:
         return (LOG, DONE, DECK_HASH, *RESTARTS, *(r + CHECKSUM for r in (*RESTARTS, PACKING_STATE)), PACKING_STATE,
                 *DUMPS, REFERENCE_LOG, LAUNCH_DECK, RESTART_PROBE, *g.SERIES, *g.OUTPUTS.values())
 
+    def check_outputs(self) -> None:
+        """Before an engine starts: it opens its outputs by name (LAMMPS truncates some on a fresh
+        start, a resume appends to them or cuts them back in place), so refuse any output that is
+        a link, has other hard links (the other names would change with it) or is not a plain
+        file (a FIFO would block the engine)."""
+        for name in self.outputs():
+            path = self / name
+            try:
+                why = _unsafe(os.lstat(path), written=True)
+            except FileNotFoundError:
+                continue
+            if why:
+                raise RunDirError(f"{path} {why}: an engine would write through it or block on it; remove it and "
+                                  "run again")
+
+    def clear_outputs(self) -> None:
+        """Remove every file but what render wrote and the lock (a process that removed the
+        lock would let a second one lock a new file beside it): the old run's outputs, its
+        analysis, anything else."""
+        for old in self.dir.iterdir():
+            if old.name not in (*RENDERED, LOCK) and (old.is_symlink() or not old.is_dir()):
+                old.unlink()
+
+    @contextmanager
+    def locked(self):
+        """Hold the run directory's lock (flock) while the block runs: the runner for the whole
+        run, render while it writes. A second holder is refused at once, and the lock goes with
+        the process, however it ends."""
+        try:
+            fd = os.open(self / LOCK, os.O_RDWR | os.O_CREAT | os.O_NOFOLLOW, 0o644)
+        except OSError as err:
+            raise RunDirError(f"{self / LOCK}: cannot open the run directory's lock ({err.strerror}): it must be a "
+                              "plain file; remove it and try again") from None
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            os.close(fd)
+            raise RunDirError(f"{self.dir}: another granflow run or render is using this directory (it holds "
+                              f"{LOCK}); let it finish, or stop it first") from None
+        try:
+            yield
+        finally:
+            os.close(fd)
+
+    def check_rendered(self) -> None:
+        """Refuse a run directory whose deck, resume deck, data file or params.json is not what
+        render wrote together (``params.json``'s ``sha256``): the deck would run one set of
+        parameters and the analysis read another."""
+        recorded, now = self.record[SHA256], identity(self.dir, self.record)
+        for name in (*RENDERED, *sorted(set(recorded) - set(RENDERED))):
+            if recorded.get(name) != now.get(name):
+                how = "is missing" if name not in now else ("was not rendered with the rest" if name not in recorded
+                                                            else "changed since it was rendered")
+                raise RunDirError(f"{self / name}: {how} (params.json records what render wrote), so the deck, its "
+                                  "data and params.json are no longer one run; render it again (granflow render ... "
+                                  f"--out {self.dir} --overwrite)")
+
     def fingerprint(self) -> dict:
         """What a finished run's results belong to and consist of, for run.json: the hashes of
-        what render wrote, and the steps of every time series and of the grain dump. ``verify``
-        compares a run directory with the fingerprint its run recorded."""
-        hashes = {name: _sha256((self.dir / name).read_bytes()) for name in RENDERED if (self.dir / name).exists()}
+        what render wrote, the steps of every time series and of the grain dump, and the hashes
+        of every series and dump (a value edited in place changes no step). ``verify`` compares a
+        run directory with the fingerprint its run recorded."""
+        hashes = {name: sha256_file(self / name) for name in RENDERED if os.path.lexists(self / name)}
         series = {}
         for name in self.geometry.SERIES:
-            if (self.dir / name).exists():
+            if os.path.lexists(self / name):
                 series[name] = _steps_print(self.series(name).step.to_numpy())
         out = dict(hashes=hashes, series=series)
-        if (self.dir / DUMP).exists():
+        if os.path.lexists(self / DUMP):
             check_complete(self.dir / DUMP)
             out["frames"] = _steps_print(self.frame_steps())
+        out["outputs"] = {name: sha256_file(self / name) for name in (*self.geometry.SERIES, *DUMPS)
+                          if os.path.lexists(self / name)}
         return out
 
     def check_complete(self, last_step: int) -> None:
@@ -182,17 +265,16 @@ class RunDir:
     def verify(self) -> dict:
         """run.json, once the run directory is checked against it: render's files unchanged since
         the run (a hand-edited params.json, a deck rendered again), every series and the dump
-        as the run left them (no line or frame cut, lost or repeated)."""
+        as the run left them (no line or frame cut, lost or repeated, no byte changed), and
+        render's files still the ones it wrote together."""
         result = self.result()
-        recorded = result.get("fingerprint")
-        if recorded is None:
-            raise RunDirError(f"{self / DONE}: no fingerprint of the run's outputs; run it again (granflow run "
-                              f"{self.dir}) so that its results can be checked")
+        recorded = result["fingerprint"]
         now = self.fingerprint()
         changed = [name for name, h in recorded["hashes"].items() if now["hashes"].get(name) != h]
         if changed:
             raise RunDirError(f"{self.dir}: {', '.join(changed)} changed after the run, so its results belong to other "
                               f"parameters; render it again (--overwrite) and run it")
+        self.check_rendered()
         checked = [("series", n) for n in recorded["series"]] + ([("frames", DUMP)] if "frames" in recorded else [])
         for what, name in checked:
             was, is_ = (recorded["series"][name], now["series"].get(name)) if what == "series" else (recorded["frames"],
@@ -201,6 +283,11 @@ class RunDir:
                 raise RunDirError(f"{self / name}: not as the run left it ({was['n']} records from step {was['first']} "
                                   f"to {was['last']}; now {is_ and is_['n']}, {is_ and is_['first']} to "
                                   f"{is_ and is_['last']}): lines or frames were cut, lost or repeated")
+        for name in sorted({*recorded["outputs"], *now["outputs"]}):
+            if recorded["outputs"].get(name) != now["outputs"].get(name):
+                raise RunDirError(f"{self / name}: its bytes are not the ones the run left (run.json records their "
+                                  "sha256), though its steps are: a value was changed, so its results are not the "
+                                  f"run's; run it again (granflow run {self.dir} --overwrite)")
         return result
 
     def deck_hash(self) -> str:
@@ -208,7 +295,7 @@ class RunDir:
         h = hashlib.sha256()
         for name in (DECK, RESUME_DECK, DATA_FILE):
             path = self.dir / name
-            h.update(path.read_bytes() if path.exists() else b"")
+            h.update(read_bytes(path) if os.path.lexists(path) else b"")
         return h.hexdigest()
 
     # ---- what an engine wrote -----------------------------------------------------------
@@ -220,7 +307,7 @@ class RunDir:
         if not self.is_done():
             raise RunDirError(f"{self.dir}: not finished (no {DONE}): its outputs are partial; "
                               f"`granflow run {self.dir}` resumes it")
-        return json.loads((self.dir / DONE).read_text())
+        return _read_json(self / DONE, RESULT_SHAPE, f"run it again (granflow run {self.dir} --overwrite)")
 
     def output(self, key: str) -> Path:
         """The path of one of the geometry's ``OUTPUTS``, by what it holds (``"summary"``, ...)."""
@@ -235,7 +322,7 @@ class RunDir:
         path = self.dir / name
         if not path.exists():
             raise RunDirError(f"{path}: not here; analyse the run first (granflow analyze {self.dir})")
-        return json.loads(path.read_text())
+        return _read_json(path, {}, f"analyse the run again (granflow analyze {self.dir})")
 
     def summary(self) -> dict:
         """The numbers the geometry's analysis wrote: its ``OUTPUTS["summary"]``."""
@@ -295,6 +382,104 @@ def _sha256(data: bytes) -> str:
     return hashlib.sha256(data).hexdigest()
 
 
+def _unsafe(st: os.stat_result, written: bool) -> str | None:
+    """Why a file with this status must not be used, or None: a link (its target is another
+    file), anything but a plain file (a FIFO blocks whoever opens it) and, for a file that is
+    written, one with other hard links (they would change with it)."""
+    if stat.S_ISLNK(st.st_mode):
+        return "is a link"
+    if not stat.S_ISREG(st.st_mode):
+        return "is not a plain file"
+    if written and st.st_nlink > 1:
+        return f"has {st.st_nlink} hard links"
+    return None
+
+
+def open_plain(path: Path):
+    """A run directory's file, opened for reading (binary) only if it is a plain file: never
+    through a link (O_NOFOLLOW), and never blocking on a FIFO (O_NONBLOCK, which plain files
+    ignore, then fstat). A hard link is read: reading cannot write through it."""
+    try:
+        fd = os.open(path, os.O_RDONLY | os.O_NOFOLLOW | os.O_NONBLOCK)
+    except OSError as err:
+        if err.errno != errno.ELOOP:
+            raise
+        fd = None
+    why = "is a link" if fd is None else _unsafe(os.fstat(fd), written=False)
+    if why:
+        if fd is not None:
+            os.close(fd)
+        raise RunDirError(f"{path} {why}: granflow reads a run directory's files only as plain files of their own; "
+                          "remove it and render (or run) again")
+    return os.fdopen(fd, "rb")
+
+
+def read_bytes(path: Path) -> bytes:
+    with open_plain(path) as f:
+        return f.read()
+
+
+def sha256_file(path: Path) -> str:
+    h = hashlib.sha256()
+    with open_plain(path) as f:
+        for block in iter(lambda: f.read(1 << 20), b""):
+            h.update(block)
+    return h.hexdigest()
+
+
+def identity(run_dir: Path, record: dict) -> dict[str, str]:
+    """What params.json records as ``sha256``: the hash of each of the decks and the data file
+    in ``run_dir``, and of ``record`` (params.json's contents) without that key, in one
+    canonical form (sorted keys), so that an edit of any of the four is seen."""
+    found = {name: sha256_file(Path(run_dir) / name) for name in (DECK, RESUME_DECK, DATA_FILE)
+             if os.path.lexists(Path(run_dir) / name)}
+    own = {k: v for k, v in record.items() if k != SHA256}
+    return {**found, PARAMS_FILE: _sha256(json.dumps(own, sort_keys=True).encode())}
+
+
+def _misfit(value, shape, where: str = "") -> str | None:
+    """What in ``value`` (read from JSON) does not have ``shape``, or None. A shape is a type
+    (or a tuple of them); a dict of the keys that must be there, each with its shape
+    (``_Maybe``: a key that may be absent); or ``{str: shape}``, an object whose every value
+    has that shape."""
+    if isinstance(shape, dict):
+        if not isinstance(value, dict):
+            return f"{where.rstrip('/') or 'its top level'} is {json.dumps(value)[:40]}, not an object"
+        if list(shape) == [str]:
+            items = [(k, shape[str]) for k in value]
+        else:
+            items = list(shape.items())
+        for key, inner in items:
+            if isinstance(inner, _Maybe):
+                if key not in value:
+                    continue
+                inner = inner.shape
+            if key not in value:
+                return f"{where}{key} is missing"
+            found = _misfit(value[key], inner, f"{where}{key}/")
+            if found:
+                return found
+        return None
+    if isinstance(value, bool) or not isinstance(value, shape):  # JSON's true is no number
+        names = "a number" if shape == NUMBER else " or ".join(
+            _JSON_NAMES[t] for t in (shape if isinstance(shape, tuple) else (shape,)))
+        return f"{where.rstrip('/')} is {json.dumps(value)[:40]}, not {names}"
+    return None
+
+
+def _read_json(path: Path, shape: dict, remedy: str) -> dict:
+    """A JSON file of the run directory, with the shape its readers rely on; else a
+    RunDirError that names the file, what is wrong and ``remedy``."""
+    try:
+        data = json.loads(read_bytes(path))
+    except ValueError as err:  # not JSON, or not UTF-8
+        raise RunDirError(f"{path}: not valid JSON ({err}); {remedy}") from None
+    wrong = _misfit(data, shape)
+    if wrong:
+        raise RunDirError(f"{path}: {wrong}; {remedy}")
+    return data
+
+
 def _steps_print(steps: np.ndarray) -> dict:
     """How many records, the first and last step (None when there is none) and a hash of them."""
     steps = np.asarray(steps, dtype=np.int64)
@@ -315,15 +500,24 @@ def _time_and_forces(dt: float):
 def read_series(path: Path) -> pd.DataFrame:
     """A time series file: see :meth:`RunDir.series`."""
     path = Path(path)
-    if not path.exists():
+    if not os.path.lexists(path):
         raise SeriesError(f"{path}: no time series here; has the run finished?")
-    headers = {line for line in path.read_text().splitlines() if line.startswith("# TimeStep")}
+    text = read_bytes(path).decode(errors="replace")
+    headers = {line for line in text.splitlines() if line.startswith("# TimeStep")}
     if len(headers) != 1:
         raise SeriesError(f"{path}: expected one column header '# TimeStep ...', found {len(headers)}")
     names = [SERIES_NAMES.get(c, c.removeprefix("v_")) for c in headers.pop()[2:].split()]
-    frame = pd.read_csv(path, sep=r"\s+", comment="#", names=names)
+    frame = pd.read_csv(io.StringIO(text), sep=r"\s+", comment="#", names=names)
     if frame.isna().any().any() or not frame.step.is_monotonic_increasing:
         raise SeriesError(f"{path}: a line is incomplete or out of order")
+    try:
+        values = frame.to_numpy(dtype=float)
+    except ValueError:
+        raise SeriesError(f"{path}: a value is not a number; the series is damaged") from None
+    if not np.isfinite(values).all():  # NaN is caught above as an incomplete line
+        step = frame.step[~np.isfinite(values).all(axis=1)].iloc[0]
+        raise SeriesError(f"{path}: the line of step {step} holds a value that is not finite (inf); the series is "
+                          "damaged, or the run blew up: run it again")
     return frame
 
 
@@ -332,7 +526,7 @@ def read_contacts(path: Path) -> dict[int, np.ndarray]:
     touching contacts only (LAMMPS also lists neighbours within the cutoff that do not touch,
     with zero force)."""
     frames: dict[int, np.ndarray] = {}
-    with open(path) as f:
+    with io.TextIOWrapper(open_plain(path)) as f:
         while line := f.readline():
             if not line.startswith("ITEM: TIMESTEP"):
                 raise RunDirError(f"{path}: not a LAMMPS local dump")
@@ -354,16 +548,15 @@ def read_contacts(path: Path) -> dict[int, np.ndarray]:
 def frame_steps(path: Path) -> np.ndarray:
     """The step of every frame of a dump, from its TIMESTEP lines: MDAnalysis would parse every
     frame to give them, which took 40% of a Couette run's analysis."""
-    with open(path, "rb") as f:
-        return np.array([int(s) for s in re.findall(rb"ITEM: TIMESTEP\n(\d+)\n", f.read())], dtype=int)
+    return np.array([int(s) for s in re.findall(rb"ITEM: TIMESTEP\n(\d+)\n", read_bytes(path))], dtype=int)
 
 
 def check_complete(path: Path, tail: int = 1 << 22) -> None:
     """Refuse a dump whose last frame is cut short: MDAnalysis reads such a frame without a
     word, with atoms missing."""
-    if not Path(path).exists():
+    if not os.path.lexists(path):
         raise RunDirError(f"{path}: no dump here; has the run finished?")
-    with open(path, "rb") as f:
+    with open_plain(path) as f:
         f.seek(0, 2)
         size = f.tell()
         if size == 0:  # no frame at all (a settle-only run dumps none): nothing is cut short

@@ -33,7 +33,7 @@ def test_a_link_planted_in_a_run_directory_is_never_written_through(tmp_path):
     victim.write_text("precious")
     for name in ("log.lammps", "wall.dat", "restart.b", "dump.lammpstrj"):
         (out / name).symlink_to(victim)
-        with pytest.raises(engine.RunError, match=f"{name} is a link"):
+        with pytest.raises(rundir.RunDirError, match=f"{name} is a link"):
             engine.run(out, screen=False)
         (out / name).unlink()
     assert victim.read_text() == "precious"
@@ -53,7 +53,7 @@ def test_one_runner_at_a_time(tmp_path):
         while not (out / "wall.dat").exists() and time.time() < deadline:
             time.sleep(0.05)
         assert first.poll() is None, "the first run ended before the second could start"
-        with pytest.raises(engine.RunError, match="another granflow run is running this directory"):
+        with pytest.raises(rundir.RunDirError, match="another granflow run or render is using this directory"):
             engine.run(out, screen=False)
     finally:
         first.kill()
@@ -68,10 +68,14 @@ def test_a_finished_run_is_not_rendered_over_unless_asked_and_then_starts_clean(
     with pytest.raises(render.RenderError, match="holds a finished run"):
         render.render(p.replace(U=10), out)
     assert RunDir(out).params.U == 5
+    lock = (out / rundir.LOCK).stat().st_ino
     render.render(p.replace(U=10), out, overwrite=True)
     assert RunDir(out).params.U == 10
     left = {f.name for f in out.iterdir()}
-    assert left == set(rundir.RENDERED), left  # the old run's outputs are gone
+    assert left == {*rundir.RENDERED, rundir.LOCK}, left  # the old run's outputs are gone
+    # the lock stays the same file: had render removed it, a runner still running would hold a
+    # lock on a file no longer here, and a second runner could lock a new one beside it
+    assert (out / rundir.LOCK).stat().st_ino == lock
 
 
 def test_an_unfinished_run_says_how_to_resume_it(tmp_path):
@@ -125,7 +129,25 @@ DAMAGE = {
     "a line repeated": ("wall.dat", lambda b: b + b.splitlines(keepends=True)[-1]),
     "a frame repeated": ("dump.lammpstrj", lambda b: b + b[b.rfind(b"ITEM: TIMESTEP"):]),
     "params.json edited by hand": ("params.json", lambda b: b.replace(b'"L": 10.0', b'"L": 10.5')),
+    # the steps as they were, values changed: only a hash of the bytes shows it
+    "P_xy multiplied by 1000 from line 20 on": ("wall.dat", lambda b: _scaled(b, 20, 2, 1000)),
+    "a grain moved in the dump's last frame": ("dump.lammpstrj", lambda b: _scaled(b, b"ITEM: ATOMS", 2, 2)),
+    "a contact force changed in the contact dump": ("contacts.dump", lambda b: _scaled(b, b"ITEM: ENTRIES", 2, 2)),
 }
+
+
+def _scaled(data: bytes, start: int | bytes, column: int, factor: float) -> bytes:
+    """``data`` with ``column`` multiplied by ``factor`` on every line from line ``start`` on,
+    or (bytes) on every line after the last one that starts so; comment and ITEM lines left alone."""
+    lines = data.splitlines(keepends=True)
+    if isinstance(start, bytes):
+        start = max(k for k, line in enumerate(lines) if line.startswith(start)) + 1
+    for k in range(start, len(lines)):
+        fields = lines[k].split()
+        if fields and not lines[k].startswith((b"#", b"ITEM")):
+            fields[column] = repr(float(fields[column]) * factor).encode()
+            lines[k] = b" ".join(fields) + b"\n"
+    return b"".join(lines)
 
 
 @pytest.mark.parametrize("what", DAMAGE)

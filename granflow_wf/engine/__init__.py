@@ -23,8 +23,8 @@ from .liggghts import liggghts_executable
 from .probe import restart_step
 from .progress import Progress
 from .restarts import Restart, resume_point
-from .runner import ENGINES, run
+from .runner import ENGINES, finished, run
 
-__all__ = ["ENGINES", "Progress", "Restart", "RunError", "_inside", "checksum_holds", "install_preload",
+__all__ = ["ENGINES", "Progress", "Restart", "RunError", "_inside", "checksum_holds", "finished", "install_preload",
            "lammps_module", "lammps_version", "liggghts_executable", "restart_step", "resume_point", "run",
            "write_checksum"]

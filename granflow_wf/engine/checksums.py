@@ -1,31 +1,25 @@
 """The checksums of restart files: written once a file is whole, checked before it is used."""
 from __future__ import annotations
 
-import hashlib
 import threading
 from pathlib import Path
 
 from .. import atomic
-from ..rundir import CHECKSUM, PACKING_STATE, RESTARTS
-
-
-def _sha256_file(path: Path) -> str:
-    h = hashlib.sha256()
-    with open(path, "rb") as f:
-        for block in iter(lambda: f.read(1 << 20), b""):
-            h.update(block)
-    return h.hexdigest()
+from ..rundir import CHECKSUM, PACKING_STATE, RESTARTS, RunDirError, read_bytes, sha256_file
 
 
 def write_checksum(path: Path) -> None:
-    atomic.write_text(path.with_name(path.name + CHECKSUM), _sha256_file(path) + "\n")
+    atomic.write_text(path.with_name(path.name + CHECKSUM), sha256_file(path) + "\n")
 
 
 def checksum_holds(path: Path) -> bool:
     """A restart file is used only when its checksum, written once it was whole, still holds:
     LAMMPS's restarts carry none, and a damaged one often reads back as valid."""
     sums = path.with_name(path.name + CHECKSUM)
-    return sums.exists() and not sums.is_symlink() and sums.read_text().strip() == _sha256_file(path)
+    try:
+        return read_bytes(sums).decode(errors="replace").strip() == sha256_file(path)
+    except (FileNotFoundError, RunDirError):  # none, or a link: no checksum of this file holds
+        return False
 
 
 class RestartChecksums:

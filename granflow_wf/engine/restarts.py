@@ -8,7 +8,7 @@ import shutil
 from dataclasses import dataclass
 from pathlib import Path
 
-from ..rundir import DECK_HASH, DUMPS, PACKING_STATE, RESTARTS, RESUME_DECK, RunDir, RunDirError
+from ..rundir import DECK_HASH, DUMPS, PACKING_STATE, RESTARTS, RESUME_DECK, RunDir, RunDirError, read_bytes
 from .checksums import checksum_holds, write_checksum
 from .errors import RunError
 from .probe import restart_step
@@ -31,7 +31,7 @@ def resume_point(run: RunDir | Path) -> Restart | None:
     if not (run_dir / RESUME_DECK).exists():
         return None
     recorded = run_dir / DECK_HASH
-    if not recorded.exists() or recorded.read_text().strip() != run.deck_hash():
+    if not recorded.exists() or read_bytes(recorded).decode(errors="replace").strip() != run.deck_hash():
         return None
     found = [(step, name) for name in RESTARTS if (run_dir / name).exists() and checksum_holds(run_dir / name)
              and (step := restart_step(run_dir / name, run.dialect)) is not None]

@@ -3,14 +3,12 @@ DEM, under the directory's lock; ``run.json`` once its outputs are whole."""
 from __future__ import annotations
 
 import contextlib
-import fcntl
 import os
 import time
-from contextlib import contextmanager
 from pathlib import Path
 
 from .. import atomic, reference, stopping
-from ..rundir import CHECKSUM, DECK, DECK_HASH, DONE, LOCK, LOG, RESTARTS, RESUME_DECK, RunDir, RunDirError
+from ..rundir import CHECKSUM, DECK, DECK_HASH, DONE, LOG, RESTARTS, RESUME_DECK, RunDir, RunDirError
 from .checksums import RestartChecksums
 from .errors import RunError
 from .lammps import _execute
@@ -24,12 +22,16 @@ ENGINES = ("lammps", "liggghts", "reference")
 
 
 def run(run_dir: Path, screen: bool = True, engine: str | None = None, packing: Path | None = None,
-        ranks: int = 1, mpi: str = "mpiexec", progress: bool = False) -> dict:
+        ranks: int = 1, mpi: str = "mpiexec", progress: bool = False, overwrite: bool = False) -> dict:
     """Run ``run_dir/in.lammps`` with the engine it is written for (LAMMPS, or LIGGGHTS), or the
     same run directory on the reference DEM (``engine="reference"``); write ``run.json``
     (timings) when it finishes. A run that was interrupted continues from its last restart
     file; a fresh one starts from ``packing``, a finished settle-only run of the same fields, if
-    one is given. ``ranks`` > 1 runs LAMMPS under ``mpi -n ranks``."""
+    one is given. ``ranks`` > 1 runs LAMMPS under ``mpi -n ranks``.
+
+    A run directory whose files are not what render wrote together is refused (RunDirError).
+    A finished run is not run again: its run.json is returned once it is verified (see
+    :func:`finished`); ``overwrite`` clears its outputs and runs it from the start."""
     if engine is not None and engine not in ENGINES:
         raise RunError(run_dir, f"unknown engine {engine!r}: choose one of {', '.join(ENGINES)}")
     if not isinstance(ranks, int) or ranks < 1:
@@ -37,19 +39,35 @@ def run(run_dir: Path, screen: bool = True, engine: str | None = None, packing: 
     run_dir = Path(run_dir).resolve()
     if not run_dir.is_dir():
         raise RunError(run_dir, "no such run directory: render the run first (granflow render ...)")
-    with _locked(run_dir):
-        return _run(run_dir, screen=screen, engine=engine, packing=packing, ranks=ranks, mpi=mpi, progress=progress)
-
-
-def _run(run_dir: Path, *, screen: bool, engine: str | None, packing: Path | None, ranks: int, mpi: str,
-         progress: bool) -> dict:
     run = RunDir(run_dir)
-    try:
-        record = run.record
-        run.params  # noqa: B018 -- a hand-edited params.json must still be a valid parameter set
-    except RunDirError as err:
-        raise RunError(run_dir, str(err)) from None
-    _refuse_links(run)
+    with run.locked():
+        return _run(run, screen=screen, engine=engine, packing=packing, ranks=ranks, mpi=mpi, progress=progress,
+                    overwrite=overwrite)
+
+
+def finished(run: RunDir, engine: str | None = None) -> dict:
+    """The run.json of a finished run, once verified, if it ran on ``engine`` (default: the
+    engine its deck is written for): running it again would re-simulate its tail and leave its
+    analysis behind. A run of another engine is refused: only ``overwrite`` replaces it."""
+    result = run.verify()
+    wanted = engine or run.dialect
+    if result["engine"] != wanted:
+        raise RunDirError(f"{run.dir} holds a finished {result['engine']} run ({DONE}): run it with --engine "
+                          f"{wanted} --overwrite to replace it by a {wanted} run")
+    return result
+
+
+def _run(run: RunDir, *, screen: bool, engine: str | None, packing: Path | None, ranks: int, mpi: str,
+         progress: bool, overwrite: bool) -> dict:
+    run_dir = run.dir
+    record = run.record
+    run.params  # noqa: B018 -- a hand-edited params.json must still be a valid parameter set
+    run.check_rendered()
+    if overwrite:
+        run.clear_outputs()
+    elif run.is_done():
+        return finished(run, engine)
+    run.check_outputs()
     if engine == "reference":
         try:
             if not progress:
@@ -59,8 +77,6 @@ def _run(run_dir: Path, *, screen: bool, engine: str | None, packing: Path | Non
         except (OSError, ValueError, KeyError, NotImplementedError) as err:
             raise RunError(run_dir, f"reference engine: {err}", run.record.get("params"),
                            log=reference.LOG) from err
-    if not (run_dir / DECK).exists():
-        raise RunError(run_dir, f"no {DECK} here: render the run first (granflow render ...)")
     dialect = run.dialect
     if engine not in (None, dialect):
         raise RunError(run_dir, f"this deck is written for {dialect}, not {engine}: render it with "
@@ -69,7 +85,6 @@ def _run(run_dir: Path, *, screen: bool, engine: str | None, packing: Path | Non
     if dialect == "liggghts" and ranks > 1:
         raise RunError(run_dir, f"ranks = {ranks} is not allowed for a LIGGGHTS deck: granflow runs LIGGGHTS "
                                 "on one rank (docs/model.md, the LIGGGHTS dialect)", record.get("params"))
-    (run_dir / DONE).unlink(missing_ok=True)
     resume = resume_point(run)
     started_from = None
     if resume is None:
@@ -140,33 +155,3 @@ def _scheduler() -> dict | None:
     run; None outside one."""
     job = os.environ.get("SLURM_JOB_ID")
     return dict(system="slurm", job_id=job, node=os.environ.get("SLURMD_NODENAME")) if job else None
-
-
-@contextmanager
-def _locked(run_dir: Path):
-    """Hold the run directory's lock (flock) while the block runs: a second runner on the same
-    directory is refused at once, and the lock goes with the process, however it ends."""
-    try:
-        fd = os.open(run_dir / LOCK, os.O_RDWR | os.O_CREAT | os.O_NOFOLLOW, 0o644)
-    except OSError as err:
-        raise RunError(run_dir, f"cannot open its lock {LOCK} ({err.strerror}): it must be a plain file") from None
-    try:
-        fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
-    except BlockingIOError:
-        os.close(fd)
-        raise RunError(run_dir, f"another granflow run is running this directory (it holds {LOCK}); "
-                                "let it finish, or stop it first") from None
-    try:
-        yield
-    finally:
-        os.close(fd)
-
-
-def _refuse_links(run: RunDir) -> None:
-    """An engine opens its outputs by name and would write through a link: refuse any output
-    that is a link, or anything but a plain file."""
-    for name in run.outputs():
-        path = run / name
-        if path.is_symlink() or (path.exists() and not path.is_file()):
-            raise RunError(run.dir, f"{name} is {'a link' if path.is_symlink() else 'not a plain file'}; an engine "
-                                    "would write through it: remove it and run again")
