@@ -47,7 +47,7 @@ sys.path.insert(0, str(Path(__file__).parent))
 
 from deck_overhead import bare, settle_end, shear_rate  # noqa: E402
 
-from granflow_wf import engine, geometries, params, render  # noqa: E402
+from granflow_wf import engine, geometries, params, render, rundir  # noqa: E402
 from granflow_wf.rundir import RunDir  # noqa: E402
 
 #: grains per d of cell length in the paper's cell (750 in L = 30)
@@ -242,9 +242,11 @@ def scaling(sizes: list[int], mpi_n: int) -> list[tuple]:
     # MPI: the same bare deck as a run directory, through the engine on 1 and on 2 ranks
     work, deck, settle, atoms = _bare_cell(mpi_n)
     (work / "in.lammps").write_text(deck)
+    rundir.seal(work)  # a deck render did not write: a run refuses it unless params.json records it
     speeds = {}
     for ranks in (1, 2):
-        r = engine.run(work, screen=False, ranks=ranks)
+        # overwrite: the second is a run of its own, not the first one's run.json
+        r = engine.run(work, screen=False, ranks=ranks, overwrite=True)
         speeds[ranks] = r["steps_per_second"]
         rows.append((f"N = {mpi_n:,}, {ranks} MPI rank(s), whole run through the engine",
                      f"{r['steps_per_second']:,.0f} steps/s", f"{r['steps_per_second'] * atoms / 1e6:.2f}",

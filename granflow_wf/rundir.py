@@ -31,6 +31,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from . import atomic
 from .params import ParamError, Params, geometry_class
 
 #: what render writes
@@ -435,6 +436,14 @@ def identity(run_dir: Path, record: dict) -> dict[str, str]:
              if os.path.lexists(Path(run_dir) / name)}
     own = {k: v for k, v in record.items() if k != SHA256}
     return {**found, PARAMS_FILE: _sha256(json.dumps(own, sort_keys=True).encode())}
+
+
+def seal(run_dir: Path) -> None:
+    """Record in params.json what its run directory holds now, as render does: for a deck
+    written by hand (a benchmark's bare deck, a test's edit), which a run would refuse
+    otherwise. Never on a run's way: a run checks, it does not seal."""
+    run = RunDir(run_dir)
+    atomic.write_json(run / PARAMS_FILE, {**run.record, SHA256: identity(run.dir, run.record)})
 
 
 def _misfit(value, shape, where: str = "") -> str | None:

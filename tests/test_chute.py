@@ -10,7 +10,7 @@ import pandas as pd
 import pytest
 from conftest import MD_ENGINES, kill_after_restart, render_and_run, run_on_engine, window_means
 
-from granflow_wf import engine, geometries, params, render
+from granflow_wf import engine, geometries, params, render, rundir
 from granflow_wf.analysis import stats
 from granflow_wf.geometries.chute import analysis as chute
 from granflow_wf.rundir import RunDir
@@ -53,6 +53,7 @@ def test_a_constant_angle_given_as_a_number_keeps_the_trajectory_of_the_law(tmp_
     everywhere = render.render(p, tmp_path / "law")
     (everywhere / "in.lammps").write_text(re.sub(ramp, lambda _: law.splitlines(True)[0],
                                                  re.sub(constant, lambda _: law, deck)))
+    rundir.seal(everywhere)  # as if render had written it so
     for out in (pieces, everywhere):
         engine.run(out, screen=False)
     for f in ("chute.dat", "dump.lammpstrj", "contacts.dump"):

@@ -32,6 +32,7 @@ def test_lammps_failure_names_the_run_and_its_parameters(tmp_path):
     out = render.render(p, tmp_path)
     deck = out / "in.lammps"
     deck.write_text(deck.read_text().replace("run             ", "run_typo        "))
+    rundir.seal(out)  # as if render had written the typo (a run refuses a deck render did not write)
     with pytest.raises(engine.RunError) as err:
         engine.run(out, screen=False)
     text = str(err.value)
