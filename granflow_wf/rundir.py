@@ -400,18 +400,20 @@ def open_plain(path: Path):
     """A run directory's file, opened for reading (binary) only if it is a plain file: never
     through a link (O_NOFOLLOW), and never blocking on a FIFO (O_NONBLOCK, which plain files
     ignore, then fstat). A hard link is read: reading cannot write through it."""
+    def refused(why: str) -> RunDirError:
+        return RunDirError(f"{path} {why}: granflow reads a run directory's files only as plain files of their own; "
+                           "remove it and render (or run) again")
+
     try:
         fd = os.open(path, os.O_RDONLY | os.O_NOFOLLOW | os.O_NONBLOCK)
     except OSError as err:
-        if err.errno != errno.ELOOP:
-            raise
-        fd = None
-    why = "is a link" if fd is None else _unsafe(os.fstat(fd), written=False)
+        if err.errno == errno.ELOOP:
+            raise refused("is a link") from None
+        raise
+    why = _unsafe(os.fstat(fd), written=False)
     if why:
-        if fd is not None:
-            os.close(fd)
-        raise RunDirError(f"{path} {why}: granflow reads a run directory's files only as plain files of their own; "
-                          "remove it and render (or run) again")
+        os.close(fd)
+        raise refused(why)
     return os.fdopen(fd, "rb")
 
 

@@ -19,12 +19,12 @@ import sys
 from pathlib import Path
 
 from granflow_wf import cluster
-from granflow_wf.rundir import CHECKSUM, DONE, LOCK, LOG, PARAMS_FILE, REFERENCE_LOG, RESTARTS, RunDir
+from granflow_wf.rundir import CHECKSUM, DONE, LOCK, LOG, PARAMS_FILE, REFERENCE_LOG, RESTARTS, SHA256, RunDir
 
 #: what a run writes that depends on where and when it ran, not on its physics: its record
 #: (wall time, job id, the packing's absolute path), the engines' logs (timings), the lock; and
 #: the restart files, which a run rewrites as it goes. params.json is compared without its
-#: versions (the git commit of a copy that is not a repository)
+#: versions (the git commit of a copy that is not a repository), and so without its own hash
 _NOT_COMPARED = {DONE, LOG, REFERENCE_LOG, LOCK, *RESTARTS, *(name + CHECKSUM for name in RESTARTS)}
 
 
@@ -32,8 +32,13 @@ def _same(a: Path, b: Path) -> bool:
     if not b.exists():
         return False
     if a.name == PARAMS_FILE:
-        return {**json.loads(a.read_text()), "versions": None} == {**json.loads(b.read_text()), "versions": None}
+        return _comparable(a) == _comparable(b)
     return a.read_bytes() == b.read_bytes()
+
+
+def _comparable(params: Path) -> dict:
+    record = json.loads(params.read_text())
+    return {**record, "versions": None, SHA256: {k: v for k, v in record[SHA256].items() if k != PARAMS_FILE}}
 
 
 def _runs(root: Path) -> list[Path]:
