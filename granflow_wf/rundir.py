@@ -4,7 +4,9 @@ A run directory holds what ``render`` writes (the deck, its resume deck, the dat
 params.json), what an engine writes while it runs (the log, the geometry's time series, the
 dumps, the restart files) and, once it has finished, ``run.json``; then what ``granflow
 analyze`` writes (the geometry's ``OUTPUTS``). Until ``run.json`` exists every engine output is
-partial and never counts as a result.
+partial and never counts as a result. A run directory is one run: params.json records the sha256
+of what render wrote together (``RunDir.check_rendered``), run.json the fingerprint of what the
+run left (``RunDir.verify``), and every file is read only as a plain file (``open_plain``).
 
 Usage::
 

@@ -9,9 +9,10 @@ deck wrote are used: a fresh start records the deck's hash in ``deck.sha256``, a
 needs the same hash (Snakemake deletes a deck before it renders it again, so the renderer
 alone cannot tell that old restart files belong to another deck).
 
-The package's modules, one concern each: ``runner`` (:func:`run`, the lock, ``run.json``),
-``lammps`` (the MPI library's preload, LAMMPS in this process), ``mpi`` (LAMMPS on several
-ranks), ``liggghts`` (the LIGGGHTS subprocess), ``probe`` (the step a restart file holds),
+The package's modules, one concern each: ``runner`` (:func:`run` under the run directory's
+lock, :func:`finished`, ``run.json``), ``lammps`` (the MPI library's preload, LAMMPS in this
+process), ``mpi`` (LAMMPS on several ranks), ``liggghts`` (the LIGGGHTS subprocess), ``probe``
+(the step a restart file holds),
 ``checksums`` (restart files checksummed once whole), ``restarts`` (where a run starts from:
 a resume or a shared packing), ``progress`` (the progress line), ``errors`` (:class:`RunError`);
 ``__main__`` is the entry point of the children that the probe and the MPI launcher start.
