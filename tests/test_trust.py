@@ -44,8 +44,9 @@ def test_a_link_planted_in_a_run_directory_is_never_written_through(tmp_path):
     assert victim.read_text() == "precious" and not (out / rundir.DATA_FILE).is_symlink()
 
 
-def test_one_runner_at_a_time(tmp_path):
-    out = render.render(geometries.Couette.parse(dict(SMALL, t_shear=200)), tmp_path / "run")
+def test_one_runner_at_a_time_and_no_render_beside_it(tmp_path):
+    p = geometries.Couette.parse(dict(SMALL, t_shear=200))
+    out = render.render(p, tmp_path / "run")
     first = subprocess.Popen([sys.executable, "-m", "granflow_wf.cli", "run", str(out), "--quiet"],
                              stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     try:
@@ -55,6 +56,14 @@ def test_one_runner_at_a_time(tmp_path):
         assert first.poll() is None, "the first run ended before the second could start"
         with pytest.raises(rundir.RunDirError, match="another granflow run or render is using this directory"):
             engine.run(out, screen=False)
+        # a render beside the run would have it analysed as another U; with --overwrite it would
+        # remove the outputs and the lock under it
+        rendered = {name: (out / name).read_bytes() for name in rundir.RENDERED}
+        for overwrite in (False, True):
+            with pytest.raises(rundir.RunDirError, match="another granflow run or render is using this directory"):
+                render.render(p.replace(U=10), out, overwrite=overwrite)
+        assert {name: (out / name).read_bytes() for name in rundir.RENDERED} == rendered
+        assert (out / rundir.LOCK).exists() and (out / "wall.dat").exists()
     finally:
         first.kill()
         first.wait()
