@@ -25,6 +25,7 @@ from ..geometries.chute.analysis import (
     V_C,
     base_layer,
 )
+from ..geometries.couette import figures as couette_figures
 from ..rundir import RunDir
 
 
@@ -262,3 +263,11 @@ def figure(table: pd.DataFrame, chute_runs: list[Path], path: Path) -> None:
     ax_r.legend(fontsize=7)
     fig.tight_layout()
     plotting.save(fig, path, pd.concat(data, ignore_index=True), dpi=130)
+
+
+def stress_figures(tables: list[str], outputs, angles_table: list[str]) -> None:
+    """Figs. 2 and 5 and mu(I) from the Couette tables (the stress_figures rule's ``tables``
+    files and ``outputs``), Fig. 5's static yield at our theta_m from the angles table when the
+    study has a chute (``angles_table``: its file, or none)."""
+    theta = theta_m(pd.read_csv(angles_table[0]), paper.FIG5_E) if angles_table else None
+    couette_figures.stress_figures(Path(tables[0]).parent, outputs.fig2, outputs.fig5, outputs.mu_I, theta)

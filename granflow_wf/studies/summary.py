@@ -211,23 +211,23 @@ def figures(pngs: list[Path]) -> str:
     return "\n".join(lines) + "\n"
 
 
-def write(out_md: Path, tables: list[Path], collisions: Path, fig4: list[Path], fig1: list[Path],
-          fig1c: list[Path], fig3: list[Path], dt: list[Path] = (), dt_factor: float = 1.0,
-          rendered: list[Path] = (), pngs: list[Path] = (), chute_runs: list[Path] = (),
+def write(out_md: Path, inputs, dt_factor: float = 1.0,
           title: str = "granflow against Thompson & Grest (1991)") -> list[Row]:
-    """summary.csv and summary.md rendered from it, from the workflow's inputs: files of the
-    tables and files inside the figures' runs (fig1c and fig3 may be empty, in a profile
-    without a chute or stick-slip), the dt check's table when the study runs at a step other
-    than the paper's, a file inside each run the rows rest on (``rendered``), whose revisions
-    the page lists, the study's figures (``pngs``), each checked against its CSV, and a file
-    inside each of the study's chute runs."""
+    """summary.csv and summary.md rendered from it, from the summary rule's ``inputs`` (named
+    lists of files): ``tables``, files of the tables; ``fig4``, ``fig1``, ``fig1c``, ``fig3``,
+    files inside the figures' runs (fig1c and fig3 may be empty, in a profile without a chute or
+    stick-slip); ``collisions``; ``dt``, the dt check's table when the study runs at a step other
+    than the paper's (``dt_factor`` times it); ``rendered``, a file inside each run the rows
+    rest on, whose revisions the page lists; ``pngs``, the study's figures, each checked against
+    its CSV; ``chute``, a file inside each of the study's chute runs."""
     def runs(files):
         return [Path(f).parent for f in files]
 
-    step = [time_step(pd.read_csv(dt[0]), dt_factor)] if dt else []
-    rows = build(Path(tables[0]).parent, collisions, runs(fig4)[0], runs(fig1), runs(fig1c), runs(fig3), step,
-                 runs(chute_runs))
-    _write(rows, Path(out_md), title, (provenance(runs(rendered)) if rendered else "") + figures(pngs))
+    step = [time_step(pd.read_csv(inputs.dt[0]), dt_factor)] if inputs.dt else []
+    rows = build(Path(inputs.tables[0]).parent, inputs.collisions, runs(inputs.fig4)[0], runs(inputs.fig1),
+                 runs(inputs.fig1c), runs(inputs.fig3), step, runs(inputs.chute))
+    appendix = (provenance(runs(inputs.rendered)) if inputs.rendered else "") + figures(inputs.pngs)
+    _write(rows, Path(out_md), title, appendix)
     return rows
 
 

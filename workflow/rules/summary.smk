@@ -35,8 +35,7 @@ rule summary:
     run:
         from granflow_wf.studies import summary
 
-        summary.write(output.md, input.tables, input.collisions, input.fig4, input.fig1, input.fig1c, input.fig3,
-                      input.dt, DT_CHECK["factor"], input.rendered, input.pngs, input.chute)
+        summary.write(output.md, input, DT_CHECK["factor"])
 
 
 # the side studies against the paper's claims (`snakemake beyond`), apart from the paper's study

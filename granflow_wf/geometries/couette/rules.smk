@@ -68,14 +68,9 @@ rule stress_figures:
     log:
         f"{ROOT}/logs/figures/stress_curves.log",
     run:
-        import pandas as pd
-
-        from granflow_wf import paper
-        from granflow_wf.geometries.couette import figures
         from granflow_wf.studies import angles
 
-        theta_m = angles.theta_m(pd.read_csv(input.angles[0]), paper.FIG5_E) if input.angles else None
-        figures.stress_figures(os.path.dirname(input.tables[0]), output.fig2, output.fig5, output.mu_I, theta_m)
+        angles.stress_figures(input.tables, output, input.angles)
 
 
 TARGETS.extend(
