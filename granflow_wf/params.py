@@ -125,6 +125,8 @@ class Params:
     #: the files that ``granflow analyze`` writes into the run directory, by what they hold (a
     #: geometry's numbers are its "summary"); none: no analysis
     OUTPUTS: ClassVar[dict[str, str]] = {}
+    #: files the analysis writes for some runs only, beside OUTPUTS (which every run's has)
+    SOMETIMES: ClassVar[tuple[str, ...]] = ()
     #: the fields whose values name a run directory, in order
     name_keys: ClassVar[tuple[str, ...]] = ()
     #: the fields that act only after the settling, with their values in a settle-only run:

@@ -234,8 +234,6 @@ def _render(p: Params, run: rundir.RunDir, overwrite: bool) -> None:
     if run.is_done() and not overwrite:
         raise RenderError(f"{out} holds a finished run ({rundir.DONE}): its results would no longer match its "
                           "parameters; render with --overwrite to replace it and clear its outputs")
-    if overwrite:
-        run.clear_outputs()
     config = p.configuration()
     species = p.species()
     _refuse_overlaps(p, config, species)
@@ -270,6 +268,10 @@ def _render(p: Params, run: rundir.RunDir, overwrite: bool) -> None:
     decks = {rundir.DECK: deck(resume=False)}
     if p.RESTARTABLE:
         decks[rundir.RESUME_DECK] = deck(resume=True)
+    if overwrite:
+        # only once the new decks are rendered: a refusal after this would leave the old run's
+        # outputs gone and nothing in their place
+        run.clear_outputs()
     with atomic.replacing(out / rundir.DATA_FILE) as tmp:
         config.write(tmp, f"{p.geometry} {p.name()}")
     for name, text in decks.items():

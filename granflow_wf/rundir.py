@@ -166,7 +166,7 @@ class RunDir:
         (an engine would write through it) or anything but a plain file."""
         g = self.geometry
         return (LOG, DONE, DECK_HASH, *RESTARTS, *(r + CHECKSUM for r in (*RESTARTS, PACKING_STATE)), PACKING_STATE,
-                *DUMPS, REFERENCE_LOG, LAUNCH_DECK, RESTART_PROBE, *g.SERIES, *g.OUTPUTS.values())
+                *DUMPS, REFERENCE_LOG, LAUNCH_DECK, RESTART_PROBE, *g.SERIES, *g.OUTPUTS.values(), *g.SOMETIMES)
 
     def check_outputs(self) -> None:
         """Before an engine starts: it opens its outputs by name (LAMMPS truncates some on a fresh
@@ -184,11 +184,18 @@ class RunDir:
                                   "run again")
 
     def clear_outputs(self) -> None:
-        """Remove every file but what render wrote and the lock (a process that removed the
-        lock would let a second one lock a new file beside it): the old run's outputs, its
-        analysis, anything else."""
+        """Remove the old run's outputs and its analysis (``outputs``, of the geometry its
+        params.json names), and the temporaries an interrupted write left:
+        never what render wrote, the lock (a process that removed it would let a second one lock
+        a new file beside it), or a file of anyone else's. A directory whose params.json cannot
+        be read holds no run of ours, and nothing is removed from it."""
+        try:
+            names = set(self.outputs())
+        except (RunDirError, ParamError, KeyError, OSError):
+            return
         for old in self.dir.iterdir():
-            if old.name not in (*RENDERED, LOCK) and (old.is_symlink() or not old.is_dir()):
+            ours = old.name in names or (old.name.startswith(".") and ".partial" in old.name)
+            if ours and old.name not in (*RENDERED, LOCK) and (old.is_symlink() or not old.is_dir()):
                 old.unlink()
 
     @contextmanager

@@ -223,3 +223,35 @@ def test_a_params_json_of_the_wrong_shape_is_named_not_a_traceback(tmp_path, cap
     _edit_json(out / PARAMS_FILE, change)
     assert cli.main(["run", str(out), "--quiet"]) == 2
     _one_line_error(capsys, f"{out / PARAMS_FILE}: {named}", "render the run again")
+
+
+@pytest.mark.parametrize("args", [["--engine", "liggghts"], ["--packing", "UNRUN"],
+                                  ["--ranks", "2", "--max-ranks", "2", "--mpi", "no-such-mpiexec"]])
+def test_run_overwrite_refused_for_another_reason_keeps_the_finished_run(copy, tmp_path, capsys, args):
+    # --overwrite clears only once nothing else can refuse the run (it cleared first, then refused)
+    unrun = render.render(geometries.Couette.parse(SMALL).packing(), tmp_path / "unrun")
+    args = [str(unrun) if a == "UNRUN" else a for a in args]
+    assert cli.main(["run", str(copy), "--overwrite", *args]) == 2
+    capsys.readouterr()
+    assert (copy / DONE).exists() and (copy / "wall.dat").exists()
+    assert RunDir(copy).verify()
+
+
+def test_render_overwrite_clears_the_runs_outputs_and_nothing_else(copy, tmp_path):
+    (copy / "notes.txt").write_text("mine")
+    render.render(geometries.Couette.parse(SMALL), copy, overwrite=True)
+    assert (copy / "notes.txt").read_text() == "mine"
+    assert not (copy / DONE).exists() and not (copy / "wall.dat").exists()
+    # a directory that never held a run of ours: nothing of it is removed
+    other = tmp_path / "other"
+    other.mkdir()
+    (other / "wall.dat").write_text("someone else's")
+    render.render(geometries.Couette.parse(SMALL), other, overwrite=True)
+    assert (other / "wall.dat").read_text() == "someone else's"
+
+
+def test_render_overwrite_that_fails_keeps_the_old_run(copy):
+    # the drum's wall ring of 1e-300 d fails while its packing is built: before anything is cleared
+    with pytest.raises(ValueError):
+        render.render(geometries.Drum.parse(dict(N=30, R=6, t_settle=1, t_run=3, d_w=1e-300)), copy, overwrite=True)
+    assert (copy / DONE).exists() and RunDir(copy).verify()

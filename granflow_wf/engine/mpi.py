@@ -27,17 +27,22 @@ _STEPS_LINE = "granflow-mpi: last step "
 _ERROR_LINE = "granflow-mpi: error: "
 
 
-def _execute_mpi(run_dir: Path, args: list[str], before: list[str], deck: str, ranks: int, mpi: str) -> int:
-    """Run the deck under ``mpi -n ranks`` with the engine's ``__main__`` on every rank. The
-    LAMMPS output passes through to ours; the last step and any error come back as tagged lines."""
+def mpi_launcher(ranks: int, mpi: str) -> list[str]:
+    """The launcher's command line, its program found: the one beside this interpreter first,
+    the mpich wheel's mpiexec, which matches the wheel's libmpi (a system mpiexec, e.g.
+    OpenMPI's, cannot start it)."""
     launcher = shlex.split(mpi)
-    # the launcher beside this interpreter first: the mpich wheel's mpiexec, which matches the
-    # wheel's libmpi (a system mpiexec, e.g. OpenMPI's, cannot start it)
     found = launcher and (shutil.which(launcher[0], path=str(Path(sys.executable).parent)) or shutil.which(launcher[0]))
     if not found:
         raise RuntimeError(f"ranks = {ranks} needs the MPI launcher {mpi!r}, which is not on PATH "
                            "(the mpich wheel of the lammps[mpi] extra installs mpiexec)")
-    launcher[0] = found
+    return [found, *launcher[1:]]
+
+
+def _execute_mpi(run_dir: Path, args: list[str], before: list[str], deck: str, ranks: int, mpi: str) -> int:
+    """Run the deck under ``mpi -n ranks`` with the engine's ``__main__`` on every rank. The
+    LAMMPS output passes through to ours; the last step and any error come back as tagged lines."""
+    launcher = mpi_launcher(ranks, mpi)
     # the ranks watch this runner: when it is gone, however it ended, they stop (_watch_runner)
     job = json.dumps(dict(run_dir=str(run_dir), args=args, before=before, deck=deck, runner=os.getpid(),
                           ranks=ranks, mpi=mpi))

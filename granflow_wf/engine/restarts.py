@@ -44,6 +44,21 @@ def resume_point(run: RunDir | Path) -> Restart | None:
 def _start_from_packing(run: RunDir, packing: Path) -> Restart:
     """Begin a run where its shared settled packing ended: its final restart and its series
     become the run's, as if the run had settled itself and been resumed after the settling."""
+    packing, finished = check_packing(run, packing)
+    shutil.copyfile(packing / PACKING_STATE, run / RESTARTS[0])
+    write_checksum(run / RESTARTS[0])
+    for name in run.geometry.SERIES:
+        if (packing / name).exists():
+            shutil.copyfile(packing / name, run / name)
+    # the deck writes its final restart as its last command, at the step its record gives: read
+    # there rather than by a probe's child process (about 1.5 s a run); the checksum above says
+    # that the file is the one that run wrote
+    return Restart(RESTARTS[0], int(finished["steps"]))
+
+
+def check_packing(run: RunDir, packing: Path) -> tuple[RunDir, dict]:
+    """The packing a run would start from, refused unless it is this run's, finished, and whole:
+    the packing and its run.json."""
     record = run.record
     packing = RunDir(Path(packing).resolve())
     if not packing.is_done():
@@ -62,16 +77,8 @@ def _start_from_packing(run: RunDir, packing: Path) -> Restart:
                        record["params"])
     if not checksum_holds(packing / PACKING_STATE):
         raise RunError(run.dir, f"{packing / PACKING_STATE} does not match the checksum written when it was whole: "
-                                f"run the packing again (granflow run {packing.dir})", record["params"])
-    shutil.copyfile(packing / PACKING_STATE, run / RESTARTS[0])
-    write_checksum(run / RESTARTS[0])
-    for name in run.geometry.SERIES:
-        if (packing / name).exists():
-            shutil.copyfile(packing / name, run / name)
-    # the deck writes its final restart as its last command, at the step its record gives: read
-    # there rather than by a probe's child process (about 1.5 s a run); the checksum above says
-    # that the file is the one that run wrote
-    return Restart(RESTARTS[0], int(finished["steps"]))
+                                f"run the packing again (granflow run {packing.dir} --overwrite)", record["params"])
+    return packing, finished
 
 
 def _series_step(line: bytes, f) -> int | None:

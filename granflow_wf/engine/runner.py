@@ -13,9 +13,9 @@ from .checksums import RestartChecksums
 from .errors import RunError
 from .lammps import _execute
 from .liggghts import _execute_liggghts
-from .mpi import _execute_mpi
+from .mpi import _execute_mpi, mpi_launcher
 from .progress import Progress
-from .restarts import _rewind_outputs, _start_from_packing, resume_point
+from .restarts import _rewind_outputs, _start_from_packing, check_packing, resume_point
 
 #: what runs a run directory: the engine its deck is written for, or the reference DEM
 ENGINES = ("lammps", "liggghts", "reference")
@@ -49,6 +49,8 @@ def finished(run: RunDir, engine: str | None = None) -> dict:
     """The run.json of a finished run, once verified, if it ran on ``engine`` (default: the
     engine its deck is written for): running it again would re-simulate its tail and leave its
     analysis behind. A run of another engine is refused: only ``overwrite`` replaces it."""
+    if engine != "reference":
+        _refuse_engine(run, engine, 1, "")  # another MD engine's deck: --overwrite would not help
     result = run.verify()
     wanted = engine or run.dialect
     if result["engine"] != wanted:
@@ -63,10 +65,16 @@ def _run(run: RunDir, *, screen: bool, engine: str | None, packing: Path | None,
     record = run.record
     run.params  # noqa: B018 -- a hand-edited params.json must still be a valid parameter set
     run.check_rendered()
-    if overwrite:
-        run.clear_outputs()
-    elif run.is_done():
+    if not overwrite and run.is_done():
         return finished(run, engine)
+    dialect = run.dialect
+    if engine != "reference":
+        _refuse_engine(run, engine, ranks, mpi)
+    if overwrite:
+        # only once nothing can refuse the run any more: a refusal after this would leave it wiped
+        if packing is not None:
+            check_packing(run, packing)
+        run.clear_outputs()
     run.check_outputs()
     if engine == "reference":
         try:
@@ -77,14 +85,6 @@ def _run(run: RunDir, *, screen: bool, engine: str | None, packing: Path | None,
         except (OSError, ValueError, KeyError, NotImplementedError) as err:
             raise RunError(run_dir, f"reference engine: {err}", run.record.get("params"),
                            log=reference.LOG) from err
-    dialect = run.dialect
-    if engine not in (None, dialect):
-        raise RunError(run_dir, f"this deck is written for {dialect}, not {engine}: render it with "
-                                f"engine={engine} (granflow render --dialect {engine}), or run it with {dialect}",
-                       record.get("params"))
-    if dialect == "liggghts" and ranks > 1:
-        raise RunError(run_dir, f"ranks = {ranks} is not allowed for a LIGGGHTS deck: granflow runs LIGGGHTS "
-                                "on one rank (docs/model.md, the LIGGGHTS dialect)", record.get("params"))
     resume = resume_point(run)
     started_from = None
     if resume is None:
@@ -129,6 +129,24 @@ def _run(run: RunDir, *, screen: bool, engine: str | None, packing: Path | None,
         # the verdict at the last step, from the series as the run left them: the same on every rank
         result["stopping"] = stopping.verdict(run.series(), run.params, result["steps"])
     return _finish(run, result)
+
+
+def _refuse_engine(run: RunDir, engine: str | None, ranks: int, mpi: str) -> None:
+    """Refuse a run its deck's engine cannot make: another engine's deck, LIGGGHTS on ranks, or
+    ranks without their launcher."""
+    dialect, params = run.dialect, run.record.get("params")
+    if engine not in (None, dialect):
+        raise RunError(run.dir, f"this deck is written for {dialect}, not {engine}: render it with "
+                                f"engine={engine} (granflow render --dialect {engine}), or run it with {dialect}",
+                       params)
+    if dialect == "liggghts" and ranks > 1:
+        raise RunError(run.dir, f"ranks = {ranks} is not allowed for a LIGGGHTS deck: granflow runs LIGGGHTS "
+                                "on one rank (docs/model.md, the LIGGGHTS dialect)", params)
+    if dialect == "lammps" and ranks > 1:
+        try:
+            mpi_launcher(ranks, mpi)
+        except RuntimeError as err:
+            raise RunError(run.dir, str(err), params) from None
 
 
 def _finish(run: RunDir, result: dict) -> dict:

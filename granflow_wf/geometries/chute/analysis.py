@@ -33,6 +33,7 @@ from ... import atomic
 from ...analysis import stats
 from ...analysis.profiles import PlanarProfiles
 from ...rundir import RunDir
+from .params import Chute
 
 #: flow thresholds on V_x, (gd)^1/2; the middle one is the headline value
 THRESHOLDS = (0.05, 0.1, 0.2)
@@ -175,7 +176,7 @@ def steady(run: RunDir | Path, t_steady: float | None = None, margin: float = 3.
 
 
 #: a fixed-angle run's profiles, beside its chute.json (a ramp has none)
-PROFILES = "chute_profiles.csv"
+PROFILES = Chute.SOMETIMES[0]
 
 
 def write(run: RunDir | Path) -> dict:

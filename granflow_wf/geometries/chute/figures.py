@@ -43,6 +43,13 @@ def chute_profiles(run_dirs: list[Path], path: Path, e: float, d_w: float, wall_
         if ("moving" in s and s["e"] == e and s["d_w"] == d_w and s["theta"] in theta
                 and abs(s["wall_gap"] - wall_gap) < 1e-9):
             steady.append((s, pd.read_csv(run / chute.PROFILES)))
+    # a selection that matches no run would draw nothing and say nothing
+    missing = sorted(set(theta) - {s["theta"] for s, _ in steady})
+    if missing:
+        held = ", ".join(f"{s['theta']:g}" for s, _ in steady) or "none"
+        raise ValueError(f"figures.chute_profiles: theta = {', '.join(f'{t:g}' for t in missing)} selects no "
+                         f"fixed-angle run at e = {e:g}, d_w = {d_w:g}, wall_gap = {wall_gap:g} (those runs hold "
+                         f"theta = {held})")
     fig, (ax_v, ax_n, ax_r) = plt.subplots(1, 3, figsize=(12, 5), sharey=True)
     for k, (s, t) in enumerate(sorted(steady, key=lambda x: x[0]["theta"])):
         c = f"C{k}"

@@ -34,6 +34,8 @@ class Chute(Walls):
     #: energy per grain, the height of the centre of mass, the grains' stress on the wall
     SERIES: ClassVar[tuple[str, ...]] = ("chute.dat",)
     OUTPUTS: ClassVar[dict[str, str]] = {"summary": "chute.json"}
+    #: a fixed angle's profiles (a ramp has none)
+    SOMETIMES: ClassVar[tuple[str, ...]] = ("chute_profiles.csv",)
 
     theta: float = _f(15.0, "incline angle during the hold", lo=0.0, hi=90.0, hi_open=True, unit="degrees")
     theta_end: float = _f(15.0, "incline angle at the end of the ramp", lo=0.0, hi=90.0, hi_open=True,
