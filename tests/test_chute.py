@@ -173,3 +173,10 @@ def test_fig5s_static_yield_takes_our_theta_m_from_the_angles_table():
                                value=33.0, error=0.5)])
     assert angles_table.theta_m(table, 0.92) == (31.4, 0.6)
     assert angles_table.theta_m(table, 0.82) is None
+
+
+def test_a_profiles_selection_that_matches_no_run_is_refused(tmp_path):
+    from granflow_wf.geometries.chute import figures
+
+    with pytest.raises(ValueError, match="theta = 15 selects no fixed-angle run at e = 0.92, d_w = 1"):
+        figures.chute_profiles([], tmp_path / "p.png", e=0.92, d_w=1.0, wall_gap=0.0, theta=[15.0])
