@@ -148,3 +148,10 @@ def test_a_ring_just_tight_enough_is_accepted():
     # the largest gap that holds the smallest grain (0.8 d at delta = 0.2) is allowed
     p = geometries.Drum.parse(dict(N=80, R=8, wall_gap=0.75))
     assert p.ring_gap < min(p.grain_sizes)
+
+
+@pytest.mark.parametrize("key, value", [("R", 1e308), ("omega", 1e308), ("d_w", 1e-300), ("d_w", 1e-9)])
+def test_extreme_drums_are_refused_naming_the_key(key, value):
+    # a ZeroDivisionError, an OverflowError, and rings of hundreds of GiB, before
+    with pytest.raises(ParamError, match=key):
+        geometries.Drum.parse({**dict(N=30, R=6, t_settle=1, t_run=2), key: value}).check_derived()

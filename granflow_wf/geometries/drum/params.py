@@ -30,6 +30,10 @@ from ...params import Grains, ParamError, _f
 RANDOM_FILL_MAX = 0.40
 
 
+#: the most grains a drum's wall ring may hold: beyond it the ring alone is more than any cell
+MAX_WALL_GRAINS = 100_000
+
+
 @dataclass(frozen=True)
 class Drum(Grains):
     """A drum of radius R turned at omega about the z axis, with N grains in it."""
@@ -73,6 +77,12 @@ class Drum(Grains):
             raise ParamError(f"R = {self.R:g}, d_w = {self.d_w:g}, wall_gap = {self.wall_gap:g}: a wall grain and its "
                              f"gap span more than the drum's diameter; R must be > (d_w + wall_gap)/2 = "
                              f"{(self.d_w + self.wall_gap) / 2:g}")
+        ratio = (self.d_w + self.wall_gap) / (2 * self.R)
+        if ratio < 1.0 / MAX_WALL_GRAINS:
+            # asin(ratio) is 0 or the ring is millions of grains: a ZeroDivisionError, or hundreds of GiB
+            many = f"about {math.pi / ratio:.3g}" if ratio > 0 else "uncountably many"
+            raise ParamError(f"R = {self.R:g}, d_w = {self.d_w:g}: the ring would hold {many} wall grains, more than "
+                             f"{MAX_WALL_GRAINS:,}; choose a smaller R or a larger d_w")
         if self.n_wall < 3:
             raise ParamError(f"R = {self.R:g}, d_w = {self.d_w:g}, wall_gap = {self.wall_gap:g}: the ring holds "
                              f"{self.n_wall} wall grains, too few to make a drum; make R larger or d_w, wall_gap "
@@ -120,8 +130,12 @@ class Drum(Grains):
 
     @property
     def froude(self) -> float:
-        """omega^2 R / g: centrifugal over gravitational acceleration at the wall."""
-        return self.omega**2 * self.R / model.G
+        """omega^2 R / g: centrifugal over gravitational acceleration at the wall (inf where it
+        overflows, which check_derived refuses naming the field)."""
+        try:
+            return self.omega**2 * self.R / model.G
+        except OverflowError:
+            return math.inf
 
     # ---- what the renderer asks ---------------------------------------------------------
     def configuration(self) -> build.Configuration:
