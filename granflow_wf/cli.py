@@ -161,6 +161,11 @@ def _stopped(args, err: KeyboardInterrupt) -> str:
 
 
 def main(argv: list[str] | None = None) -> int:
+    # the messages and the keys' listing hold "≥", "±", "°": a terminal that cannot show them
+    # gets escapes rather than a UnicodeEncodeError
+    for stream in (sys.stdout, sys.stderr):
+        if hasattr(stream, "reconfigure"):
+            stream.reconfigure(errors="backslashreplace")
     ap = parser()
     args, extra = ap.parse_known_args(argv)
     if extra:

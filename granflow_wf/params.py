@@ -78,6 +78,8 @@ TIME = "(d/g)^1/2"
 
 #: the engines a deck can be written for (granflow_wf/templates/dialects/ENGINE.j2)
 DECK_ENGINES = ("lammps", "liggghts")
+#: the largest size a real-valued parameter may have (the stiffest k_n is 2e5 mg/d)
+MAX_MAGNITUDE = 1e12
 
 
 def deck_engine(runner: str) -> str:
@@ -269,6 +271,11 @@ class Params:
             return
         if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
             raise ParamError(f"{f.name} = {value!r} is not a finite number: {f.name} must be {_allowed(meta)}")
+        if isinstance(f.default, float) and abs(value) > MAX_MAGNITUDE:
+            # no cell needs such a number, and its products overflow in the deck (U = 1e308: LAMMPS
+            # "Non-numeric variable value", the key unnamed)
+            raise ParamError(f"{f.name} = {value!r} is not allowed: it is far beyond any cell; {f.name} must be "
+                             f"{_allowed(meta)}, and at most {MAX_MAGNITUDE:g} in size")
         lo, hi = meta["lo"], meta["hi"]
         bad = (lo is not None and (value < lo or (meta["lo_open"] and value == lo))) or (
             hi is not None and (value > hi or (meta["hi_open"] and value == hi))

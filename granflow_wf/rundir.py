@@ -376,6 +376,11 @@ class RunDir:
         import MDAnalysis as mda
 
         check_complete(self.dir / DUMP)
+        if (self.dir / DUMP).stat().st_size == 0:
+            # MDAnalysis raises an EOFError on a dump without a frame
+            raise RunDirError(f"{self.dir / DUMP} holds no frame: the run dumped none (t_dump = "
+                              f"{self.record['params'].get('t_dump')} is longer than what it dumps); render it with a "
+                              "smaller t_dump and run it again")
         record = self.record
         # the topology (IDs and types) from the dump itself: it holds every disk, but not the
         # stick-slip stage that the data file also holds

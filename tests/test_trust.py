@@ -362,3 +362,39 @@ def test_a_probe_that_aborts_leaves_the_runner_standing(tmp_path, monkeypatch):
     monkeypatch.setattr(probe.sys, "executable", str(aborts))
     assert engine.restart_step(out / rundir.RESTARTS[0]) is None
     assert engine.resume_point(out) is None  # no readable restart: the run would start again
+
+
+@pytest.mark.parametrize("geometry, settings", [("couette", dict(U=1e308)), ("stickslip", dict(k_sp=1e308)),
+                                                ("collision", dict(x1=1e308)), ("channel", dict(H=1e308)),
+                                                ("couette", dict(U_pre=1e308)), ("couette", dict(L=1e308))])
+def test_numbers_far_beyond_any_cell_are_refused_naming_the_key(geometry, settings):
+    # render accepted them and the run failed in LAMMPS without naming them ("Non-numeric variable
+    # value", "Bad grid of processors")
+    key = next(iter(settings))
+    with pytest.raises(params.ParamError, match=f"{key} = 1e\\+308 is not allowed: it is far beyond any cell"):
+        geometries.geometry_class(geometry).parse(settings)
+
+
+def test_a_run_that_dumped_no_frame_is_refused_by_analyze_in_one_line(tmp_path):
+    # the default t_dump (1) is longer than the shear: no frame (MDAnalysis raised an EOFError)
+    out = render.render(geometries.Couette.parse(dict(N=60, L=10, t_settle=0.5, t_shear=0.5)), tmp_path / "run")
+    engine.run(out, screen=False)
+    with pytest.raises(rundir.RunDirError, match="holds no frame: the run dumped none"):
+        RunDir(out).universe()
+
+
+def test_a_terminal_that_cannot_show_the_keys_characters_gets_escapes():
+    import os
+
+    out = subprocess.run([sys.executable, "-m", "granflow_wf.cli", "keys", "couette"], capture_output=True, text=True,
+                         env={**os.environ, "PYTHONIOENCODING": "ascii"})
+    assert out.returncode == 0 and "\\u2265" in out.stdout, out.stderr[-500:]
+
+
+def test_a_profile_without_validation_plans_without_tracebacks(snakemake, tmp_path):
+    config = yaml.safe_load((tmp_path / "config" / "config.yaml").read_text())
+    config["profiles"]["smoke"].pop("validation")
+    (tmp_path / "config" / "config.yaml").write_text(yaml.safe_dump(config))
+    out = subprocess.run(snakemake + ["-n", "--config", "profile=smoke"], capture_output=True, text=True)
+    assert "InputFunctionException" not in out.stdout + out.stderr and "Traceback" not in out.stdout + out.stderr, \
+        (out.stdout + out.stderr)[-2000:]

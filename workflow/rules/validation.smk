@@ -55,7 +55,8 @@ rule simulate_validation:
 
 rule validation_report:
     wildcard_constraints:
-        geometry="|".join(VALIDATION),
+        # no validation in the profile: a pattern that matches no name ("" would match any)
+        geometry="|".join(VALIDATION) or "(?!)",
     input:
         validation_runs,
     output:
