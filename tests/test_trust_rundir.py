@@ -255,3 +255,17 @@ def test_render_overwrite_that_fails_keeps_the_old_run(copy):
     with pytest.raises(ValueError):
         render.render(geometries.Drum.parse(dict(N=30, R=6, t_settle=1, t_run=3, d_w=1e-300)), copy, overwrite=True)
     assert (copy / DONE).exists() and RunDir(copy).verify()
+
+
+def test_a_restart_of_another_run_is_never_resumed_from(done, copy, tmp_path):
+    # the same deck with another seed: its restart files, with their own checksums, planted in a
+    # copy of the first run, resumed as if they were its own
+    other = render.render(geometries.Couette.parse({**SMALL, "seed": 777}), tmp_path / "other")
+    engine.run(other, screen=False)
+    assert (other / DECK).read_bytes() == (done / DECK).read_bytes()
+    (copy / DONE).unlink()
+    for name in rundir.RESTARTS:
+        for f in (name, name + rundir.CHECKSUM):
+            shutil.copyfile(other / f, copy / f)
+    assert not any(engine.checksum_holds(copy / name) for name in rundir.RESTARTS)
+    assert all(engine.checksum_holds(done / name) for name in rundir.RESTARTS)

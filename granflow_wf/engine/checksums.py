@@ -5,20 +5,39 @@ import threading
 from pathlib import Path
 
 from .. import atomic
-from ..rundir import CHECKSUM, PACKING_STATE, RESTARTS, RunDirError, read_bytes, sha256_file
+from ..rundir import (
+    CHECKSUM,
+    PACKING_STATE,
+    PARAMS_FILE,
+    RESTARTS,
+    SHA256,
+    RunDir,
+    RunDirError,
+    read_bytes,
+    sha256_file,
+)
+
+
+def _owner(run_dir: Path) -> str:
+    """The run a restart file belongs to: its params.json's own hash (the parameters, seed
+    included, as render recorded them)."""
+    return RunDir(run_dir).record[SHA256][PARAMS_FILE]
 
 
 def write_checksum(path: Path) -> None:
-    atomic.write_text(path.with_name(path.name + CHECKSUM), sha256_file(path) + "\n")
+    """The file's sha256 and the run it belongs to, beside it."""
+    atomic.write_text(path.with_name(path.name + CHECKSUM), f"{sha256_file(path)} {_owner(path.parent)}\n")
 
 
 def checksum_holds(path: Path) -> bool:
-    """A restart file is used only when its checksum, written once it was whole, still holds:
-    LAMMPS's restarts carry none, and a damaged one often reads back as valid."""
+    """A restart file is used only when its checksum, written once it was whole, still holds,
+    and it was written for this run: LAMMPS's restarts carry none, a damaged one often reads
+    back as valid, and another run's restart (the same deck, another seed) would resume as if
+    it were this one's."""
     sums = path.with_name(path.name + CHECKSUM)
     try:
-        return read_bytes(sums).decode(errors="replace").strip() == sha256_file(path)
-    except (FileNotFoundError, RunDirError):  # none, or a link: no checksum of this file holds
+        return read_bytes(sums).decode(errors="replace").split() == [sha256_file(path), _owner(path.parent)]
+    except (FileNotFoundError, RunDirError, KeyError):  # none, a link, or a run without its record
         return False
 
 
