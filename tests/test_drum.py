@@ -155,3 +155,10 @@ def test_extreme_drums_are_refused_naming_the_key(key, value):
     # a ZeroDivisionError, an OverflowError, and rings of hundreds of GiB, before
     with pytest.raises(ParamError, match=key):
         geometries.Drum.parse({**dict(N=30, R=6, t_settle=1, t_run=2), key: value}).check_derived()
+
+
+def test_a_frame_without_pile_grains_has_no_surface():
+    from granflow_wf.geometries.drum import analysis
+
+    slope, intercept, tops = analysis.surface_line(np.empty((0, 2)), np.empty(0))
+    assert math.isnan(slope) and math.isnan(intercept) and len(tops) == 0

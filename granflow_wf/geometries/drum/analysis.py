@@ -80,7 +80,9 @@ def pile(xy: np.ndarray, d: np.ndarray) -> np.ndarray:
 def surface_line(xy: np.ndarray, d: np.ndarray) -> tuple[float, float, np.ndarray]:
     """The free surface of one frame's grains: the slope and intercept of a straight line
     through the tops of the middle SURFACE_SPAN of its columns, and those tops (x, y). NaN
-    where too few columns are left."""
+    where too few columns are left (or no grain is in the pile: a frame of a drum still filling)."""
+    if len(d) == 0:
+        return math.nan, math.nan, np.empty((0, 2))
     width = SURFACE_BIN * d.max()
     column = np.floor(xy[:, 0] / width).astype(int)
     top = xy[:, 1] + d / 2
