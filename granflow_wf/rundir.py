@@ -289,11 +289,17 @@ class RunDir:
         for what, name in checked:
             was, is_ = (recorded["series"][name], now["series"].get(name)) if what == "series" else (recorded["frames"],
                                                                                                    now.get("frames"))
+            if is_ is None:
+                raise RunDirError(f"{self / name}: missing, though the run wrote it ({was['n']} records); run it again "
+                                  f"(granflow run {self.dir} --overwrite)")
             if was != is_:
                 raise RunDirError(f"{self / name}: not as the run left it ({was['n']} records from step {was['first']} "
                                   f"to {was['last']}; now {is_ and is_['n']}, {is_ and is_['first']} to "
                                   f"{is_ and is_['last']}): lines or frames were cut, lost or repeated")
         for name in sorted({*recorded["outputs"], *now["outputs"]}):
+            if name not in now["outputs"]:
+                raise RunDirError(f"{self / name}: missing, though the run wrote it; run it again "
+                                  f"(granflow run {self.dir} --overwrite)")
             if recorded["outputs"].get(name) != now["outputs"].get(name):
                 raise RunDirError(f"{self / name}: its bytes are not the ones the run left (run.json records their "
                                   "sha256), though its steps are: a value was changed, so its results are not the "

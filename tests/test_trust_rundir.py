@@ -269,3 +269,10 @@ def test_a_restart_of_another_run_is_never_resumed_from(done, copy, tmp_path):
             shutil.copyfile(other / f, copy / f)
     assert not any(engine.checksum_holds(copy / name) for name in rundir.RESTARTS)
     assert all(engine.checksum_holds(done / name) for name in rundir.RESTARTS)
+
+
+@pytest.mark.parametrize("name", ["wall.dat", "dump.lammpstrj", "contacts.dump"])
+def test_a_deleted_series_or_dump_is_named_missing(copy, name):
+    (copy / name).unlink()
+    with pytest.raises(rundir.RunDirError, match=f"{name}: missing, though the run wrote it"):
+        RunDir(copy).verify()
