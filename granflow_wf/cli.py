@@ -41,6 +41,7 @@ def _run(args) -> int:
                                 "other at every step and run many times slower; ask for fewer ranks, or give "
                                 f"--max-ranks {args.ranks} to run them all the same (a launcher such as srun that "
                                 "places them on other nodes)")
+    RunDir(args.run_dir).record  # noqa: B018 -- refuses a directory that holds no rendered run, before any line
     if not args.overwrite and RunDir(args.run_dir).is_done():
         # the runner would return the same without running (under the lock): here, to say so in one line
         result = engine.finished(RunDir(args.run_dir), args.engine)
@@ -188,8 +189,9 @@ def main(argv: list[str] | None = None) -> int:
         print(f"granflow {args.command}: {err}", file=sys.stderr)
         return 2
     except OSError as err:  # an unwritable or full output directory, a missing file
-        print(f"granflow {args.command}: cannot read or write {err.filename or ''}: {err.strerror or err}",
-              file=sys.stderr)
+        # a full disk names no file: the directory the command writes into instead
+        where = err.filename or getattr(args, "run_dir", None) or getattr(args, "out", None) or ""
+        print(f"granflow {args.command}: cannot read or write {where}: {err.strerror or err}", file=sys.stderr)
         return 2
 
 

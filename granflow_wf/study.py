@@ -128,10 +128,12 @@ def _profile(config: dict) -> tuple[str, dict]:
     spec, seen = dict(profiles[name]), [name]
     while "extends" in spec:
         base = spec.pop("extends")
-        if base not in profiles or base in seen:
+        if base in seen:
+            raise ParamError(f"config profile {seen[-1]!r}: extends = {base!r} is not allowed: the profiles extend "
+                             f"each other in a circle ({' -> '.join([*seen, base])}); one of them must extend none")
+        if base not in profiles:
             raise ParamError(f"config profile {seen[-1]!r}: extends = {base!r} is not allowed: it must name another "
-                             f"profile ({', '.join(p for p in profiles if p not in seen)}), and no profile may extend "
-                             "itself")
+                             f"profile ({', '.join(p for p in profiles if p not in seen)})")
         seen.append(base)
         spec = {**profiles[base], **spec}
     return name, spec
@@ -212,9 +214,16 @@ def time_step(spec: dict, factor: float | None = None) -> dict:
     return {} if factor == 1 else {"dt": model.DT_PAPER * factor}
 
 
+#: the largest seed a run takes (Params.seed's bound: LAMMPS's and numpy's seeds are 32-bit)
+MAX_SEED = 2**31 - 1
+
+
 def realisations_of(p: Params, n: int) -> list[Params]:
     """``n`` independent realisations of a state point: the seeds p.seed, p.seed + 1, ...; each
     starts from its own initial velocities and so, through its own settling, its own packing."""
+    if p.seed + n - 1 > MAX_SEED:
+        raise ParamError(f"seed = {p.seed} with realisations = {n} is not allowed: the realisations take the seeds "
+                         f"{p.seed} to {p.seed + n - 1}, and a seed must be at most {MAX_SEED}; choose a smaller seed")
     return [p.replace(seed=p.seed + k) for k in range(n)]
 
 

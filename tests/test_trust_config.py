@@ -226,3 +226,15 @@ def test_the_readmes_profiles_average_the_steady_state_that_analyze_averages(tmp
     u, times = namespace["u"], namespace["times"]
     assert u.trajectory.dt == p.dt
     assert (times[1:] - times[:-1]).mean() == pytest.approx(p.t_dump, rel=0.2)
+
+
+def test_profiles_that_extend_each_other_in_a_circle_are_named_so():
+    config = {"profile": "a", "profiles": {"a": {"extends": "b"}, "b": {"extends": "a"}}}
+    with pytest.raises(params.ParamError, match="in a circle \\(a -> b -> a\\)"):
+        study._profile(config)
+
+
+def test_realisations_whose_seeds_pass_the_largest_are_refused_naming_the_seed():
+    p = geometries.Couette.parse(dict(seed=2**31 - 1))
+    with pytest.raises(params.ParamError, match="seed = 2147483647 with realisations = 2 is not allowed"):
+        study.realisations_of(p, 2)

@@ -276,3 +276,9 @@ def test_a_deleted_series_or_dump_is_named_missing(copy, name):
     (copy / name).unlink()
     with pytest.raises(rundir.RunDirError, match=f"{name}: missing, though the run wrote it"):
         RunDir(copy).verify()
+
+
+def test_run_of_a_directory_without_a_run_says_only_that(tmp_path, capsys):
+    assert cli.main(["run", str(tmp_path / "none")]) == 2
+    out = capsys.readouterr()
+    assert out.out == "" and "no params.json here" in out.err  # not "the engine's log is ..." of no log
