@@ -285,6 +285,11 @@ class RunDir:
             raise RunDirError(f"{self.dir}: {', '.join(changed)} changed after the run, so its results belong to other "
                               f"parameters; render it again (--overwrite) and run it")
         self.check_rendered()
+        # the end state the deck writes last, whose checksum its run wrote: runs sharing this
+        # packing start from it
+        if (self / (PACKING_STATE + CHECKSUM)).exists() and not (self / PACKING_STATE).exists():
+            raise RunDirError(f"{self / PACKING_STATE}: missing, though the run wrote it; run it again "
+                              f"(granflow run {self.dir} --overwrite)")
         checked = [("series", n) for n in recorded["series"]] + ([("frames", DUMP)] if "frames" in recorded else [])
         for what, name in checked:
             was, is_ = (recorded["series"][name], now["series"].get(name)) if what == "series" else (recorded["frames"],

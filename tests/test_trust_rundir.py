@@ -282,3 +282,12 @@ def test_run_of_a_directory_without_a_run_says_only_that(tmp_path, capsys):
     assert cli.main(["run", str(tmp_path / "none")]) == 2
     out = capsys.readouterr()
     assert out.out == "" and "no params.json here" in out.err  # not "the engine's log is ..." of no log
+
+
+def test_a_deleted_end_state_is_named_missing_and_a_packing_file_is_no_packing(done, copy, tmp_path):
+    (copy / rundir.PACKING_STATE).unlink()
+    with pytest.raises(rundir.RunDirError, match="final.restart: missing, though the run wrote it"):
+        RunDir(copy).verify()
+    fresh = render.render(geometries.Couette.parse(SMALL), tmp_path / "fresh")
+    with pytest.raises(engine.RunError, match="is not a run directory"):
+        engine.run(fresh, screen=False, packing=done / PARAMS_FILE)

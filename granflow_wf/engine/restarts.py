@@ -60,6 +60,9 @@ def check_packing(run: RunDir, packing: Path) -> tuple[RunDir, dict]:
     """The packing a run would start from, refused unless it is this run's, finished, and whole:
     the packing and its run.json."""
     record = run.record
+    if not Path(packing).is_dir():
+        raise RunError(run.dir, f"--packing {packing} is not a run directory: give the directory of a finished "
+                                "settle-only run", record["params"])
     packing = RunDir(Path(packing).resolve())
     if not packing.is_done():
         raise RunError(run.dir, f"the packing {packing.dir} has not finished: run it first "
