@@ -41,7 +41,10 @@ def _run(args) -> int:
                                 "other at every step and run many times slower; ask for fewer ranks, or give "
                                 f"--max-ranks {args.ranks} to run them all the same (a launcher such as srun that "
                                 "places them on other nodes)")
-    RunDir(args.run_dir).record  # noqa: B018 -- refuses a directory that holds no rendered run, before any line
+    # a directory that holds no rendered run is refused before any line about its log
+    if not Path(args.run_dir).is_dir():
+        raise RunDirError(f"{args.run_dir}: no such run directory: render the run first (granflow render ...)")
+    RunDir(args.run_dir).record  # noqa: B018 -- its params.json, read: refused here when it has none
     if not args.overwrite and RunDir(args.run_dir).is_done():
         # the runner would return the same without running (under the lock): here, to say so in one line
         result = engine.finished(RunDir(args.run_dir), args.engine)

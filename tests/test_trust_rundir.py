@@ -281,7 +281,7 @@ def test_a_deleted_series_or_dump_is_named_missing(copy, name):
 def test_run_of_a_directory_without_a_run_says_only_that(tmp_path, capsys):
     assert cli.main(["run", str(tmp_path / "none")]) == 2
     out = capsys.readouterr()
-    assert out.out == "" and "no params.json here" in out.err  # not "the engine's log is ..." of no log
+    assert out.out == "" and "no such run directory" in out.err  # not "the engine's log is ..." of no log
 
 
 def test_a_deleted_end_state_is_named_missing_and_a_packing_file_is_no_packing(done, copy, tmp_path):
