@@ -8,6 +8,7 @@ from conftest import MD_ENGINES, run_on_engine
 from granflow_wf import cli, geometries
 from granflow_wf.analysis import stats
 from granflow_wf.analysis.profiles import inside_packing
+from granflow_wf.params import ParamError
 from granflow_wf.rundir import RunDir
 
 # the smoke profile's channel: steady after about 15 (d/g)^1/2, 25 more to average
@@ -41,3 +42,9 @@ def test_the_flow_is_fastest_in_the_middle(flow):
     assert abs(t.y[peak] - p.H / 2) < p.H / 4  # in the middle half
     for edge in (0, len(t) - 1):  # and faster than at either edge of the packing, beyond errors
         assert t.V_x[peak] - t.V_x[edge] > stats.critical_z(2) * math.hypot(t.V_x_err[peak], t.V_x_err[edge])
+
+
+def test_a_height_far_beyond_any_cell_is_refused_naming_it():
+    # render accepted it and the run failed in LAMMPS ("Bad grid of processors"), H unnamed
+    with pytest.raises(ParamError, match="H = 1e\\+308 is not allowed: it is far beyond any cell"):
+        geometries.Channel.parse(dict(H=1e308))

@@ -162,3 +162,4 @@ def test_a_frame_without_pile_grains_has_no_surface():
 
     slope, intercept, tops = analysis.surface_line(np.empty((0, 2)), np.empty(0))
     assert math.isnan(slope) and math.isnan(intercept) and len(tops) == 0
+

@@ -365,7 +365,7 @@ def test_a_probe_that_aborts_leaves_the_runner_standing(tmp_path, monkeypatch):
 
 
 @pytest.mark.parametrize("geometry, settings", [("couette", dict(U=1e308)), ("stickslip", dict(k_sp=1e308)),
-                                                ("collision", dict(x1=1e308)), ("channel", dict(H=1e308)),
+                                                ("collision", dict(x1=1e308)),
                                                 ("couette", dict(U_pre=1e308)), ("couette", dict(L=1e308))])
 def test_numbers_far_beyond_any_cell_are_refused_naming_the_key(geometry, settings):
     # render accepted them and the run failed in LAMMPS without naming them ("Non-numeric variable

@@ -250,13 +250,6 @@ def test_render_overwrite_clears_the_runs_outputs_and_nothing_else(copy, tmp_pat
     assert (other / "wall.dat").read_text() == "someone else's"
 
 
-def test_render_overwrite_that_fails_keeps_the_old_run(copy):
-    # the drum's wall ring of 1e-300 d fails while its packing is built: before anything is cleared
-    with pytest.raises(ValueError):
-        render.render(geometries.Drum.parse(dict(N=30, R=6, t_settle=1, t_run=3, d_w=1e-300)), copy, overwrite=True)
-    assert (copy / DONE).exists() and RunDir(copy).verify()
-
-
 def test_a_restart_of_another_run_is_never_resumed_from(done, copy, tmp_path):
     # the same deck with another seed: its restart files, with their own checksums, planted in a
     # copy of the first run, resumed as if they were its own
@@ -291,3 +284,14 @@ def test_a_deleted_end_state_is_named_missing_and_a_packing_file_is_no_packing(d
     fresh = render.render(geometries.Couette.parse(SMALL), tmp_path / "fresh")
     with pytest.raises(engine.RunError, match="is not a run directory"):
         engine.run(fresh, screen=False, packing=done / PARAMS_FILE)
+
+
+def test_render_overwrite_that_fails_keeps_the_old_run(copy, monkeypatch):
+    # a packing that cannot be built: refused before anything of the old run is cleared
+    def refuse(self):
+        raise ValueError("no packing")
+
+    monkeypatch.setattr(geometries.Couette, "configuration", refuse)
+    with pytest.raises(ValueError, match="no packing"):
+        render.render(geometries.Couette.parse(SMALL), copy, overwrite=True)
+    assert (copy / DONE).exists() and RunDir(copy).verify()

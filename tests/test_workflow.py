@@ -117,7 +117,7 @@ def test_realisations_are_independent_runs_and_a_profile_can_extend_another():
     assert len(precise) == sum(9 for p in paper.values() if p.seed == 12345)
     # a profile that extends itself, through another, is refused
     config["profiles"]["paper"]["extends"] = "precise"
-    with pytest.raises(ParamError, match="no profile may extend itself"):
+    with pytest.raises(ParamError, match="extend each other in a circle \\(precise -> paper -> precise\\)"):
         study.runs(dict(config, profile="precise"))
 
 
