@@ -33,6 +33,10 @@ def _same(a: Path, b: Path) -> bool:
         return False
     if a.name == PARAMS_FILE:
         return _comparable(a) == _comparable(b)
+    if a.name.endswith(CHECKSUM):
+        # a checksum names its file's hash and then its run's params.json hash, which covers the
+        # versions (the git commit of a copy that is not a repository): the file's hash alone
+        return a.read_text().split()[:1] == b.read_text().split()[:1]
     return a.read_bytes() == b.read_bytes()
 
 
